@@ -1,0 +1,1 @@
+"""halfcar: exact lift-off dynamics of the roll-plane half-car."""

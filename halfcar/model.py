@@ -1,0 +1,168 @@
+"""Equations of motion: parameters -> matrices and per-contact-mode linear systems.
+
+Coordinates ``q = [x, phi, x1, x2]`` (body bounce [m], roll [rad], left and
+right wheel hop [m]) are measured from static equilibrium.  With the
+suspension deflections ``d = J q``, ``J = [[1, b1, -1, 0], [1, -b2, 0, -1]]``,
+eqs. 1-4 read ``M q'' + C q' + K q = kt [0, 0, x_r1, x_r2]`` with
+
+* ``M = diag(m, Ix, m1, m2)``,
+* ``C = c J^T J``,
+* ``K = k J^T J + kR e_phi e_phi^T + kt (e_x1 e_x1^T + e_x2 e_x2^T)``.
+
+A tyre in the air (eqs. 5-6) loses its spring ``kt`` and its road input and
+instead carries the constant ``-W_i``: the tyre force ``min(kt (x_i - x_ri), W_i)``
+is continuous, only its slope jumps at lift-off.  Each of the four contact
+modes is therefore a linear time-invariant system in ``w = [q, q']``::
+
+    w' = A w + b_sin sin(omega t) + b_const
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+from numpy.typing import NDArray
+
+from .params import VehicleParams
+
+__all__ = [
+    "MODES",
+    "N_DOF",
+    "COORDINATES",
+    "mode_index",
+    "wheel_airborne",
+    "Matrices",
+    "matrices",
+    "ModeSystems",
+    "mode_systems",
+    "natural_frequencies",
+    "fastest_rate",
+]
+
+#: Generalised coordinates, in state order.
+COORDINATES = ("x", "phi", "x1", "x2")
+N_DOF = 4
+#: Contact modes, indexed by ``left_airborne + 2 * right_airborne``.
+MODES = ("both on road", "left airborne", "right airborne", "both airborne")
+
+
+def mode_index(left_airborne: bool, right_airborne: bool) -> int:
+    """Index into :data:`MODES` of a contact state."""
+    return int(bool(left_airborne)) + 2 * int(bool(right_airborne))
+
+
+def wheel_airborne(mode: int, wheel: int) -> bool:
+    """Whether ``wheel`` (0 = left, 1 = right) is in the air in contact ``mode``."""
+    return bool((mode >> wheel) & 1)
+
+
+@dataclass(frozen=True)
+class Matrices:
+    """Second-order matrices of eqs. 1-4 (all tyres on the road).
+
+    Attributes
+    ----------
+    M : ndarray, shape (4, 4)
+        mass matrix [kg, kg m^2].
+    C : ndarray, shape (4, 4)
+        damping matrix [N s/m, N m s/rad].
+    K_s : ndarray, shape (4, 4)
+        suspension and anti-roll stiffness, tyres excluded [N/m, N m/rad].
+    K : ndarray, shape (4, 4)
+        ``K_s`` plus both tyre springs [N/m, N m/rad].
+    F : ndarray, shape (4, 2)
+        road-input matrix: the generalised force per metre of road under the
+        left (column 0) and right (column 1) wheel [N/m].
+    """
+
+    M: NDArray[np.float64]
+    C: NDArray[np.float64]
+    K_s: NDArray[np.float64]
+    K: NDArray[np.float64]
+    F: NDArray[np.float64]
+
+
+def matrices(vehicle: VehicleParams) -> Matrices:
+    """Mass, damping and stiffness matrices of ``vehicle`` (eqs. 1-4)."""
+    v = vehicle
+    J = np.array([[1.0, v.b1, -1.0, 0.0], [1.0, -v.b2, 0.0, -1.0]])
+    JtJ = J.T @ J
+    K_s = v.k * JtJ
+    K_s[1, 1] += v.kR
+    K = K_s.copy()
+    K[2, 2] += v.kt
+    K[3, 3] += v.kt
+    F = np.zeros((N_DOF, 2))
+    F[2, 0] = v.kt
+    F[3, 1] = v.kt
+    M = np.diag([v.m, v.Ix, v.m1, v.m2])
+    return Matrices(M=M, C=v.c * JtJ, K_s=K_s, K=K, F=F)
+
+
+@dataclass(frozen=True)
+class ModeSystems:
+    """First-order systems ``w' = A w + b_sin sin(omega t) + b_const`` per contact mode.
+
+    Attributes
+    ----------
+    A : ndarray, shape (4, 8, 8)
+        state matrix of each mode [1/s, 1/s^2].
+    b_sin : ndarray, shape (4, 8)
+        amplitude of the harmonic road forcing [m/s^2, rad/s^2]; zero for a
+        wheel in the air.
+    b_const : ndarray, shape (4, 8)
+        constant forcing: ``-W_i / m_i`` on the acceleration of an airborne
+        wheel, else zero [m/s^2].
+    """
+
+    A: NDArray[np.float64]
+    b_sin: NDArray[np.float64]
+    b_const: NDArray[np.float64]
+
+
+def mode_systems(vehicle: VehicleParams, y01: float, y02: float) -> ModeSystems:
+    """The four contact modes' linear systems for road amplitudes ``y01, y02`` [m]."""
+    mats = matrices(vehicle)
+    Minv = np.diag(1.0 / np.diag(mats.M))
+    loads = vehicle.static_loads
+    amplitudes = (y01, y02)
+    A = np.zeros((4, 8, 8))
+    b_sin = np.zeros((4, 8))
+    b_const = np.zeros((4, 8))
+    for mode in range(4):
+        K = mats.K_s.copy()
+        f_sin = np.zeros(N_DOF)
+        f_const = np.zeros(N_DOF)
+        for wheel in range(2):
+            dof = 2 + wheel
+            if wheel_airborne(mode, wheel):
+                f_const[dof] = -loads[wheel]
+            else:
+                K[dof, dof] += vehicle.kt
+                f_sin[dof] = vehicle.kt * amplitudes[wheel]
+        A[mode, :4, 4:] = np.eye(4)
+        A[mode, 4:, :4] = -Minv @ K
+        A[mode, 4:, 4:] = -Minv @ mats.C
+        b_sin[mode, 4:] = Minv @ f_sin
+        b_const[mode, 4:] = Minv @ f_const
+    return ModeSystems(A=A, b_sin=b_sin, b_const=b_const)
+
+
+def natural_frequencies(vehicle: VehicleParams) -> NDArray[np.float64]:
+    """Undamped natural frequencies with both tyres on the road [rad/s], ascending.
+
+    The generalised symmetric eigenproblem ``K v = w^2 M v`` (scipy ``eigh``).
+    """
+    mats = matrices(vehicle)
+    w2 = scipy.linalg.eigh(mats.K, mats.M, eigvals_only=True)
+    return np.sqrt(np.clip(w2, 0.0, None))
+
+
+def fastest_rate(systems: ModeSystems) -> float:
+    """Largest eigenvalue modulus of any mode's ``A`` [rad/s].
+
+    It sets the event-detection step: no mode oscillates faster than this.
+    """
+    return float(max(np.abs(np.linalg.eigvals(a)).max() for a in systems.A))

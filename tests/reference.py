@@ -1,0 +1,93 @@
+"""Independent oracle: eqs. 1-12 of the paper integrated by scipy's DOP853.
+
+Written from the paper's equations term by term -- it shares no code with
+``halfcar.model`` or the exact solver -- and switched between contact modes by
+``solve_ivp`` terminal events with a restart in each new mode.  Tight
+tolerances make it accurate to ~1e-10; it is slow, which is why it lives here.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+RTOL = 1e-12
+ATOL = 1e-14
+
+
+@dataclass(frozen=True)
+class Reference:
+    t: np.ndarray  # (n,)
+    y: np.ndarray  # (n, 8): x, phi, x1, x2 and rates
+    events: list  # (t, wheel 1|2, "lift-off"|"touch-down")
+
+
+def rhs_factory(v, y01, y02, omega, airborne):
+    m, Ix, m1, m2, b1, b2 = v.m, v.Ix, v.m1, v.m2, v.b1, v.b2
+    k, c, kt, kR, g = v.k, v.c, v.kt, v.kR, v.g
+    b = b1 + b2
+    W1 = (m1 + b2 / b * m) * g
+    W2 = (m2 + m * b1 / b) * g
+
+    def rhs(t, s):
+        x, phi, x1, x2, xd, phid, x1d, x2d = s
+        xr1 = y01 * np.sin(omega * t)
+        xr2 = y02 * np.sin(omega * t)
+        d1 = x - x1 + b1 * phi
+        d2 = x - x2 - b2 * phi
+        d1d = xd - x1d + b1 * phid
+        d2d = xd - x2d - b2 * phid
+        # eq. 1 and eq. 2
+        xdd = -(c * d1d + c * d2d + k * d1 + k * d2) / m
+        phidd = -(b1 * c * d1d - b2 * c * d2d + b1 * k * d1 - b2 * k * d2 + kR * phi) / Ix
+        # eqs. 3-4 (contact) or 5-6 (airborne)
+        tyre1 = W1 if airborne[0] else kt * (x1 - xr1)
+        tyre2 = W2 if airborne[1] else kt * (x2 - xr2)
+        x1dd = (c * d1d + k * d1 - tyre1) / m1
+        x2dd = (c * d2d + k * d2 - tyre2) / m2
+        return [xd, phid, x1d, x2d, xdd, phidd, x1dd, x2dd]
+
+    return rhs, (W1 / kt, W2 / kt)
+
+
+def reference(v, y01, y02, omega, t_end, samples, y_init=None, method="DOP853",
+              rtol=RTOL, atol=ATOL):
+    """Reference time response at ``samples`` equally spaced times on [0, t_end]."""
+    t_eval = np.linspace(0.0, t_end, samples)
+    airborne = [False, False]
+    state = np.zeros(8) if y_init is None else np.asarray(y_init, float)
+    t0 = 0.0
+    ts, ys, events = [], [], []
+    while True:
+        rhs, xT = rhs_factory(v, y01, y02, omega, tuple(airborne))
+
+        def gap_event(i):
+            amp = (y01, y02)[i]
+
+            def ev(t, s):
+                return s[2 + i] - amp * np.sin(omega * t) - xT[i]
+
+            ev.terminal = True
+            ev.direction = -1.0 if airborne[i] else 1.0
+            return ev
+
+        mask = t_eval >= t0 if t0 == 0.0 else t_eval > t0
+        sol = solve_ivp(rhs, (t0, t_end), state, method=method, rtol=rtol, atol=atol,
+                        t_eval=t_eval[mask], events=[gap_event(0), gap_event(1)])
+        if len(sol.t):
+            ts.append(sol.t)
+            ys.append(np.asarray(sol.y).T)
+        if sol.status != 1:
+            break
+        # earliest terminal event
+        te, wheel = min((sol.t_events[i][0], i) for i in range(2) if len(sol.t_events[i]))
+        ye = sol.y_events[wheel][0]
+        kind = "touch-down" if airborne[wheel] else "lift-off"
+        events.append((te, wheel + 1, kind))
+        airborne[wheel] = not airborne[wheel]
+        t0, state = te, ye
+    t = np.concatenate(ts)
+    y = np.concatenate(ys)
+    return Reference(t=t, y=y, events=events)
