@@ -1,1 +1,65 @@
-"""halfcar: exact lift-off dynamics of the roll-plane half-car."""
+"""halfcar: exact lift-off dynamics of the roll-plane half-car.
+
+The 4-DOF half-car of Quy et al. (2025) -- body bounce ``x``, roll ``phi``,
+wheel hop ``x1, x2`` -- on a harmonic road, with tyres that leave the road
+when they extend past their static compression.  Inside each contact mode
+the motion is propagated exactly (matrix exponentials) and every lift-off
+and touch-down is located to 1e-12 s.
+
+>>> import halfcar
+>>> resp = halfcar.simulate(halfcar.TABLE1, halfcar.Road.equal(0.1, 20.0), t_end=5.0)
+>>> resp.lift_offs(1) > 0
+True
+"""
+
+from .analysis import (
+    WAVELENGTHS,
+    LinearResponse,
+    OnsetResult,
+    Resonances,
+    SpeedBands,
+    SweepResult,
+    frequency_grid,
+    liftoff_onset,
+    linear_response,
+    resonances,
+    speed_bands,
+    sweep,
+    vehicle_speed,
+)
+from .model import COORDINATES, MODES, matrices, mode_systems, natural_frequencies
+from .params import TABLE1, TRACK_WIDTH, Road, VehicleParams
+from .solver import BudgetError, Event, SolverOptions, TimeResponse, simulate
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "COORDINATES",
+    "MODES",
+    "TABLE1",
+    "TRACK_WIDTH",
+    "WAVELENGTHS",
+    "BudgetError",
+    "Event",
+    "LinearResponse",
+    "OnsetResult",
+    "Resonances",
+    "Road",
+    "SolverOptions",
+    "SpeedBands",
+    "SweepResult",
+    "TimeResponse",
+    "VehicleParams",
+    "__version__",
+    "frequency_grid",
+    "liftoff_onset",
+    "linear_response",
+    "matrices",
+    "mode_systems",
+    "natural_frequencies",
+    "resonances",
+    "simulate",
+    "speed_bands",
+    "sweep",
+    "vehicle_speed",
+]

@@ -26,28 +26,32 @@ from .params import VehicleParams, check_int, check_real
 from .solver import DEFAULT_OPTIONS, MAX_T_END, SolverOptions, steady_peaks
 
 __all__ = [
-    "WAVELENGTHS",
     "MAX_POINTS",
-    "frequency_grid",
+    "WAVELENGTHS",
     "LinearResponse",
-    "linear_response",
-    "SweepResult",
-    "sweep",
     "OnsetResult",
-    "liftoff_onset",
-    "vehicle_speed",
     "Resonances",
+    "SpeedBands",
+    "SweepResult",
+    "frequency_grid",
+    "liftoff_onset",
+    "linear_response",
     "resonances",
+    "speed_bands",
+    "sweep",
+    "vehicle_speed",
 ]
 
 #: Road wavelengths of eq. 14 [m].
 WAVELENGTHS = (1.0, 2.0, 4.0, 6.0, 8.0, 16.0, 20.0)
 #: Most frequencies in one sweep or curve.
 MAX_POINTS = 100_000
-_OMEGA_BOX = (0.0, False, 1e4, "rad/s")
+_OMEGA_BOX = (0.0, False, 1e4, True, "rad/s")
 
 
-def frequency_grid(omega_min: float = 1.0, omega_max: float = 100.0, points: int = 400) -> NDArray[np.float64]:
+def frequency_grid(
+    omega_min: float = 1.0, omega_max: float = 100.0, points: int = 400
+) -> NDArray[np.float64]:
     """Validated, equally spaced road frequencies [rad/s].
 
     Raises
@@ -102,7 +106,9 @@ class LinearResponse:
         return np.abs(self.X)
 
 
-def linear_response(vehicle: VehicleParams, omega: ArrayLike, y01: float = 1.0, y02: float = 1.0) -> LinearResponse:
+def linear_response(
+    vehicle: VehicleParams, omega: ArrayLike, y01: float = 1.0, y02: float = 1.0
+) -> LinearResponse:
     """Exact linear steady state ``(K - omega^2 M + i omega C) X = F y`` (both tyres down).
 
     Parameters
@@ -114,8 +120,8 @@ def linear_response(vehicle: VehicleParams, omega: ArrayLike, y01: float = 1.0, 
         road amplitudes [m]; the default 1 gives the transfer functions per metre.
     """
     omegas = _as_omegas(omega)
-    y01 = check_real("y01", y01, (0.0, True, 1e3, "m"))
-    y02 = check_real("y02", y02, (0.0, True, 1e3, "m"))
+    y01 = check_real("y01", y01, (0.0, True, 1e3, True, "m"))
+    y02 = check_real("y02", y02, (0.0, True, 1e3, True, "m"))
     mats = matrices(vehicle)
     w = omegas[:, None, None]
     dynamic = mats.K[None] - w**2 * mats.M[None] + 1j * w * mats.C[None]
@@ -236,8 +242,8 @@ def sweep(
     y01 = check_real("y01", y01)
     y02 = y01 if y02 is None else check_real("y02", y02)
     omegas = frequency_grid() if omega is None else _as_omegas(omega)
-    t_min = check_real("t_min", t_min, (0.0, False, MAX_T_END, "s"))
-    periods = check_real("periods", periods, (0.0, False, 1e6, "-"))
+    t_min = check_real("t_min", t_min, (0.0, False, MAX_T_END, True, "s"))
+    periods = check_real("periods", periods, (0.0, False, 1e6, True, "-"))
     start = time.perf_counter()
     t_end = np.maximum(t_min, periods * 2.0 * np.pi / omegas)
     if t_end.max() > MAX_T_END:
@@ -302,7 +308,7 @@ def liftoff_onset(vehicle: VehicleParams, omega: ArrayLike) -> OnsetResult:
 
 
 def vehicle_speed(omega: ArrayLike, wavelength: ArrayLike) -> NDArray[np.float64]:
-    """Eq. 13: the speed ``v = 3.6 T omega / (2 pi)`` [km/h] at which a road of wavelength ``T`` [m] excites ``omega`` [rad/s].
+    """Eq. 13: speed ``v = 3.6 T omega / (2 pi)`` [km/h] at which wavelength ``T`` [m] excites ``omega``.
 
     Broadcasts ``omega`` against ``wavelength``.
     """
@@ -367,3 +373,77 @@ def resonances(
     speeds = vehicle_speed(body_peaks[:, None], T[None, :]) if body_peaks.size else np.zeros((0, T.size))
     return Resonances(natural=natural_frequencies(vehicle), body_peaks=body_peaks,
                       body_peak_ratio=np.array(ratios), wavelengths=T, speeds=speeds)
+
+
+@dataclass(frozen=True)
+class SpeedBands:
+    """Frequency bands where a response ratio exceeds a threshold, and their speeds.
+
+    Attributes
+    ----------
+    threshold : float
+        the response ratio that must not be exceeded [-].
+    omega : ndarray, shape (k, 2)
+        [start, end] of each band [rad/s]; crossings interpolated linearly.
+    wavelengths : ndarray, shape (w,)
+        road wavelengths [m].
+    speeds : ndarray, shape (w, k, 2)
+        eq. 13 speed range of each band on each wavelength [km/h].
+    """
+
+    threshold: float
+    omega: NDArray[np.float64]
+    wavelengths: NDArray[np.float64]
+    speeds: NDArray[np.float64]
+
+    def rows(self) -> list[tuple[float, float, float]]:
+        """``(wavelength [m], v_from [km/h], v_to [km/h])`` for every band, by wavelength."""
+        return [(float(T), float(lo), float(hi))
+                for T, bands in zip(self.wavelengths, self.speeds, strict=True) for lo, hi in bands]
+
+
+def speed_bands(
+    omega: ArrayLike,
+    ratio: ArrayLike,
+    threshold: float,
+    wavelengths: ArrayLike = WAVELENGTHS,
+) -> SpeedBands:
+    """Bands of ``omega`` where ``ratio(omega) > threshold``, as speeds on each wavelength.
+
+    Parameters
+    ----------
+    omega : array_like, shape (n,)
+        increasing road frequencies [rad/s].
+    ratio : array_like, shape (n,)
+        a response ratio on that grid, e.g. ``|x| / y0`` [-].
+    threshold : float
+        the ratio not to exceed [-], > 0.
+    wavelengths : array_like
+        road wavelengths [m].
+    """
+    w = _as_omegas(omega)
+    r = np.asarray(ratio, dtype=float)
+    if r.shape != w.shape or not np.all(np.isfinite(r)):
+        raise ValueError("`ratio` must be finite and have the shape of `omega`")
+    if np.any(np.diff(w) <= 0):
+        raise ValueError("`omega` must be strictly increasing")
+    threshold = check_real("threshold", threshold, (0.0, False, 1e6, True, "-"))
+    above = r > threshold
+    bands = []
+    i = 0
+    n = len(w)
+    while i < n:
+        if not above[i]:
+            i += 1
+            continue
+        j = i
+        while j + 1 < n and above[j + 1]:
+            j += 1
+        lo = w[i] if i == 0 else np.interp(threshold, [r[i - 1], r[i]], [w[i - 1], w[i]])
+        hi = w[j] if j == n - 1 else np.interp(threshold, [r[j + 1], r[j]], [w[j + 1], w[j]])
+        bands.append((lo, hi))
+        i = j + 1
+    band_arr = np.array(bands, dtype=float).reshape(-1, 2)
+    T = np.atleast_1d(np.asarray(wavelengths, dtype=float))
+    speeds = 3.6 * T[:, None, None] * band_arr[None] / (2.0 * math.pi)
+    return SpeedBands(threshold=threshold, omega=band_arr, wavelengths=T, speeds=speeds)

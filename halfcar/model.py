@@ -28,17 +28,17 @@ from numpy.typing import NDArray
 from .params import VehicleParams
 
 __all__ = [
+    "COORDINATES",
     "MODES",
     "N_DOF",
-    "COORDINATES",
-    "mode_index",
-    "wheel_airborne",
     "Matrices",
-    "matrices",
     "ModeSystems",
+    "fastest_rate",
+    "matrices",
+    "mode_index",
     "mode_systems",
     "natural_frequencies",
-    "fastest_rate",
+    "wheel_airborne",
 ]
 
 #: Generalised coordinates, in state order.

@@ -17,43 +17,43 @@ from dataclasses import dataclass, fields, replace
 from numbers import Integral, Real
 
 __all__ = [
-    "TRACK_WIDTH",
-    "VehicleParams",
-    "Road",
-    "TABLE1",
     "FIELD_LIMITS",
-    "check_real",
+    "TABLE1",
+    "TRACK_WIDTH",
+    "Road",
+    "VehicleParams",
     "check_int",
+    "check_real",
 ]
 
 #: Default track width b = b1 + b2 of Table 1 [m].
 TRACK_WIDTH = 1.45
 
-#: Physical box of every validated field: (lower, lower_inclusive, upper, unit).
+#: Physical box of every validated field: (lower, lower_inclusive, upper, upper_inclusive, unit).
 #: The upper bounds are far beyond any road vehicle; they exist so that no
 #: accepted input can overflow the numerics or the step budget silently.
-FIELD_LIMITS: dict[str, tuple[float, bool, float, str]] = {
-    "m": (0.0, False, 1e5, "kg"),
-    "Ix": (0.0, False, 1e5, "kg m^2"),
-    "m1": (0.0, False, 1e4, "kg"),
-    "m2": (0.0, False, 1e4, "kg"),
-    "b1": (0.0, False, 10.0, "m"),
-    "b2": (0.0, False, 10.0, "m"),
-    "k": (0.0, False, 1e8, "N/m"),
-    "c": (0.0, True, 1e7, "N s/m"),
-    "kt": (0.0, False, 1e9, "N/m"),
-    "kR": (0.0, True, 1e8, "N m/rad"),
-    "g": (0.0, False, 100.0, "m/s^2"),
-    "y0": (0.0, True, 1.0, "m"),
-    "y01": (0.0, True, 1.0, "m"),
-    "y02": (0.0, True, 1.0, "m"),
-    "omega": (0.0, False, 1e4, "rad/s"),
-    "p": (0.0, False, 1.0, "-"),
-    "b": (0.0, False, 20.0, "m"),
+FIELD_LIMITS: dict[str, tuple[float, bool, float, bool, str]] = {
+    "m": (0.0, False, 1e5, True, "kg"),
+    "Ix": (0.0, False, 1e5, True, "kg m^2"),
+    "m1": (0.0, False, 1e4, True, "kg"),
+    "m2": (0.0, False, 1e4, True, "kg"),
+    "b1": (0.0, False, 10.0, True, "m"),
+    "b2": (0.0, False, 10.0, True, "m"),
+    "k": (0.0, False, 1e8, True, "N/m"),
+    "c": (0.0, True, 1e7, True, "N s/m"),
+    "kt": (0.0, False, 1e9, True, "N/m"),
+    "kR": (0.0, True, 1e8, True, "N m/rad"),
+    "g": (0.0, False, 100.0, True, "m/s^2"),
+    "y0": (0.0, True, 1.0, True, "m"),
+    "y01": (0.0, True, 1.0, True, "m"),
+    "y02": (0.0, True, 1.0, True, "m"),
+    "omega": (0.0, False, 1e4, True, "rad/s"),
+    "p": (0.0, False, 1.0, False, "-"),
+    "b": (0.0, False, 20.0, True, "m"),
 }
 
 
-def check_real(name: str, value: object, limits: tuple[float, bool, float, str] | None = None) -> float:
+def check_real(name: str, value: object, limits: tuple[float, bool, float, bool, str] | None = None) -> float:
     """Validate one scalar against its box and return it as float.
 
     Parameters
@@ -63,7 +63,7 @@ def check_real(name: str, value: object, limits: tuple[float, bool, float, str] 
         unless ``limits`` is given.
     value : object
         The candidate value; ``bool`` and non-real types are refused.
-    limits : tuple (lower, lower_inclusive, upper, unit), optional
+    limits : tuple (lower, lower_inclusive, upper, upper_inclusive, unit), optional
         The box, for parameters that are not fields.
 
     Returns
@@ -79,15 +79,17 @@ def check_real(name: str, value: object, limits: tuple[float, bool, float, str] 
     if isinstance(value, bool) or not isinstance(value, Real):
         raise ValueError(f"`{name}` must be a real number, got {value!r}")
     v = float(value)
-    lo, lo_inclusive, hi, unit = FIELD_LIMITS[name] if limits is None else limits
+    lo, lo_inclusive, hi, hi_inclusive, unit = FIELD_LIMITS[name] if limits is None else limits
     if not math.isfinite(v):
         raise ValueError(f"`{name}` must be finite, got {v!r}")
     if lo_inclusive and v < lo:
         raise ValueError(f"`{name}` must be >= {lo:g} [{unit}], got {v!r}")
     if not lo_inclusive and v <= lo:
         raise ValueError(f"`{name}` must be > {lo:g} [{unit}], got {v!r}")
-    if v > hi:
+    if hi_inclusive and v > hi:
         raise ValueError(f"`{name}` must be <= {hi:g} [{unit}], got {v!r}")
+    if not hi_inclusive and v >= hi:
+        raise ValueError(f"`{name}` must be < {hi:g} [{unit}], got {v!r}")
     return v
 
 
@@ -169,8 +171,6 @@ class VehicleParams:
             any other field of :class:`VehicleParams`.
         """
         p = check_real("p", p)
-        if p >= 1.0:
-            raise ValueError(f"`p` must be < 1 [-], got {p!r}")
         b = check_real("b", b)
         return cls(b1=p * b, b2=(1.0 - p) * b, **kwargs)
 

@@ -12,10 +12,9 @@ Public entry points: :func:`simulate` (one road, one time response) and
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
-
-import functools
 
 import numba
 import numpy as np
@@ -28,18 +27,18 @@ from .model import ModeSystems, fastest_rate, mode_systems
 from .params import Road, VehicleParams, check_int, check_real
 
 __all__ = [
-    "SolverOptions",
     "DEFAULT_OPTIONS",
-    "BudgetError",
-    "Event",
-    "TimeResponse",
-    "PeakResponse",
-    "simulate",
-    "steady_peaks",
     "INDICATOR_LEFT",
     "INDICATOR_RIGHT",
-    "MAX_T_END",
     "MAX_SAMPLES",
+    "MAX_T_END",
+    "BudgetError",
+    "Event",
+    "PeakResponse",
+    "SolverOptions",
+    "TimeResponse",
+    "simulate",
+    "steady_peaks",
 ]
 
 #: Indicator values of eqs. 11-12 while a wheel is in the air.
@@ -175,7 +174,7 @@ class TimeResponse:
     @property
     def indicators(self) -> NDArray[np.float64]:
         """Indicators ``I1 in {0, 0.05}``, ``I2 in {0, -0.05}`` (eqs. 11-12), shape (n, 2)."""
-        return self.airborne * np.array([INDICATOR_LEFT, INDICATOR_RIGHT])
+        return np.where(self.airborne, np.array([INDICATOR_LEFT, INDICATOR_RIGHT]), 0.0)
 
     def lift_offs(self, wheel: int) -> int:
         """Number of lift-offs of ``wheel`` (1 = left, 2 = right)."""
@@ -343,7 +342,7 @@ def simulate(
     BudgetError
         the run would exceed ``options.max_steps`` or ``options.max_events``.
     """
-    t_end = check_real("t_end", t_end, (0.0, False, MAX_T_END, "s"))
+    t_end = check_real("t_end", t_end, (0.0, False, MAX_T_END, True, "s"))
     samples = check_int("samples", samples, 2, MAX_SAMPLES)
     _check_initial(initial)
 

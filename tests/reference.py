@@ -63,7 +63,7 @@ def reference(v, y01, y02, omega, t_end, samples, y_init=None, method="DOP853",
     while True:
         rhs, xT = rhs_factory(v, y01, y02, omega, tuple(airborne))
 
-        def gap_event(i):
+        def gap_event(i, xT=xT):
             amp = (y01, y02)[i]
 
             def ev(t, s):

@@ -1,0 +1,253 @@
+"""Command line: ``python -m halfcar {simulate,sweep,onset,speed} ...`` (SI units).
+
+Every number goes through the same validated parameter classes as the
+Python API.  Bad input ends with exit status 2 and one line on stderr that
+names the parameter; results go to stdout as CSV (default) or JSON.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Callable, Sequence
+from typing import NoReturn, TextIO
+
+import numpy as np
+
+from . import __version__
+from .analysis import WAVELENGTHS, frequency_grid, liftoff_onset, sweep, vehicle_speed
+from .params import TRACK_WIDTH, Road, VehicleParams, check_real
+from .solver import simulate
+
+EXIT_USAGE = 2
+
+_VEHICLE_FLAGS = (
+    ("m", "body mass [kg]"),
+    ("Ix", "body roll inertia [kg m^2]"),
+    ("m1", "left wheel mass [kg]"),
+    ("m2", "right wheel mass [kg]"),
+    ("k", "suspension stiffness [N/m]"),
+    ("c", "suspension damping [N s/m]"),
+    ("kt", "tyre stiffness [N/m]"),
+    ("kR", "anti-roll stiffness [N m/rad]"),
+    ("b1", "mass centre to left suspension [m]"),
+    ("b2", "mass centre to right suspension [m]"),
+    ("p", "mass-centre ratio b1/b [-] (with --b; instead of --b1/--b2)"),
+    ("b", f"track width [m] (with --p; default {TRACK_WIDTH})"),
+)
+
+UNITS = {
+    "t": "s", "x": "m", "phi": "rad", "x1": "m", "x2": "m",
+    "x_dot": "m/s", "phi_dot": "rad/s", "x1_dot": "m/s", "x2_dot": "m/s",
+    "xr1": "m", "xr2": "m", "I1": "-", "I2": "-",
+    "omega": "rad/s", "airborne1": "-", "airborne2": "-",
+    "y0_onset": "m", "first_wheel": "1=left, 2=right",
+    "wavelength": "m", "speed_kmh": "km/h",
+}
+for _name, _unit in (("x", "m"), ("phi", "rad"), ("x1", "m"), ("x2", "m")):
+    UNITS[f"{_name}_linear"] = _unit
+    UNITS[f"{_name}_separation"] = _unit
+
+
+class InputError(Exception):
+    """Bad command-line input: reported on one line, exit status 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> NoReturn:
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {message}\n")
+
+
+def _number(text: str) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+
+
+def _count(text: str) -> int:
+    try:
+        return int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+
+
+def _add_vehicle(parser: argparse.ArgumentParser) -> None:
+    group = parser.add_argument_group("vehicle (defaults: Table 1 of the paper)")
+    for name, help_text in _VEHICLE_FLAGS:
+        group.add_argument(f"--{name}", type=_number, metavar="X", help=help_text)
+
+
+def _add_amplitudes(group: argparse._ArgumentGroup) -> None:
+    g = group
+    g.add_argument("--y0", type=_number, metavar="M", help="road amplitude under both wheels [m]")
+    g.add_argument("--y01", type=_number, metavar="M", help="left road amplitude [m]")
+    g.add_argument("--y02", type=_number, metavar="M", help="right road amplitude [m]")
+
+
+def _add_format(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--format", choices=("csv", "json"), default="csv", help="output (default csv)")
+
+
+def _vehicle(args: argparse.Namespace) -> VehicleParams:
+    given = {name: getattr(args, name) for name, _ in _VEHICLE_FLAGS if getattr(args, name) is not None}
+    geometry = {key: given.pop(key) for key in ("b1", "b2", "p", "b") if key in given}
+    if ("p" in geometry or "b" in geometry) and ("b1" in geometry or "b2" in geometry):
+        raise InputError("give the geometry as --b1/--b2 or as --p/--b, not both")
+    if "b" in geometry and "p" not in geometry:
+        raise InputError("`b` needs `p`: give --p with --b")
+    if "p" in geometry:
+        return VehicleParams.from_ratio(geometry["p"], geometry.get("b", TRACK_WIDTH), **given)
+    return VehicleParams(**given, **geometry)
+
+
+def _amplitudes(args: argparse.Namespace, default: float) -> tuple[float, float]:
+    if args.y0 is not None and (args.y01 is not None or args.y02 is not None):
+        raise InputError("give --y0, or --y01/--y02, not both")
+    if args.y0 is not None:
+        y0 = check_real("y0", args.y0)
+        return y0, y0
+    y01 = check_real("y01", args.y01 if args.y01 is not None else default)
+    y02 = check_real("y02", args.y02 if args.y02 is not None else y01)
+    return y01, y02
+
+
+def _emit(columns: dict[str, np.ndarray], fmt: str, out: TextIO, extra: dict | None = None) -> None:
+    names = list(columns)
+    if fmt == "json":
+        payload: dict = {name: np.asarray(columns[name]).tolist() for name in names}
+        payload["units"] = {name: UNITS.get(name, "") for name in names}
+        payload.update(extra or {})
+        json.dump(payload, out, allow_nan=False)
+        out.write("\n")
+        return
+    out.write(",".join(names) + "\n")
+    data = np.column_stack([np.asarray(columns[n], dtype=float) for n in names])
+    is_int = [np.issubdtype(np.asarray(columns[n]).dtype, np.integer) for n in names]
+    for row in data:
+        out.write(",".join(str(int(v)) if i else repr(float(v)) for v, i in zip(row, is_int, strict=True)))
+        out.write("\n")
+
+
+def _cmd_simulate(args: argparse.Namespace, out: TextIO) -> None:
+    vehicle = _vehicle(args)
+    y01, y02 = _amplitudes(args, default=0.01)
+    road = Road(y01=y01, y02=y02, omega=args.omega)
+    resp = simulate(vehicle, road, t_end=args.t_end, samples=args.samples, initial=args.initial)
+    extra = {
+        "events": [{"t": e.t, "wheel": e.wheel, "kind": e.kind} for e in resp.events],
+        "n_steps": resp.n_steps,
+    }
+    _emit(resp.columns(), args.format, out, extra)
+
+
+def _cmd_sweep(args: argparse.Namespace, out: TextIO) -> None:
+    vehicle = _vehicle(args)
+    y01, y02 = _amplitudes(args, default=0.1)
+    grid = frequency_grid(args.omega_min, args.omega_max, args.points)
+    result = sweep(vehicle, y01, y02, grid, t_min=args.t_min, periods=args.periods, initial=args.initial)
+    extra = {
+        "compute_seconds": result.compute_seconds,
+        "separation_omega": result.separation_omega,
+        "y01": y01,
+        "y02": y02,
+    }
+    _emit(result.columns(), args.format, out, extra)
+
+
+def _cmd_onset(args: argparse.Namespace, out: TextIO) -> None:
+    vehicle = _vehicle(args)
+    grid = frequency_grid(args.omega_min, args.omega_max, args.points)
+    onset = liftoff_onset(vehicle, grid)
+    _emit(onset.columns(), args.format, out)
+
+
+def _cmd_speed(args: argparse.Namespace, out: TextIO) -> None:
+    omega = check_real("omega", args.omega)
+    wavelengths = args.wavelength or list(WAVELENGTHS)
+    T = np.array([check_real("wavelength", w, (0.0, False, 1e4, True, "m")) for w in wavelengths])
+    _emit({"wavelength": T, "speed_kmh": vehicle_speed(omega, T)}, args.format, out)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The ``python -m halfcar`` argument parser."""
+    parser = _Parser(
+        prog="halfcar",
+        description="Exact lift-off dynamics of the roll-plane half-car (SI units throughout).",
+    )
+    parser.add_argument("--version", action="version", version=f"halfcar {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    sim = sub.add_parser("simulate", help="time response on a harmonic road",
+                         description="Time response from static equilibrium at rest; "
+                                     "columns t,x,phi,x1,x2,x_dot,phi_dot,x1_dot,x2_dot,xr1,xr2,I1,I2.")
+    _add_vehicle(sim)
+    road = sim.add_argument_group("road (default y0 = 0.01 m, omega = 8 rad/s: Fig. 2)")
+    _add_amplitudes(road)
+    road.add_argument("--omega", type=_number, default=8.0, metavar="W", help="road frequency [rad/s]")
+    sim.add_argument("--t-end", type=_number, default=5.0, metavar="S", help="duration [s] (default 5)")
+    sim.add_argument("--samples", type=_count, default=2001, metavar="N",
+                     help="samples, equally spaced on [0, t_end] (default 2001)")
+    sim.add_argument("--initial", choices=("rest", "steady"), default="rest",
+                     help="start at rest (paper) or on the linear steady orbit")
+    _add_format(sim)
+    sim.set_defaults(run=_cmd_simulate)
+
+    swp = sub.add_parser("sweep", help="frequency response with and without separation",
+                         description="Peak |q| over the second half of each run, linear and with "
+                                     "separation, amplitudes in m or rad; airborne fractions.")
+    _add_vehicle(swp)
+    _add_amplitudes(swp.add_argument_group("road amplitude (default y0 = 0.1 m)"))
+    _add_grid(swp)
+    swp.add_argument("--t-min", type=_number, default=6.0, metavar="S", help="shortest run [s] (default 6)")
+    swp.add_argument("--periods", type=_number, default=20.0, metavar="N",
+                     help="road periods per run at least (default 20)")
+    swp.add_argument("--initial", choices=("rest", "steady"), default="rest",
+                     help="start at rest (paper) or on the linear steady orbit")
+    _add_format(swp)
+    swp.set_defaults(run=_cmd_sweep)
+
+    ons = sub.add_parser("onset", help="road amplitude at which a wheel starts to leave the road",
+                         description="Linear steady-state lift-off onset y0*(omega) = min_i x_Ti/|H_i - 1|.")
+    _add_vehicle(ons)
+    _add_grid(ons)
+    _add_format(ons)
+    ons.set_defaults(run=_cmd_onset)
+
+    spd = sub.add_parser("speed", help="vehicle speed that excites a frequency (eq. 13)")
+    spd.add_argument("--omega", type=_number, required=True, metavar="W", help="road frequency [rad/s]")
+    spd.add_argument("--wavelength", type=_number, action="append", metavar="T",
+                     help="road wavelength [m]; repeat for several (default: eq. 14)")
+    _add_format(spd)
+    spd.set_defaults(run=_cmd_speed)
+    return parser
+
+
+def _add_grid(parser: argparse.ArgumentParser) -> None:
+    grid = parser.add_argument_group("frequency grid")
+    grid.add_argument("--omega-min", type=_number, default=1.0, metavar="W", help="[rad/s] (default 1)")
+    grid.add_argument("--omega-max", type=_number, default=100.0, metavar="W", help="[rad/s] (default 100)")
+    grid.add_argument("--points", type=_count, default=400, metavar="N", help="frequencies (default 400)")
+
+
+def main(argv: Sequence[str] | None = None, out: TextIO | None = None) -> int:
+    """Run the command line; returns the exit status."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    out = sys.stdout if out is None else out
+    run: Callable[[argparse.Namespace, TextIO], None] = args.run
+    try:
+        run(args, out)
+    except (ValueError, InputError) as exc:  # validation, budgets (BudgetError is a ValueError)
+        message = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        print(f"halfcar {args.command}: error: {message}", file=sys.stderr)
+        return EXIT_USAGE
+    except BrokenPipeError:  # e.g. piped into `head`
+        sys.stderr.close()
+        return 0
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
