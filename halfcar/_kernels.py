@@ -36,6 +36,9 @@ from numba import njit, prange
 #: Absolute tolerance on located event and extremum times [s].
 ROOT_TOL = 1e-12
 
+#: Full steps between exact evaluations of the forcing phase.
+RESYNC = 32
+
 STATUS_OK = 0
 STATUS_EVENT_BUDGET = 1
 
@@ -71,13 +74,12 @@ def _harmonic_into(XR, XI, mode, sn, cs, out):
 
 
 @njit(cache=True, inline="always")
-def _rates(A, bs, bc, mode, w, sn, out):
-    """out = w' = A w + b_sin sin(wt) + b_const in ``mode``."""
-    for i in range(8):
-        s = bs[mode, i] * sn + bc[mode, i]
-        for j in range(8):
-            s += A[mode, i, j] * w[j]
-        out[i] = s
+def _acceleration(A, bs, bc, mode, w, sn, row):
+    """Row ``row`` of w' = A w + b_sin sin(wt) + b_const in ``mode``."""
+    s = bs[mode, row] * sn + bc[mode, row]
+    for j in range(8):
+        s += A[mode, row, j] * w[j]
+    return s
 
 
 @njit(cache=True, inline="always")
@@ -130,14 +132,14 @@ def _evaluate(coef, nt, s, alpha, beta, omega, t0, const):
 
 
 @njit(cache=True, inline="always")
-def _bracket_root(coef, nt, alpha, beta, omega, t0, const, order, a, b, a_negative):
+def _bracket_root(coef, nt, alpha, beta, omega, t0, const, order, a, b, a_negative, x0):
     """Root of the function (order 0) or of its derivative (order 1) in [a, b].
 
     The sign at ``a`` is ``a_negative``; the opposite sign holds at ``b``.
-    Safeguarded Newton; returns the bracket end on ``b``'s side of the root,
-    at most ``ROOT_TOL`` from it.
+    Newton from ``x0``, safeguarded by bisection; returns the bracket end on
+    ``b``'s side of the root, at most ``ROOT_TOL`` from it.
     """
-    x = 0.5 * (a + b)
+    x = x0 if a < x0 < b else 0.5 * (a + b)
     for _ in range(200):
         val, d1, d2 = _evaluate(coef, nt, x, alpha, beta, omega, t0, const)
         if order == 0:
@@ -194,25 +196,38 @@ def _quintic_extremum(p0, v0, a0, p1, v1, a1, tau):
 
 
 @njit(cache=True, inline="always")
-def _gap_crossing(wheel, mode, A, bc, Apow, nt, XR, XI, y0, xT, omega,
-                  t0, tau, e0, w0, w1, sn0, cs0, sn1, cs1, f0, coef):
-    """Time after t0 of the first contact switch of ``wheel`` in [0, tau], or -1."""
+def _may_switch(airborne, g1, gd0, gd1):
+    """Cheap test on the step ends: 1 if the gap crossed zero, 2 if it turned back, else 0.
+
+    In contact the gap is negative: it crossed if it ends >= 0, and it may
+    have crossed and come back if it rose then fell.  In the air, mirrored.
+    """
+    if airborne == 0:
+        if g1 >= 0.0:
+            return 1
+        if gd0 > 0.0 and gd1 < 0.0:
+            return 2
+    else:
+        if g1 < 0.0:
+            return 1
+        if gd0 < 0.0 and gd1 > 0.0:
+            return 2
+    return 0
+
+
+@njit(cache=True, inline="always")
+def _locate_switch(wheel, mode, crossed, A, bc, Apow, nt, XR, XI, y0, xT, omega, t0, tau, e0, f0, coef,
+                   g0, g1, gd0, gd1):
+    """Time after t0 of the first contact switch of ``wheel`` in [0, tau], or -1.
+
+    Called only when :func:`_may_switch` flagged the step; ``g0, g1, gd0, gd1``
+    are the gap and its rate at the step ends (for the initial guesses).
+    """
     row = 2 + wheel
     airborne = (mode >> wheel) & 1
-    g1 = w1[row] - y0[wheel] * sn1 - xT[wheel]
-    gd0 = w0[row + 4] - y0[wheel] * omega * cs0
-    gd1 = w1[row + 4] - y0[wheel] * omega * cs1
     alpha = XR[mode, row] - y0[wheel]
     beta = XI[mode, row]
     const = -xT[wheel]
-    if airborne == 0:
-        crossed = g1 >= 0.0
-        turning = gd0 > 0.0 and gd1 < 0.0
-    else:
-        crossed = g1 < 0.0
-        turning = gd0 < 0.0 and gd1 > 0.0
-    if not (crossed or turning):
-        return -1.0
     _flow_rate(A, bc, mode, e0, f0)
     _coefficients(Apow, mode, nt, row, e0, f0, coef)
     # In contact the gap starts negative; in the air it starts non-negative.
@@ -221,17 +236,20 @@ def _gap_crossing(wheel, mode, A, bc, Apow, nt, XR, XI, y0, xT, omega,
     if not crossed:
         # The gap turns inside the step: does its extremum cross zero?
         end = _bracket_root(coef, nt, alpha, beta, omega, t0, const, 1,
-                            0.0, tau, not start_negative)
+                            0.0, tau, not start_negative, tau * gd0 / (gd0 - gd1))
         gm, _, _ = _evaluate(coef, nt, end, alpha, beta, omega, t0, const)
         if (gm < 0.0) == start_negative:
             return -1.0
+        guess = 0.5 * end
+    else:
+        guess = tau * g0 / (g0 - g1) if g0 != g1 else 0.5 * tau
     return _bracket_root(coef, nt, alpha, beta, omega, t0, const, 0,
-                         0.0, end, start_negative)
+                         0.0, end, start_negative, guess)
 
 
 @njit(cache=True)
 def run(omega, A, bs, bc, E, cE, level, h, nt, Apow, XR, XI, y0, xT, w_init,
-        t_end, t_window, stops, record, rec_w, rec_mode, ev_t, ev_wheel, ev_kind,
+        t_end, t_window, stops, record, rec_w, rec_mode, ev_t, ev_wheel, ev_kind, ev_w,
         max_events, peaks, air, info):
     """Simulate one road frequency from ``w_init`` at t = 0 to ``stops[-1]``.
 
@@ -248,8 +266,8 @@ def run(omega, A, bs, bc, E, cE, level, h, nt, Apow, XR, XI, y0, xT, w_init,
     t_end, t_window : end of the run, start of the statistics window [s].
     stops : increasing times at which the state is recorded; last = t_end.
     record : whether to fill ``rec_w`` (len(stops)+1, 8) and ``rec_mode``.
-    ev_t, ev_wheel, ev_kind : event log (time, 0/1, +1 lift-off / -1 touch-down),
-        filled up to its length.
+    ev_t, ev_wheel, ev_kind, ev_w : event log (time, 0/1, +1 lift-off / -1
+        touch-down, state [q, q'] at the switch), filled up to its length.
     max_events : event budget; exceeding it stops the run with a status.
     peaks, air : (4,), (2,) outputs: max |q_j| and airborne time in the window.
     info : (3,) int outputs: status, steps taken, events.
@@ -260,8 +278,6 @@ def run(omega, A, bs, bc, E, cE, level, h, nt, Apow, XR, XI, y0, xT, w_init,
     e1 = np.empty(8)
     w0 = np.empty(8)
     w1 = np.empty(8)
-    wd0 = np.empty(8)
-    wd1 = np.empty(8)
     hw = np.empty(8)
     f0 = np.empty(8)
     ybuf = np.empty(8)
@@ -286,11 +302,12 @@ def run(omega, A, bs, bc, E, cE, level, h, nt, Apow, XR, XI, y0, xT, w_init,
     _harmonic_into(XR, XI, mode, sn0, cs0, hw)
     for i in range(8):
         e[i] = w0[i] - hw[i]
-    _rates(A, bs, bc, mode, w0, sn0, wd0)
     if record:
         for i in range(8):
             rec_w[0, i] = w0[i]
         rec_mode[0] = mode
+    sin_h = math.sin(omega * h)
+    cos_h = math.cos(omega * h)
     anchor = 0.0
     k = 0
     istop = 0
@@ -304,12 +321,19 @@ def run(omega, A, bs, bc, E, cE, level, h, nt, Apow, XR, XI, y0, xT, w_init,
         target = stop if at_stop else t_grid
         tau = target - t
         full = abs(tau - h) <= tol_t
-        if full:
+        if full and k % RESYNC != RESYNC - 1:
+            # Advance the forcing phase by the rotation through omega h; an
+            # exact sin/cos every RESYNC steps bounds the drift to ~1e-15.
             _step(E, cE, mode, level, e, e1)
+            sn1 = sn0 * cos_h + cs0 * sin_h
+            cs1 = cs0 * cos_h - sn0 * sin_h
         else:
-            _taylor_advance(A, bc, mode, nt, e, tau, e1, f0, ybuf, tmp)
-        sn1 = math.sin(omega * target)
-        cs1 = math.cos(omega * target)
+            if full:
+                _step(E, cE, mode, level, e, e1)
+            else:
+                _taylor_advance(A, bc, mode, nt, e, tau, e1, f0, ybuf, tmp)
+            sn1 = math.sin(omega * target)
+            cs1 = math.cos(omega * target)
         _harmonic_into(XR, XI, mode, sn1, cs1, hw)
         for i in range(8):
             w1[i] = e1[i] + hw[i]
@@ -317,8 +341,16 @@ def run(omega, A, bs, bc, E, cE, level, h, nt, Apow, XR, XI, y0, xT, w_init,
         s_first = np.inf
         wheel_first = -1
         for wheel in range(2):
-            s = _gap_crossing(wheel, mode, A, bc, Apow, nt, XR, XI, y0, xT, omega,
-                              t, tau, e, w0, w1, sn0, cs0, sn1, cs1, f0, coef)
+            row = 2 + wheel
+            g1 = w1[row] - y0[wheel] * sn1 - xT[wheel]
+            gd0 = w0[row + 4] - y0[wheel] * omega * cs0
+            gd1 = w1[row + 4] - y0[wheel] * omega * cs1
+            flag = _may_switch((mode >> wheel) & 1, g1, gd0, gd1)
+            if flag == 0:
+                continue
+            g0 = w0[row] - y0[wheel] * sn0 - xT[wheel]
+            s = _locate_switch(wheel, mode, flag == 1, A, bc, Apow, nt, XR, XI, y0, xT, omega,
+                               t, tau, e, f0, coef, g0, g1, gd0, gd1)
             if s >= 0.0 and s < s_first:
                 s_first = s
                 wheel_first = wheel
@@ -331,7 +363,6 @@ def run(omega, A, bs, bc, E, cE, level, h, nt, Apow, XR, XI, y0, xT, w_init,
             for i in range(8):
                 w1[i] = e1[i] + hw[i]
 
-        _rates(A, bs, bc, mode, w1, sn1, wd1)
         if t >= t_window - tol_t:
             dt = target - t
             for wheel in range(2):
@@ -344,7 +375,9 @@ def run(omega, A, bs, bc, E, cE, level, h, nt, Apow, XR, XI, y0, xT, w_init,
                 v0 = w0[4 + j]
                 v1 = w1[4 + j]
                 if v0 * v1 < 0.0:
-                    est = _quintic_extremum(w0[j], v0, wd0[4 + j], w1[j], v1, wd1[4 + j], dt)
+                    a0 = _acceleration(A, bs, bc, mode, w0, sn0, 4 + j)
+                    a1 = _acceleration(A, bs, bc, mode, w1, sn1, 4 + j)
+                    est = _quintic_extremum(w0[j], v0, a0, w1[j], v1, a1, dt)
                     if est > best[j]:
                         best[j] = est
                         for i in range(8):
@@ -360,6 +393,8 @@ def run(omega, A, bs, bc, E, cE, level, h, nt, Apow, XR, XI, y0, xT, w_init,
                 ev_t[n_events] = target
                 ev_wheel[n_events] = wheel_first
                 ev_kind[n_events] = kind
+                for i in range(8):
+                    ev_w[n_events, i] = w1[i]
             n_events += 1
             if n_events > max_events:
                 status = STATUS_EVENT_BUDGET
@@ -368,13 +403,11 @@ def run(omega, A, bs, bc, E, cE, level, h, nt, Apow, XR, XI, y0, xT, w_init,
             _harmonic_into(XR, XI, mode, sn1, cs1, hw)
             for i in range(8):
                 e[i] = w1[i] - hw[i]
-            _rates(A, bs, bc, mode, w1, sn1, wd0)
             anchor = target
             k = 0
         else:
             for i in range(8):
                 e[i] = e1[i]
-                wd0[i] = wd1[i]
             if full and not at_stop:
                 k += 1
             else:
@@ -404,7 +437,7 @@ def run(omega, A, bs, bc, E, cE, level, h, nt, Apow, XR, XI, y0, xT, w_init,
         _coefficients(Apow, m, nt, 4 + j, e1, f0, coef)
         v_start, _, _ = _evaluate(coef, nt, 0.0, XR[m, 4 + j], XI[m, 4 + j], omega, t0, 0.0)
         s_star = _bracket_root(coef, nt, XR[m, 4 + j], XI[m, 4 + j], omega, t0, 0.0, 0,
-                               0.0, cand_tau[j], v_start < 0.0)
+                               0.0, cand_tau[j], v_start < 0.0, 0.5 * cand_tau[j])
         _coefficients(Apow, m, nt, j, e1, f0, coef)
         q_star, _, _ = _evaluate(coef, nt, s_star, XR[m, j], XI[m, j], omega, t0, 0.0)
         if abs(q_star) > peaks[j]:
@@ -434,34 +467,8 @@ def sweep(omegas, order, A, bs, bc, E, cE, levels, hs, nt, Apow, XR, XI, y0, xT,
         ev_t = np.empty(0)
         ev_wheel = np.empty(0, np.int64)
         ev_kind = np.empty(0, np.int64)
-        xr = XR[i].copy()
-        xi = XI[i].copy()
-        w0 = w_init[i].copy()
-        pk = np.zeros(4)
-        ai = np.zeros(2)
-        inf = np.zeros(3, np.int64)
-        run(omegas[i], A, bs, bc, E, cE, levels[i], hs[i], nt, Apow, xr, xi, y0, xT,
-            w0, t_ends[i], stops[0], stops, False, rec_w, rec_mode,
-            ev_t, ev_wheel, ev_kind, max_events, pk, ai, inf)
-        peaks[i, :] = pk
-        air[i, :] = ai
-        info[i, :] = inf
-
-
-@njit(cache=True)
-def sweep_serial(omegas, order, A, bs, bc, E, cE, levels, hs, nt, Apow, XR, XI, y0, xT,
-          w_init, t_ends, max_events, peaks, air, info):
-    n = omegas.shape[0]
-    for idx in range(n):
-        i = order[idx]
-        stops = np.empty(2)
-        stops[0] = 0.5 * t_ends[i]
-        stops[1] = t_ends[i]
-        rec_w = np.empty((0, 8))
-        rec_mode = np.empty(0, np.int64)
-        ev_t = np.empty(0)
-        ev_wheel = np.empty(0, np.int64)
-        ev_kind = np.empty(0, np.int64)
+        ev_w = np.empty((0, 8))
         run(omegas[i], A, bs, bc, E, cE, levels[i], hs[i], nt, Apow, XR[i], XI[i], y0, xT,
             w_init[i], t_ends[i], stops[0], stops, False, rec_w, rec_mode,
-            ev_t, ev_wheel, ev_kind, max_events, peaks[i], air[i], info[i])
+            ev_t, ev_wheel, ev_kind, ev_w, max_events, peaks[i], air[i], info[i])
+

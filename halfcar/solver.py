@@ -149,6 +149,9 @@ class TimeResponse:
         whether each wheel is in the air at each sample.
     events : tuple of Event
         every lift-off and touch-down, in time order.
+    event_states : ndarray, shape (n_events, 8)
+        ``[q, q_dot]`` at each event, so that the switch can be checked:
+        the tyre gap ``x_i - x_ri - x_Ti`` is zero there.
     n_steps : int
         exact propagation steps taken (including partial steps at events).
     vehicle : VehicleParams
@@ -161,6 +164,7 @@ class TimeResponse:
     xr: NDArray[np.float64]
     airborne: NDArray[np.bool_]
     events: tuple[Event, ...]
+    event_states: NDArray[np.float64]
     n_steps: int
     vehicle: VehicleParams
     road: Road
@@ -371,12 +375,13 @@ def simulate(
     ev_t = np.empty(cap)
     ev_wheel = np.empty(cap, np.int64)
     ev_kind = np.empty(cap, np.int64)
+    ev_w = np.empty((cap, 8))
     peaks = np.zeros(4)
     air = np.zeros(2)
     info = np.zeros(3, np.int64)
     _kernels.run(omega, flow.systems.A, flow.systems.b_sin, flow.systems.b_const, E, cE, 0, h,
                  flow.nt, flow.apow, XR[0], XI[0], flow.y0, flow.x_T, w_init, t_end, np.inf,
-                 stops, True, rec_w, rec_mode, ev_t, ev_wheel, ev_kind, options.max_events,
+                 stops, True, rec_w, rec_mode, ev_t, ev_wheel, ev_kind, ev_w, options.max_events,
                  peaks, air, info)
     if info[0] == _kernels.STATUS_EVENT_BUDGET:
         raise BudgetError(f"more than {options.max_events} lift-off/touch-down events: budget exceeded")
@@ -390,7 +395,8 @@ def simulate(
     xr = np.column_stack((road.y01 * sin_wt, road.y02 * sin_wt))
     airborne = np.column_stack(((rec_mode & 1) != 0, (rec_mode & 2) != 0))
     return TimeResponse(t=t, q=rec_w[:, :4].copy(), q_dot=rec_w[:, 4:].copy(), xr=xr,
-                        airborne=airborne, events=events, n_steps=int(info[1]),
+                        airborne=airborne, events=events, event_states=ev_w[:n_events].copy(),
+                        n_steps=int(info[1]),
                         vehicle=vehicle, road=road, initial=initial)
 
 

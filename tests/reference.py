@@ -15,6 +15,7 @@ from scipy.integrate import solve_ivp
 
 RTOL = 1e-12
 ATOL = 1e-14
+MAX_STEP = 1e-3  # [s]
 
 
 @dataclass(frozen=True)
@@ -53,8 +54,13 @@ def rhs_factory(v, y01, y02, omega, airborne):
 
 
 def reference(v, y01, y02, omega, t_end, samples, y_init=None, method="DOP853",
-              rtol=RTOL, atol=ATOL):
-    """Reference time response at ``samples`` equally spaced times on [0, t_end]."""
+              rtol=RTOL, atol=ATOL, max_step=MAX_STEP):
+    """Reference time response at ``samples`` equally spaced times on [0, t_end].
+
+    ``max_step`` matters: solve_ivp sees an event only as a sign change
+    between its own steps, and a large step can jump over a short contact
+    (found here: DOP853 at rtol 1e-12 stepped over a 6.8 ms touch-down).
+    """
     t_eval = np.linspace(0.0, t_end, samples)
     airborne = [False, False]
     state = np.zeros(8) if y_init is None else np.asarray(y_init, float)
@@ -74,7 +80,7 @@ def reference(v, y01, y02, omega, t_end, samples, y_init=None, method="DOP853",
             return ev
 
         mask = t_eval >= t0 if t0 == 0.0 else t_eval > t0
-        sol = solve_ivp(rhs, (t0, t_end), state, method=method, rtol=rtol, atol=atol,
+        sol = solve_ivp(rhs, (t0, t_end), state, method=method, rtol=rtol, atol=atol, max_step=max_step,
                         t_eval=t_eval[mask], events=[gap_event(0), gap_event(1)])
         if len(sol.t):
             ts.append(sol.t)

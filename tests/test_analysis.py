@@ -1,0 +1,172 @@
+"""Frequency analysis against closed forms and the time-domain solver."""
+
+import math
+
+import numpy as np
+import pytest
+from reference import reference, rhs_factory
+
+from halfcar import (
+    TABLE1,
+    BudgetError,
+    Road,
+    SolverOptions,
+    VehicleParams,
+    frequency_grid,
+    liftoff_onset,
+    linear_response,
+    natural_frequencies,
+    resonances,
+    simulate,
+    speed_bands,
+    sweep,
+    vehicle_speed,
+)
+
+
+def _frf_from_equations(vehicle, omega, y01, y02):
+    """Steady state of the paper's equations in first-order form (independent of halfcar.model)."""
+    rhs, _ = rhs_factory(vehicle, y01, y02, omega, (False, False))
+    unforced, _ = rhs_factory(vehicle, 0.0, 0.0, omega, (False, False))
+    A = np.column_stack([unforced(0.0, e) for e in np.eye(8)])
+    b = np.asarray(rhs(math.pi / (2 * omega), np.zeros(8)))
+    return np.linalg.solve(1j * omega * np.eye(8) - A, b)[:4]  # q = Im(X e^{iwt})
+
+
+@pytest.mark.parametrize("vehicle", [TABLE1, VehicleParams(kR=1000.0).with_ratio(0.33)])
+def test_linear_response_is_exact(vehicle):
+    omegas = np.array([0.5, 6.3, 20.0, 63.0, 90.0])
+    lin = linear_response(vehicle, omegas, 0.1, 0.04)
+    for i, w in enumerate(omegas):
+        # q = Im(X e^{iwt}); the first-order X of the same convention
+        np.testing.assert_allclose(lin.X[i], _frf_from_equations(vehicle, w, 0.1, 0.04), rtol=1e-11)
+    np.testing.assert_allclose(lin.tyre, lin.X[:, 2:] - [0.1, 0.04], rtol=1e-15)
+
+
+def test_quasi_static_limit():
+    """At omega -> 0 the car follows the road: x = x1 = x2 = y0, no roll."""
+    lin = linear_response(TABLE1, [1e-4], 0.05, 0.05)
+    np.testing.assert_allclose(lin.amplitude[0], [0.05, 0.0, 0.05, 0.05], atol=1e-7)
+
+
+def test_sweep_without_lift_off_equals_linear_to_1e_4():
+    """Wheels never leave the road at y0 = 1 mm: the refined peaks are the linear amplitudes.
+
+    t_min = 60 s lets even the slow roll transient (decay 0.59 /s) die out.
+    """
+    omegas = frequency_grid(1.0, 100.0, 120)
+    res = sweep(TABLE1, 0.001, omega=omegas, t_min=60.0)
+    assert not res.separates.any()
+    rel = np.abs(res.separation - res.linear) / res.linear
+    assert rel.max() <= 1e-4
+    # bounce and wheel hop settle far better than that
+    assert rel[:, [0, 2, 3]].max() <= 1e-8
+
+
+def test_steady_start_sweep_equals_linear():
+    res = sweep(TABLE1, 0.002, 0.001, omega=np.linspace(2, 90, 40), initial="steady")
+    assert not res.separates.any()
+    np.testing.assert_allclose(res.separation, res.linear, rtol=1e-9)
+
+
+def test_sweep_peak_is_the_true_maximum_between_samples():
+    """The refined peak equals the maximum of a dense reference over the window."""
+    omega, t_end = 30.0, 6.0
+    res = sweep(TABLE1, 0.1, omega=[omega], t_min=t_end, periods=1.0)
+    ref = reference(TABLE1, 0.1, 0.1, omega, t_end, 60001)
+    window = ref.t >= t_end / 2
+    dense_max = np.abs(ref.y[window, :4]).max(axis=0)
+    # the dense grid (0.1 ms) can only under-estimate, by at most v_max * dt / 2 ...
+    assert np.all(res.separation[0] >= dense_max - 1e-9)
+    # ... and the true peak cannot exceed the dense maximum by more than that
+    bound = np.abs(ref.y[window, 4:]).max(axis=0) * 1e-4
+    assert np.all(res.separation[0] <= dense_max + bound)
+
+
+def test_sweep_equals_time_response_statistics():
+    omegas = np.array([15.0, 35.0])
+    res = sweep(TABLE1, 0.1, omega=omegas, t_min=4.0, periods=1.0)
+    for i, w in enumerate(omegas):
+        resp = simulate(TABLE1, Road.equal(0.1, w), 4.0, 40001)
+        half = resp.t >= 2.0
+        sampled = np.abs(resp.q[half]).max(axis=0)
+        assert np.all(res.separation[i] >= sampled - 1e-12)
+        np.testing.assert_allclose(res.separation[i], sampled, rtol=2e-4)
+        for wheel in (1, 2):
+            assert res.airborne[i, wheel - 1] == pytest.approx(resp.airborne_fraction(wheel, 2.0), abs=1e-9)
+
+
+def test_resonant_peaks_sit_near_the_eigenfrequencies():
+    nat = natural_frequencies(TABLE1)
+    res = sweep(TABLE1, 0.001, omega=frequency_grid(1.0, 100.0, 400), t_min=20.0)
+    body_peak = res.omega[np.argmax(res.separation[:, 0])]
+    wheel_peak = res.omega[np.argmax(res.separation[:, 2])]
+    assert abs(body_peak - nat[0]) / nat[0] < 0.1
+    assert abs(wheel_peak - nat[2]) / nat[2] < 0.1
+
+
+def test_liftoff_onset_predicts_separation():
+    """On the steady orbit a wheel lifts just above y0*(omega) and not just below."""
+    for omega in (25.0, 45.0):
+        onset = liftoff_onset(TABLE1, [omega])
+        y_star = float(onset.y0_onset[0])
+        wheel = int(onset.first_wheel[0])
+        below = simulate(TABLE1, Road.equal(0.995 * y_star, omega), 3.0, 11, initial="steady")
+        above = simulate(TABLE1, Road.equal(1.005 * y_star, omega), 3.0, 11, initial="steady")
+        assert below.n_events == 0
+        assert above.lift_offs(wheel) > 0
+
+
+def test_onset_first_wheel_is_the_lighter_loaded_one():
+    """Mass centre nearer the left wheel (p < 0.5): the right tyre carries less static load."""
+    onset = liftoff_onset(VehicleParams().with_ratio(0.3), np.linspace(5, 95, 19))
+    assert np.all(onset.first_wheel == 2)
+    assert np.all(onset.y0_onset == onset.per_wheel.min(axis=1))
+
+
+def test_vehicle_speed_eq_13():
+    assert vehicle_speed(6.0, 8.0) == pytest.approx(3.6 * 8 * 6 / (2 * math.pi))
+    grid = vehicle_speed(np.array([[6.0], [60.0]]), np.array([2.0, 8.0]))
+    assert grid.shape == (2, 2)
+    with pytest.raises(ValueError, match="`wavelength`"):
+        vehicle_speed(6.0, -1.0)
+
+
+def test_resonances_are_maxima_of_the_body_response():
+    res = resonances(TABLE1)
+    assert len(res.body_peaks) == 2
+    for w, ratio in zip(res.body_peaks, res.body_peak_ratio, strict=True):
+        amp = linear_response(TABLE1, [w * (1 - 1e-4), w, w * (1 + 1e-4)]).amplitude[:, 0]
+        assert amp[1] == pytest.approx(ratio, rel=1e-12)
+        assert amp[1] >= amp[0] and amp[1] >= amp[2]
+    np.testing.assert_allclose(res.speeds, 3.6 * np.outer(res.body_peaks, res.wavelengths) / (2 * math.pi))
+
+
+def test_speed_bands():
+    w = np.linspace(1, 10, 901)
+    ratio = 1.0 + np.exp(-((w - 5.0) ** 2))  # exceeds 1.5 for |w - 5| < sqrt(ln 2)
+    bands = speed_bands(w, ratio, 1.5, wavelengths=[2.0])
+    half = math.sqrt(math.log(2.0))
+    np.testing.assert_allclose(bands.omega, [[5 - half, 5 + half]], atol=1e-4)
+    np.testing.assert_allclose(bands.speeds[0], 3.6 * 2.0 * bands.omega / (2 * math.pi))
+    assert speed_bands(w, ratio, 3.0).omega.shape == (0, 2)
+
+
+@pytest.mark.parametrize(("kwargs", "name"), [
+    ({"omega_min": 0.0}, "`omega_min`"),
+    ({"omega_min": math.nan}, "`omega_min`"),
+    ({"omega_max": -5.0}, "`omega_max`"),
+    ({"omega_min": 50.0, "omega_max": 10.0}, "`omega_max`"),
+    ({"points": 0}, "`points`"),
+    ({"points": 10**7}, "`points`"),
+])
+def test_bad_grid(kwargs, name):
+    with pytest.raises(ValueError, match=name):
+        frequency_grid(**kwargs)
+
+
+def test_sweep_budget_refused():
+    with pytest.raises(BudgetError, match="budget"):
+        sweep(TABLE1, 0.1, omega=frequency_grid(1, 100, 400), options=SolverOptions(max_sweep_steps=1000))
+    with pytest.raises(ValueError, match="`periods`"):
+        sweep(TABLE1, 0.1, omega=[0.001], periods=1e4)

@@ -1,0 +1,75 @@
+"""The on-disk cache: real diskcache in a temporary directory."""
+
+import shutil
+
+import pytest
+
+from halfcar import TABLE1, Road, VehicleParams, simulate
+from halfcar.cache import ResultCache, cache_directory
+
+
+@pytest.fixture
+def cache(tmp_path):
+    return ResultCache(tmp_path / "cache")
+
+
+def test_hit_after_miss_returns_equal_result(cache):
+    road = Road.equal(0.1, 20.0)
+    first, hit1 = cache.call(simulate, TABLE1, road, 2.0, 101)
+    second, hit2 = cache.call(simulate, TABLE1, road, 2.0, 101)
+    assert (hit1, hit2) == (False, True)
+    assert (first.q == second.q).all() and first.events == second.events
+
+
+def test_every_input_changes_the_key(cache):
+    base = cache.key(simulate, (TABLE1, Road.equal(0.1, 20.0), 2.0, 101), {})
+    variants = [
+        ((VehicleParams(m=420.0000001), Road.equal(0.1, 20.0), 2.0, 101), {}),
+        ((TABLE1, Road(0.1, 0.1000001, 20.0), 2.0, 101), {}),
+        ((TABLE1, Road.equal(0.1, 20.0), 2.0000001, 101), {}),
+        ((TABLE1, Road.equal(0.1, 20.0), 2.0, 102), {}),
+        ((TABLE1, Road.equal(0.1, 20.0), 2.0, 101), {"initial": "steady"}),
+    ]
+    keys = {cache.key(simulate, args, kwargs) for args, kwargs in variants}
+    assert base not in keys and len(keys) == len(variants)
+
+
+def test_survives_a_new_process_object(tmp_path):
+    road = Road.equal(0.01, 8.0)
+    ResultCache(tmp_path / "c").call(simulate, TABLE1, road, 1.0, 11)
+    _, hit = ResultCache(tmp_path / "c").call(simulate, TABLE1, road, 1.0, 11)
+    assert hit
+
+
+def test_deleted_directory_is_rebuilt(cache):
+    road = Road.equal(0.01, 8.0)
+    cache.call(simulate, TABLE1, road, 1.0, 11)
+    shutil.rmtree(cache.directory)
+    result, hit = cache.call(simulate, TABLE1, road, 1.0, 11)
+    assert not hit and result.q.shape == (11, 4)
+    _, hit = cache.call(simulate, TABLE1, road, 1.0, 11)
+    assert hit
+
+
+def test_corrupt_database_is_rebuilt(tmp_path):
+    directory = tmp_path / "bad"
+    directory.mkdir()
+    (directory / "cache.db").write_bytes(b"this is not a sqlite database" * 100)
+    cache = ResultCache(directory)
+    result, hit = cache.call(simulate, TABLE1, Road.equal(0.01, 8.0), 1.0, 11)
+    assert not hit and result.n_events == 0
+    _, hit = cache.call(simulate, TABLE1, Road.equal(0.01, 8.0), 1.0, 11)
+    assert hit
+
+
+def test_directory_from_environment(monkeypatch, tmp_path):
+    monkeypatch.setenv("HALFCAR_CACHE_DIR", str(tmp_path / "env"))
+    assert cache_directory() == tmp_path / "env"
+
+
+def test_size_limit_evicts(tmp_path):
+    cache = ResultCache(tmp_path / "small", size_limit=200_000)
+    for i in range(40):
+        cache.call(simulate, TABLE1, Road.equal(0.01, 5.0 + i), 1.0, 2001)
+    volume = cache._open().volume()
+    assert volume < 2 * 200_000 + 150_000  # diskcache culls in batches; bounded, not unbounded

@@ -1,0 +1,117 @@
+"""`python -m halfcar` as a user runs it: real subprocesses, real output."""
+
+import csv
+import io
+import json
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from halfcar import TABLE1
+
+
+def run(*args):
+    return subprocess.run([sys.executable, "-m", "halfcar", *args], capture_output=True, text=True, timeout=120)
+
+
+def parse_csv(text):
+    rows = list(csv.reader(io.StringIO(text)))
+    return rows[0], np.array(rows[1:], dtype=float)
+
+
+SIM_COLUMNS = "t,x,phi,x1,x2,x_dot,phi_dot,x1_dot,x2_dot,xr1,xr2,I1,I2".split(",")
+SWEEP_COLUMNS = ("omega,x_linear,phi_linear,x1_linear,x2_linear,x_separation,phi_separation,"
+                 "x1_separation,x2_separation,airborne1,airborne2").split(",")
+
+
+def test_simulate_csv():
+    proc = run("simulate", "--y0", "0.1", "--omega", "20", "--t-end", "2", "--samples", "201")
+    assert proc.returncode == 0, proc.stderr
+    header, data = parse_csv(proc.stdout)
+    assert header == SIM_COLUMNS
+    assert data.shape == (201, 13)
+    np.testing.assert_allclose(data[:, 0], np.linspace(0, 2, 201), atol=1e-12)
+    np.testing.assert_allclose(data[:, 9], 0.1 * np.sin(20 * data[:, 0]), atol=1e-15)
+    assert set(data[:, 11]) == {0.0, 0.05} and set(data[:, 12]) == {0.0, -0.05}
+
+
+def test_simulate_json_with_geometry_ratio():
+    proc = run("simulate", "--p", "0.35", "--b", "1.5", "--y01", "0.01", "--y02", "0.02",
+               "--samples", "11", "--format", "json")
+    assert proc.returncode == 0, proc.stderr
+    doc = json.loads(proc.stdout)
+    assert len(doc["t"]) == 11 and doc["units"]["phi"] == "rad"
+    assert doc["events"] == [] and doc["n_steps"] > 0
+
+
+def test_sweep_csv_and_json():
+    proc = run("sweep", "--y0", "0.1", "--omega-min", "5", "--omega-max", "50", "--points", "10")
+    assert proc.returncode == 0, proc.stderr
+    header, data = parse_csv(proc.stdout)
+    assert header == SWEEP_COLUMNS and data.shape == (10, 11)
+    np.testing.assert_allclose(data[:, 0], np.linspace(5, 50, 10))
+    assert np.all((data[:, 9:] >= 0) & (data[:, 9:] <= 1))
+    proc = run("sweep", "--y01", "0.05", "--y02", "0.08", "--points", "5", "--format", "json")
+    doc = json.loads(proc.stdout)
+    assert proc.returncode == 0 and 0 < doc["compute_seconds"] < 60
+    assert all(len(doc[c]) == 5 for c in SWEEP_COLUMNS)
+
+
+def test_onset_and_speed():
+    proc = run("onset", "--points", "5", "--omega-min", "10", "--omega-max", "90")
+    header, data = parse_csv(proc.stdout)
+    assert proc.returncode == 0 and header == ["omega", "y0_onset", "first_wheel"]
+    assert np.all(data[:, 1] > 0) and set(data[:, 2]) <= {1.0, 2.0}
+    proc = run("speed", "--omega", "6", "--wavelength", "8")
+    header, data = parse_csv(proc.stdout)
+    assert header == ["wavelength", "speed_kmh"]
+    assert data[0, 1] == pytest.approx(3.6 * 8 * 6 / (2 * math.pi))
+    header, data = parse_csv(run("speed", "--omega", "60").stdout)
+    assert data[:, 0].tolist() == [1, 2, 4, 6, 8, 16, 20]
+
+
+@pytest.mark.parametrize(("args", "name"), [
+    (["simulate", "--m", "-420"], "m"),
+    (["simulate", "--p", "1.2"], "p"),
+    (["simulate", "--p", "0"], "p"),
+    (["simulate", "--kt", "nan"], "kt"),
+    (["simulate", "--k", "inf"], "k"),
+    (["simulate", "--omega", "0"], "omega"),
+    (["simulate", "--omega", "-3"], "omega"),
+    (["simulate", "--t-end", "10000", "--omega", "10000"], "t_end"),
+    (["simulate", "--samples", "1"], "samples"),
+    (["simulate", "--m", "heavy"], "--m"),
+    (["simulate", "--p", "0.4", "--b1", "0.6"], "b1"),
+    (["sweep", "--points", "0"], "points"),
+    (["sweep", "--omega-min", "50", "--omega-max", "10"], "omega_max"),
+    (["sweep", "--y0", "-0.1"], "y0"),
+    (["sweep", "--y0", "0.1", "--y02", "0.2"], "y0"),
+    (["onset", "--points", "1"], "points"),
+    (["speed", "--omega", "nan"], "omega"),
+])
+def test_bad_input_exit_2_one_line(args, name):
+    proc = run(*args)
+    assert proc.returncode == 2
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1, proc.stderr
+    assert name in lines[0] and "Traceback" not in proc.stderr
+    assert proc.stdout == ""
+
+
+def test_help_and_version():
+    assert run("--help").returncode == 0
+    proc = run("--version")
+    assert proc.returncode == 0 and "halfcar" in proc.stdout
+
+
+def test_defaults_are_table_1():
+    """No vehicle flags means Table 1: the CLI's numbers are the API's for TABLE1."""
+    from halfcar import Road, simulate
+
+    proc = run("simulate", "--y0", "0.05", "--omega", "12", "--t-end", "1", "--samples", "6")
+    _, data = parse_csv(proc.stdout)
+    api = simulate(TABLE1, Road.equal(0.05, 12.0), 1.0, 6)
+    np.testing.assert_array_equal(data[:, 1:5], api.q)  # repr() round-trips floats exactly

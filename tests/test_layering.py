@@ -1,0 +1,72 @@
+"""DESIGN.md §1: data flows params -> model -> solver -> analysis -> figures -> ui -> app."""
+
+import ast
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+PACKAGE = ROOT / "halfcar"
+# Each layer may import only layers to its left.
+ORDER = ["params", "model", "_kernels", "solver", "analysis", "studies", "cache", "figures", "ui"]
+CORE = ["params", "model", "_kernels", "solver", "analysis", "studies", "cache", "__main__"]
+
+
+def _imports(path):
+    tree = ast.parse(path.read_text())
+    found = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            found.update(alias.name for alias in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:  # relative: .solver -> halfcar.solver
+                found.add("halfcar." + (node.module or ""))
+            else:
+                found.add(node.module or "")
+    return found
+
+
+def _layer(module):
+    name = module.removeprefix("halfcar.").split(".")[0]
+    return name if name in ORDER else None
+
+
+def test_core_modules_import_neither_plotly_nor_dash():
+    for name in CORE:
+        path = PACKAGE / f"{name}.py"
+        if not path.exists():
+            continue
+        roots = {imp.split(".")[0] for imp in _imports(path)}
+        assert not roots & {"plotly", "dash"}, f"{name}.py imports {roots & {'plotly', 'dash'}}"
+
+
+def test_importing_the_package_loads_no_plotly_or_dash():
+    code = ("import sys, halfcar, halfcar.solver, halfcar.analysis, halfcar.cache, halfcar.__main__; "
+            "bad = [m for m in ('plotly', 'dash') if m in sys.modules]; print(bad); sys.exit(bool(bad))")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+
+
+def test_only_figures_imports_plotly_and_only_ui_imports_dash():
+    for path in PACKAGE.rglob("*.py"):
+        roots = {imp.split(".")[0] for imp in _imports(path)}
+        rel = path.relative_to(PACKAGE).as_posix()
+        if "plotly" in roots:
+            assert rel == "figures.py", f"{rel} imports plotly"
+        if "dash" in roots:
+            assert rel.startswith("ui/"), f"{rel} imports dash"
+
+
+def test_one_way_flow():
+    for path in PACKAGE.rglob("*.py"):
+        rel = path.relative_to(PACKAGE).as_posix()
+        own = _layer("halfcar." + rel.removesuffix(".py").replace("/", "."))
+        if own is None:
+            continue
+        for imp in _imports(path):
+            if not imp.startswith("halfcar."):
+                continue
+            other = _layer(imp)
+            if other is None or other == own:
+                continue
+            assert ORDER.index(other) < ORDER.index(own), f"{rel} ({own}) imports {imp} ({other})"

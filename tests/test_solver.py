@@ -1,0 +1,168 @@
+"""The exact solver against independent oracles.
+
+* a tight solve_ivp (DOP853) integration of the paper's equations with
+  terminal events and a restart per contact mode (tests/reference.py);
+* the closed-form linear solution (eigen-decomposition) while all wheels
+  stay on the road;
+* the event condition itself: the tyre gap is zero at every located switch.
+"""
+
+import math
+
+import numpy as np
+import pytest
+from reference import reference, rhs_factory
+
+from halfcar import TABLE1, BudgetError, Road, SolverOptions, VehicleParams, simulate
+from halfcar.solver import MAX_T_END
+
+CASES = {
+    # name: (vehicle, y01, y02, omega, t_end); all separate, the ids say how
+    "both-wheels-fig4": (TABLE1, 0.1, 0.1, 20.0, 4.0),
+    "both-wheels-fig5": (TABLE1, 0.1, 0.1, 30.0, 3.0),
+    "unequal-road-asymmetric-p": (VehicleParams().with_ratio(0.35), 0.08, 0.12, 30.0, 3.0),
+    "right-wheel-only": (TABLE1, 0.0, 0.08, 25.0, 3.0),
+    "short-contacts-near-hop": (TABLE1, 0.05, 0.1, 60.0, 3.0),
+    "soft-anti-roll-p03": (VehicleParams(kR=1000.0).with_ratio(0.3), 0.1, 0.1, 45.0, 3.0),
+}
+
+
+@pytest.fixture(scope="module", params=sorted(CASES), ids=sorted(CASES))
+def case(request):
+    vehicle, y01, y02, omega, t_end = CASES[request.param]
+    samples = int(t_end * 200) + 1
+    ours = simulate(vehicle, Road(y01, y02, omega), t_end, samples)
+    ref = reference(vehicle, y01, y02, omega, t_end, samples)
+    return ours, ref
+
+
+def test_matches_reference_to_1e_8(case):
+    ours, ref = case
+    np.testing.assert_allclose(ours.t, ref.t, rtol=0, atol=1e-12)
+    assert np.abs(ours.q - ref.y[:, :4]).max() <= 1e-8  # m, rad
+    assert np.abs(ours.q_dot - ref.y[:, 4:]).max() <= 1e-6  # m/s, rad/s
+
+
+def test_events_match_reference(case):
+    ours, ref = case
+    assert ours.n_events > 0
+    assert [(e.wheel, e.kind) for e in ours.events] == [(w, k) for _, w, k in ref.events]
+    t_ours = np.array([e.t for e in ours.events])
+    t_ref = np.array([t for t, _, _ in ref.events])
+    assert np.abs(t_ours - t_ref).max() <= 1e-9
+
+
+def test_gap_is_zero_at_every_event(case):
+    ours, _ = case
+    v, road = ours.vehicle, ours.road
+    x_T = v.static_compressions
+    y0 = (road.y01, road.y02)
+    for ev, state in zip(ours.events, ours.event_states, strict=True):
+        i = ev.wheel - 1
+        gap = state[2 + i] - y0[i] * math.sin(road.omega * ev.t) - x_T[i]
+        rate = state[6 + i] - y0[i] * road.omega * math.cos(road.omega * ev.t)
+        assert abs(gap) <= 1e-9 * max(1.0, abs(rate)) + 1e-12
+        # lift-off while the gap opens, touch-down while it closes
+        assert (rate >= 0) if ev.kind == "lift-off" else (rate <= 0)
+
+
+def test_indicators_follow_the_gap(case):
+    """I1 = 0.05 / I2 = -0.05 exactly where the reference gap is >= 0 (eqs. 11-12)."""
+    ours, ref = case
+    v, road = ours.vehicle, ours.road
+    gaps = ref.y[:, 2:4] - np.outer(np.sin(road.omega * ref.t), [road.y01, road.y02]) - v.static_compressions
+    clear = np.abs(gaps) > 1e-7  # away from the switching instants
+    assert np.array_equal(ours.airborne[clear], gaps[clear] >= 0)
+    ind = ours.indicators
+    assert set(np.unique(ind[:, 0])) <= {0.0, 0.05} and set(np.unique(ind[:, 1])) <= {0.0, -0.05}
+
+
+def _closed_form(vehicle, y01, y02, omega, t):
+    """Linear solution from rest, by eigen-decomposition of the paper's equations."""
+    rhs, _ = rhs_factory(vehicle, y01, y02, omega, (False, False))
+    unforced, _ = rhs_factory(vehicle, 0.0, 0.0, omega, (False, False))
+    A = np.column_stack([unforced(0.0, e) for e in np.eye(8)])
+    b = np.asarray(rhs(math.pi / (2 * omega), np.zeros(8)))  # forcing at sin = 1
+    X = np.linalg.solve(1j * omega * np.eye(8) - A, b)
+    particular = np.outer(np.sin(omega * t), X.real) + np.outer(np.cos(omega * t), X.imag)
+    lam, V = np.linalg.eig(A)
+    c = np.linalg.solve(V, -X.imag)  # rest at t = 0
+    homogeneous = (V[None] * np.exp(np.outer(t, lam))[:, None, :]) @ c
+    return particular + homogeneous.real
+
+
+@pytest.mark.parametrize(("vehicle", "y01", "y02", "omega"), [
+    (TABLE1, 0.01, 0.01, 8.0),
+    (TABLE1, 0.01, 0.02, 8.0),
+    (VehicleParams(kR=1000.0).with_ratio(0.3), 0.002, 0.001, 55.0),
+])
+def test_in_contact_equals_closed_form(vehicle, y01, y02, omega):
+    t_end = 6.0
+    ours = simulate(vehicle, Road(y01, y02, omega), t_end, 1201)
+    assert ours.n_events == 0
+    exact = _closed_form(vehicle, y01, y02, omega, ours.t)
+    assert np.abs(ours.q - exact[:, :4]).max() <= 1e-12
+    assert np.abs(ours.q_dot - exact[:, 4:]).max() <= 1e-10
+
+
+def test_steady_start_is_on_the_orbit():
+    """initial='steady' starts on the linear steady orbit: one period later it is back."""
+    road = Road(0.01, 0.01, 8.0)
+    period = 2 * math.pi / road.omega
+    ours = simulate(TABLE1, road, 2 * period, 3, initial="steady")
+    assert np.abs(ours.q[0] - ours.q[1]).max() < 1e-14
+    assert np.abs(ours.q[0] - ours.q[2]).max() < 1e-14
+
+
+def test_sampling_does_not_change_the_solution():
+    """The propagation is exact: coarse and fine outputs agree where they overlap."""
+    road = Road.equal(0.1, 20.0)
+    coarse = simulate(TABLE1, road, 3.0, 31)
+    fine = simulate(TABLE1, road, 3.0, 3001)
+    np.testing.assert_allclose(coarse.q, fine.q[::100], rtol=0, atol=1e-11)
+    assert [e.kind for e in coarse.events] == [e.kind for e in fine.events]
+
+
+def test_airborne_fraction_from_events():
+    resp = simulate(TABLE1, Road.equal(0.1, 30.0), 4.0, 4001)
+    for wheel in (1, 2):
+        from_samples = resp.airborne[resp.t >= 2.0, wheel - 1].mean()
+        assert resp.airborne_fraction(wheel, 2.0) == pytest.approx(from_samples, abs=2e-3)
+        assert resp.lift_offs(wheel) > 0
+
+
+def test_step_budget_is_refused_not_run():
+    with pytest.raises(BudgetError, match="budget"):
+        simulate(TABLE1, Road.equal(0.1, 1e4), MAX_T_END, 2)
+    with pytest.raises(BudgetError, match="budget"):
+        simulate(TABLE1, Road.equal(0.1, 20.0), 10.0, 2, options=SolverOptions(max_steps=100))
+
+
+def test_event_budget_is_refused():
+    with pytest.raises(BudgetError, match="events"):
+        simulate(TABLE1, Road.equal(0.1, 30.0), 5.0, 11, options=SolverOptions(max_events=10))
+
+
+@pytest.mark.parametrize(("kwargs", "name"), [
+    ({"t_end": 0.0}, "`t_end`"),
+    ({"t_end": -1.0}, "`t_end`"),
+    ({"t_end": math.nan}, "`t_end`"),
+    ({"t_end": 1e9}, "`t_end`"),
+    ({"samples": 1}, "`samples`"),
+    ({"samples": 2.5}, "`samples`"),
+    ({"samples": 10**9}, "`samples`"),
+    ({"initial": "moving"}, "`initial`"),
+])
+def test_bad_simulate_arguments(kwargs, name):
+    with pytest.raises(ValueError, match=name):
+        simulate(TABLE1, Road(), **kwargs)
+
+
+def test_undamped_resonance_is_refused():
+    """c = 0 and omega on a natural frequency: no bounded steady state -> a clear error."""
+    from halfcar import natural_frequencies
+
+    v = VehicleParams(c=0.0)
+    w = float(natural_frequencies(v)[0])
+    with pytest.raises(ValueError, match="undamped"):
+        simulate(v, Road.equal(0.001, w), 1.0, 11)
