@@ -14,7 +14,8 @@ from halfcar import TABLE1
 
 
 def run(*args):
-    return subprocess.run([sys.executable, "-m", "halfcar", *args], capture_output=True, text=True, timeout=120)
+    cmd = [sys.executable, "-m", "halfcar", *args]
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=120)
 
 
 def parse_csv(text):
