@@ -1,0 +1,470 @@
+"""Callbacks of the dashboard, registered with ``dash.callback`` on import.
+
+Each callback is a thin wrapper around a plain function of the same name
+without the ``on_`` prefix (``time_view``, ``sync_state``, …), which tests
+call directly: read controls -> build params (the dataclasses validate) ->
+compute through the cache (:mod:`.compute`) -> figure builders.
+
+Flow: one callback (:func:`sync_state`) owns the URL, the presets and every
+control; it writes the params store.  The views read the store.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from dash import ALL, Input, Output, State, callback, ctx, dcc, html, no_update
+
+from .. import figures, speed_bands, vehicle_speed
+from . import compute, ids
+from .export import columns_to_csv
+from .layout import bands_table
+from .state import (
+    DEFAULTS,
+    PRESETS,
+    ROLLOVER_DEG,
+    SLIDER_SPECS,
+    assemble,
+    encode_query,
+    parse_query,
+    preset_controls,
+    vehicle_of,
+)
+
+#: Every control whose value the URL carries, in a fixed order.
+CONTROL_IDS = (
+    *ids.SLIDERS,
+    *ids.MORE,
+    ids.UNEQUAL,
+    ids.PHASE_PAIR,
+    ids.WAVELENGTH,
+    ids.THRESHOLD,
+    ids.PRESENT,
+    ids.VIEW,
+)
+_CHECKS = (ids.UNEQUAL, ids.PRESENT)
+DASH = "\u2013"
+
+
+def _on(v: Any) -> bool:
+    """A checklist value (list of ticked values) or bool as bool."""
+    return bool(v) if not isinstance(v, list | tuple) else "on" in v
+
+
+def to_widgets(values: dict[str, Any]) -> dict[str, Any]:
+    """Control values as the widgets hold them (checklists as lists)."""
+    return {k: (["on"] if values[k] else []) if k in _CHECKS else values[k] for k in CONTROL_IDS}
+
+
+def from_widgets(widgets: dict[str, Any]) -> dict[str, Any]:
+    """Widget values as control values (checklists as bools)."""
+    return {k: _on(widgets.get(k)) if k in _CHECKS else widgets.get(k) for k in CONTROL_IDS}
+
+
+def _messages(warnings: list[str], error: str | None) -> list:
+    out = []
+    if error:
+        out.append(
+            html.Div(
+                ["⚠ Invalid input: ", html.Code(error), " — fix it to update the views."], className="error"
+            )
+        )
+    if warnings:
+        out.append(html.Div(["URL: " + "; ".join(warnings)], className="warning"))
+    return out
+
+
+# --- state ---------------------------------------------------------------------------------
+
+
+def sync_state(
+    trigger: Any, search: str | None, widgets: dict[str, Any], current: dict | None
+) -> dict[str, Any]:
+    """Reconcile URL, presets and controls into control values, the params store and the URL.
+
+    Parameters
+    ----------
+    trigger : None | str | dict
+        what fired: None (page load) or ``ids.URL`` -> parse the query;
+        ``{"type": ids.PRESET, "index": name}`` -> that preset; ``ids.RESET``
+        -> Table 1; a control id -> the widgets' values.
+    search : str
+        the URL query string.
+    widgets : dict
+        the current widget values by control id.
+    current : dict or None
+        the store as it is (unchanged stores are not rewritten).
+
+    Returns
+    -------
+    dict with ``controls`` (widget values or ``no_update`` each), ``y02_disabled``,
+    ``store``, ``search`` and ``message``.
+    """
+    warnings: list[str] = []
+    if trigger is None or trigger == ids.URL:
+        values, warnings = parse_query(search)
+        out_controls = to_widgets(values)
+    elif isinstance(trigger, dict) and trigger.get("type") == ids.PRESET and trigger.get("index") in PRESETS:
+        values = preset_controls(trigger["index"])
+        out_controls = to_widgets(values)
+    elif trigger == ids.RESET:
+        values = dict(DEFAULTS)
+        values[ids.Y02] = values[ids.Y0]
+        out_controls = to_widgets(values)
+    else:
+        values = from_widgets(widgets)
+        out_controls = {k: no_update for k in CONTROL_IDS}
+        if not values[ids.UNEQUAL] and values[ids.Y02] != values[ids.Y0]:
+            values[ids.Y02] = values[ids.Y0]
+            out_controls[ids.Y02] = values[ids.Y0]
+    store = assemble(values)
+    new_search = encode_query(values)
+    return {
+        "controls": out_controls,
+        "y02_disabled": not values[ids.UNEQUAL],
+        "store": no_update if store == current else store,
+        "search": no_update if new_search == (search or "") else new_search,
+        "message": _messages(warnings, store["error"]),
+    }
+
+
+@callback(
+    output={
+        "controls": {k: Output(k, "value") for k in CONTROL_IDS},
+        "y02_disabled": Output(ids.Y02, "disabled"),
+        "store": Output(ids.STORE, "data"),
+        "search": Output(ids.URL, "search"),
+        "message": Output(ids.STATUS_PARAMS, "children"),
+    },
+    inputs={
+        "search": Input(ids.URL, "search"),
+        "widgets": {k: Input(k, "value") for k in CONTROL_IDS},
+        "presets": Input({"type": ids.PRESET, "index": ALL}, "n_clicks"),
+        "reset": Input(ids.RESET, "n_clicks"),
+        "current": State(ids.STORE, "data"),
+    },
+)
+def on_state(search, widgets, presets, reset, current):
+    return sync_state(ctx.triggered_id, search, widgets, current)
+
+
+def layout_mode(present: Any, view: str, order: list[str]) -> tuple[str, list[str]]:
+    """Root class and card classes: in presentation mode only the chosen view is shown."""
+    on = _on(present)
+    classes = ["card" if not on or v == view else "card hidden" for v in order]
+    return ("app present" if on else "app"), classes
+
+
+@callback(
+    Output(ids.ROOT, "className"),
+    Output({"type": ids.CARD, "index": ALL}, "className"),
+    Input(ids.PRESENT, "value"),
+    Input(ids.VIEW, "value"),
+)
+def on_layout_mode(present, view):
+    order = [o["id"]["index"] for o in ctx.outputs_list[1]]
+    return layout_mode(present, view, order)
+
+
+# --- views ---------------------------------------------------------------------------------
+
+
+def _theme(present: Any) -> figures.Theme:
+    return figures.PRESENTATION if _on(present) else figures.NORMAL
+
+
+def _problem(store: dict | None) -> str | None:
+    if not store:
+        return "Waiting for the parameters…"
+    if store.get("error"):
+        return f"Invalid input: {store['error']}"
+    return None
+
+
+def _tag(fig, store: dict | None):
+    """Stamp the figure with the params it shows (the benchmark waits for it)."""
+    fig.layout.meta = {"token": (store or {}).get("token")}
+    return fig
+
+
+def _ms(seconds: float) -> str:
+    return f"{1e3 * seconds:.1f} ms" if seconds < 1 else f"{seconds:.2f} s"
+
+
+def _cache_text(hit: bool) -> str:
+    return "cache hit" if hit else "cache miss, computed"
+
+
+def time_view(store: dict | None, present: Any = False) -> tuple[Any, list]:
+    """The time-response figure (Fig. 4 planes) and the time part of the status line."""
+    theme = _theme(present)
+    problem = _problem(store)
+    if problem:
+        return _tag(figures.message_figure(problem, "Time response", theme), store), []
+    try:
+        got = compute.time_response(store)
+    except ValueError as exc:
+        msg = f"Time response not computed: {exc}"
+        return (
+            _tag(figures.message_figure(msg, "Time response", theme), store),
+            [html.Span(msg, className="error")],
+        )
+    resp = got.result
+    n1, n2 = resp.lift_offs(1), resp.lift_offs(2)
+    a1, a2 = resp.airborne_fraction(1), resp.airborne_fraction(2)
+    parts = [
+        html.Span(
+            f"Time response ({resp.t[-1]:g} s): {_ms(got.seconds)}, {_cache_text(got.hit)}", className="item"
+        ),
+        html.Span(f"lift-offs: left {n1}, right {n2}", className="item lift" if n1 + n2 else "item"),
+        html.Span(f"airborne: left {a1:.1%}, right {a2:.1%}", className="item"),
+    ]
+    if n1 + n2 == 0:
+        parts.append(html.Span("both wheels stay on the road", className="item ok"))
+    return _tag(figures.time_response_figure(resp, theme), store), parts
+
+
+def phase_view(store: dict | None, pair: str = "wheels", present: Any = False):
+    """The phase-portrait figure (Figs. 5-6)."""
+    theme = _theme(present)
+    problem = _problem(store)
+    if problem:
+        return _tag(figures.message_figure(problem, "Phase portraits", theme), store)
+    try:
+        resp = compute.time_response(store).result
+    except ValueError as exc:
+        return _tag(figures.message_figure(f"Not computed: {exc}", "Phase portraits", theme), store)
+    return _tag(
+        figures.phase_portrait_figure(resp, pair if pair in ("wheels", "body") else "wheels", theme), store
+    )
+
+
+def freq_view(store: dict | None, present: Any = False) -> tuple[Any, list]:
+    """The frequency-response figure (Figs. 9-13) and the sweep part of the status line."""
+    theme = _theme(present)
+    problem = _problem(store)
+    if problem:
+        return _tag(figures.message_figure(problem, "Frequency response", theme), store), []
+    try:
+        got = compute.sweep(store)
+    except ValueError as exc:
+        msg = f"Sweep not computed: {exc}"
+        return (
+            _tag(figures.message_figure(msg, "Frequency response", theme), store),
+            [html.Span(msg, className="error")],
+        )
+    sw = got.result
+    S = sw.separation_omega
+    parts = [
+        html.Span(
+            f"Sweep ({len(sw.omega)} frequencies): {_ms(got.seconds)}, {_cache_text(got.hit)}",
+            className="item",
+        ),
+        html.Span(
+            f"separation point S: ω = {S:.1f} rad/s"
+            if S is not None
+            else "no separation on 1\u2013100 rad/s",
+            className="item",
+        ),
+    ]
+    fig = figures.frequency_response_figure(
+        sw, vehicle_of(store), store["road"]["omega"], theme, ROLLOVER_DEG
+    )
+    return _tag(fig, store), parts
+
+
+def speed_view(store: dict | None, threshold: Any = None, present: Any = False) -> tuple[Any, Any]:
+    """The resonance-speed figure (Fig. 8) and the table of speed bands to avoid."""
+    theme = _theme(present)
+    problem = _problem(store)
+    if problem:
+        return _tag(figures.message_figure(problem, "Resonance speed", theme), store), []
+    note = None
+    try:
+        thr = float(threshold)
+        if not np.isfinite(thr) or thr <= 0:
+            raise ValueError
+    except (TypeError, ValueError):
+        thr = DEFAULTS[ids.THRESHOLD]
+        note = html.P(f"The threshold must be a number > 0; using {thr:g}.", className="warning")
+    lin = compute.linear(store).result
+    res = compute.resonances(store).result
+    body = lin.amplitude[:, 0] / lin.y01
+    bands = speed_bands(lin.omega, body, thr, res.wavelengths)
+    lines = vehicle_speed(lin.omega[:, None], res.wavelengths[None, :])
+    fig = figures.resonance_speed_figure(lin, res, lines, bands, theme)
+    rows = []
+    for j, T in enumerate(res.wavelengths):
+        text = ", ".join(f"{lo:.0f}{DASH}{hi:.0f}" for lo, hi in bands.speeds[j]) or "none"
+        rows.append((float(T), [float(v) for v in res.speeds[:, j]], text))
+    table = [
+        html.P(
+            f"Speed bands where the body response x/y0 exceeds {thr:g} (linear, "
+            f"ω bands {', '.join(f'{lo:.1f}{DASH}{hi:.1f}' for lo, hi in bands.omega) or 'none'} rad/s):",
+            className="bands-caption",
+        ),
+        bands_table(rows, [float(w) for w in res.body_peaks]),
+    ]
+    return _tag(fig, store), ([note] if note else []) + table
+
+
+def liftoff_view(store: dict | None, wavelength: Any = 8.0, present: Any = False):
+    """The lift-off map (onset amplitude per wheel vs frequency and speed)."""
+    theme = _theme(present)
+    problem = _problem(store)
+    if problem:
+        return _tag(figures.message_figure(problem, "Lift-off map", theme), store)
+    try:
+        T = float(wavelength)
+    except (TypeError, ValueError):
+        T = DEFAULTS[ids.WAVELENGTH]
+    onset = compute.onset(store).result
+    omega = float(store["road"]["omega"])
+    fig = figures.liftoff_map_figure(
+        onset,
+        float(store["y0"]),
+        omega,
+        vehicle_speed(onset.omega, T),
+        float(vehicle_speed(omega, T)),
+        T,
+        theme,
+    )
+    return _tag(fig, store)
+
+
+@callback(
+    Output(ids.FIG_TIME, "figure"),
+    Output(ids.STATUS_TIME, "children"),
+    Input(ids.STORE, "data"),
+    Input(ids.PRESENT, "value"),
+)
+def on_time(store, present):
+    return time_view(store, present)
+
+
+@callback(
+    Output(ids.FIG_PHASE, "figure"),
+    Input(ids.STORE, "data"),
+    Input(ids.PHASE_PAIR, "value"),
+    Input(ids.PRESENT, "value"),
+)
+def on_phase(store, pair, present):
+    return phase_view(store, pair, present)
+
+
+@callback(
+    Output(ids.FIG_FREQ, "figure"),
+    Output(ids.STATUS_SWEEP, "children"),
+    Input(ids.STORE, "data"),
+    Input(ids.PRESENT, "value"),
+)
+def on_freq(store, present):
+    return freq_view(store, present)
+
+
+@callback(
+    Output(ids.FIG_SPEED, "figure"),
+    Output(ids.BANDS_TABLE, "children"),
+    Input(ids.STORE, "data"),
+    Input(ids.THRESHOLD, "value"),
+    Input(ids.PRESENT, "value"),
+)
+def on_speed(store, threshold, present):
+    return speed_view(store, threshold, present)
+
+
+@callback(
+    Output(ids.FIG_LIFTOFF, "figure"),
+    Input(ids.STORE, "data"),
+    Input(ids.WAVELENGTH, "value"),
+    Input(ids.PRESENT, "value"),
+)
+def on_liftoff(store, wavelength, present):
+    return liftoff_view(store, wavelength, present)
+
+
+# --- export ----------------------------------------------------------------------------------
+
+
+def _name(store: dict) -> str:
+    r = store["road"]
+    return f"y01-{r['y01']:g}_y02-{r['y02']:g}_omega-{r['omega']:g}_{store['token']}"
+
+
+def time_csv(store: dict | None) -> dict | None:
+    """The current time response as a CSV download (full resolution), or None if invalid."""
+    if _problem(store):
+        return None
+    resp = compute.time_response(store).result
+    return dcc.send_string(columns_to_csv(resp.columns()), f"halfcar_time_{_name(store)}.csv")
+
+
+def sweep_csv(store: dict | None) -> dict | None:
+    """The current sweep as a CSV download, or None if invalid."""
+    if _problem(store):
+        return None
+    sw = compute.sweep(store).result
+    return dcc.send_string(columns_to_csv(sw.columns()), f"halfcar_sweep_{_name(store)}.csv")
+
+
+@callback(
+    Output(ids.DOWNLOAD_TIME, "data"),
+    Input(ids.DOWNLOAD_TIME_BTN, "n_clicks"),
+    State(ids.STORE, "data"),
+    prevent_initial_call=True,
+)
+def on_download_time(_n, store):
+    return time_csv(store) or no_update
+
+
+@callback(
+    Output(ids.DOWNLOAD_SWEEP, "data"),
+    Input(ids.DOWNLOAD_SWEEP_BTN, "n_clicks"),
+    State(ids.STORE, "data"),
+    prevent_initial_call=True,
+)
+def on_download_sweep(_n, store):
+    return sweep_csv(store) or no_update
+
+
+__all__ = [
+    "CONTROL_IDS",
+    "SLIDER_SPECS",
+    "freq_view",
+    "from_widgets",
+    "layout_mode",
+    "liftoff_view",
+    "phase_view",
+    "speed_view",
+    "sweep_csv",
+    "sync_state",
+    "time_csv",
+    "time_view",
+    "to_widgets",
+]
+
+
+# --- value labels (client side: they follow the thumb while dragging) ---------------------------
+
+
+def _register_value_labels() -> None:
+    from dash import clientside_callback
+
+    from .layout import value_label_id
+
+    for key, spec in SLIDER_SPECS.items():
+        decimals = len(spec.fmt.format(spec.step).split(".")[1]) if "." in spec.fmt.format(spec.step) else 0
+        unit = "" if spec.unit == "-" else " " + spec.unit
+        clientside_callback(
+            f"""function(drag, value) {{
+                var v = (drag === undefined || drag === null) ? value : drag;
+                return (v === undefined || v === null) ? '' : Number(v).toFixed({decimals}) + '{unit}';
+            }}""",
+            Output(value_label_id(key), "children"),
+            Input(key, "drag_value"),
+            Input(key, "value"),
+        )
+
+
+_register_value_labels()

@@ -1,0 +1,65 @@
+"""Component ids of the dashboard, in one place.
+
+The ids of the parameter controls double as the URL query keys (``?m=…&p=…``),
+so they are spelled exactly as the paper's symbols.
+"""
+
+# --- parameter controls (also URL query keys) --------------------------------
+M = "m"
+P = "p"
+K = "k"
+C = "c"
+KR = "kR"
+Y0 = "y0"
+OMEGA = "omega"
+Y02 = "y02"
+IX = "Ix"
+M1 = "m1"
+M2 = "m2"
+KT = "kt"
+B = "b"
+T_END = "t_end"
+
+#: Sliders of the design card (in display order).
+SLIDERS = (M, P, K, C, KR, Y0, OMEGA, Y02)
+#: Number boxes of the collapsed "more parameters" group.
+MORE = (IX, M1, M2, KT, B, T_END)
+
+# --- other controls (also URL query keys) -------------------------------------
+UNEQUAL = "unequal"  # checklist: right road amplitude set on its own
+PHASE_PAIR = "phase"  # radio: "wheels" (Fig. 5) | "body" (Fig. 6)
+WAVELENGTH = "T"  # dropdown: wavelength of the lift-off map's speed axis [m]
+THRESHOLD = "thr"  # number: x/y0 above which a speed band is to be avoided
+PRESENT = "present"  # checklist: presentation mode
+VIEW = "view"  # radio: which view presentation mode shows
+
+# --- structure -----------------------------------------------------------------
+URL = "url"
+STORE = "params-store"
+PRESET = "preset"  # pattern-matching id type: {"type": PRESET, "index": name}
+RESET = "reset"
+MORE_DETAILS = "more-details"
+ROOT = "root"
+
+# --- views -----------------------------------------------------------------------
+FIG_TIME = "fig-time"
+FIG_PHASE = "fig-phase"
+FIG_FREQ = "fig-freq"
+FIG_SPEED = "fig-speed"
+FIG_LIFTOFF = "fig-liftoff"
+FIGURES = (FIG_TIME, FIG_PHASE, FIG_FREQ, FIG_SPEED, FIG_LIFTOFF)
+BANDS_TABLE = "bands-table"
+CARD = "card"  # pattern-matching id type of the view cards: {"type": CARD, "index": view}
+
+# --- status and export -------------------------------------------------------------
+STATUS = "status"
+STATUS_PARAMS = "status-params"
+STATUS_TIME = "status-time"
+STATUS_SWEEP = "status-sweep"
+DOWNLOAD_TIME_BTN = "download-time-btn"
+DOWNLOAD_SWEEP_BTN = "download-sweep-btn"
+DOWNLOAD_TIME = "download-time"
+DOWNLOAD_SWEEP = "download-sweep"
+
+#: View keys (presentation mode selector values and card indices).
+VIEWS = ("time", "phase", "freq", "speed", "liftoff")

@@ -1,0 +1,352 @@
+"""Dashboard state: control specifications, presets, URL query parsing, params assembly.
+
+Pure Python (no dash import), so every rule here is testable without a server.
+The *controls* are a flat dict ``{control id: value}``; :func:`assemble` turns
+them into the params store (a JSON-able dict built with ``dataclasses.asdict``)
+or an error message, letting the dataclasses do the validation.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import math
+from dataclasses import dataclass
+from typing import Any
+from urllib.parse import parse_qsl, urlencode
+
+from .. import TABLE1, WAVELENGTHS, Road, VehicleParams
+from ..params import FIELD_LIMITS, TRACK_WIDTH
+from . import ids
+
+
+@dataclass(frozen=True)
+class Control:
+    """One numeric control: id (= URL key), label, unit, UI range and default."""
+
+    id: str
+    label: str
+    unit: str
+    lo: float
+    hi: float
+    step: float
+    default: float
+    fmt: str = "{:g}"
+
+
+TABLE1_P = TABLE1.p
+
+#: The design card's sliders (ranges are the dashboard's, inside the engine's FIELD_LIMITS).
+SLIDER_SPECS: dict[str, Control] = {
+    c.id: c
+    for c in (
+        Control(ids.M, "Body mass m", "kg", 200.0, 800.0, 5.0, TABLE1.m, "{:.0f}"),
+        Control(ids.P, "Mass-centre position p = b1/b", "-", 0.30, 0.70, 0.005, TABLE1_P, "{:.3f}"),
+        Control(ids.K, "Suspension stiffness k", "N/m", 5000.0, 40000.0, 500.0, TABLE1.k, "{:.0f}"),
+        Control(ids.C, "Suspension damping c", "N s/m", 0.0, 4000.0, 50.0, TABLE1.c, "{:.0f}"),
+        Control(ids.KR, "Anti-roll stiffness kR", "N m/rad", 0.0, 50000.0, 500.0, TABLE1.kR, "{:.0f}"),
+        Control(ids.Y0, "Road amplitude y0", "m", 0.0, 0.15, 0.001, 0.01, "{:.3f}"),
+        Control(ids.OMEGA, "Excitation frequency ω", "rad/s", 1.0, 100.0, 0.5, 8.0, "{:.1f}"),
+        Control(ids.Y02, "Right-wheel amplitude y02", "m", 0.0, 0.15, 0.001, 0.01, "{:.3f}"),
+    )
+}
+
+#: The collapsed "more parameters" group (number boxes; the engine validates them).
+MORE_SPECS: dict[str, Control] = {
+    c.id: c
+    for c in (
+        Control(ids.IX, "Roll inertia Ix", "kg m²", *FIELD_LIMITS["Ix"][::2][:2], 10.0, TABLE1.Ix),
+        Control(ids.M1, "Left wheel mass m1", "kg", *FIELD_LIMITS["m1"][::2][:2], 1.0, TABLE1.m1),
+        Control(ids.M2, "Right wheel mass m2", "kg", *FIELD_LIMITS["m2"][::2][:2], 1.0, TABLE1.m2),
+        Control(ids.KT, "Tyre stiffness kt", "N/m", *FIELD_LIMITS["kt"][::2][:2], 1000.0, TABLE1.kt),
+        Control(ids.B, "Track width b = b1 + b2", "m", *FIELD_LIMITS["b"][::2][:2], 0.01, TRACK_WIDTH),
+        Control(ids.T_END, "Simulated duration", "s", 1.0, 20.0, 0.5, 5.0),
+    )
+}
+
+NUMERIC_SPECS: dict[str, Control] = {**SLIDER_SPECS, **MORE_SPECS}
+
+PHASE_PAIRS = ("wheels", "body")
+DEFAULT_THRESHOLD = 1.2
+#: Rollover band drawn on the roll view [deg] (Fig. 12 discussion: 7-10 degrees).
+ROLLOVER_DEG = (7.0, 10.0)
+
+#: Defaults of every control.
+DEFAULTS: dict[str, Any] = {
+    **{k: c.default for k, c in NUMERIC_SPECS.items()},
+    ids.UNEQUAL: False,
+    ids.PHASE_PAIR: "wheels",
+    ids.WAVELENGTH: 8.0,
+    ids.THRESHOLD: DEFAULT_THRESHOLD,
+    ids.PRESENT: False,
+    ids.VIEW: "time",
+}
+
+
+@dataclass(frozen=True)
+class Preset:
+    """A named set of control values over the Table 1 defaults."""
+
+    name: str
+    label: str
+    description: str
+    values: dict[str, Any]
+
+
+PRESETS: dict[str, Preset] = {
+    p.name: p
+    for p in (
+        Preset("table1", "Table 1", "Table 1 of the paper, y0 = 0.01 m, ω = 8 rad/s (Figs. 2, 7, 8)", {}),
+        Preset(
+            "fig2",
+            "Fig. 2",
+            "equal road, y0 = 0.01 m, ω = 8 rad/s: wheels stay on the road",
+            {ids.Y0: 0.01, ids.OMEGA: 8.0},
+        ),
+        Preset(
+            "fig3",
+            "Fig. 3",
+            "unequal road, y01 = 0.01 m, y02 = 0.02 m, ω = 8 rad/s",
+            {ids.Y0: 0.01, ids.OMEGA: 8.0, ids.UNEQUAL: True, ids.Y02: 0.02},
+        ),
+        Preset(
+            "fig4",
+            "Fig. 4",
+            "y0 = 0.1 m, ω = 20 rad/s: both wheels leave the road",
+            {ids.Y0: 0.1, ids.OMEGA: 20.0},
+        ),
+        Preset(
+            "fig5",
+            "Fig. 5",
+            "phase portraits of the wheels, y0 = 0.1 m, ω = 30 rad/s",
+            {ids.Y0: 0.1, ids.OMEGA: 30.0, ids.PHASE_PAIR: "wheels", ids.VIEW: "phase"},
+        ),
+        Preset(
+            "fig6",
+            "Fig. 6",
+            "phase portraits of body and roll, y0 = 0.1 m, ω = 30 rad/s",
+            {ids.Y0: 0.1, ids.OMEGA: 30.0, ids.PHASE_PAIR: "body", ids.VIEW: "phase"},
+        ),
+        Preset(
+            "fig9",
+            "Figs. 9\u201312",
+            "frequency response with separation, y0 = 0.1 m",
+            {ids.Y0: 0.1, ids.OMEGA: 20.0, ids.VIEW: "freq"},
+        ),
+        Preset(
+            "fig13",
+            "Fig. 13",
+            "low anti-roll stiffness kR = 1000 N m/rad, y0 = 0.1 m",
+            {ids.Y0: 0.1, ids.KR: 1000.0, ids.OMEGA: 25.0, ids.VIEW: "freq"},
+        ),
+    )
+}
+
+
+def preset_controls(name: str) -> dict[str, Any]:
+    """All control values of preset ``name`` (Table 1 defaults plus its overrides)."""
+    values = dict(DEFAULTS)
+    values.update(PRESETS[name].values)
+    if not values[ids.UNEQUAL]:
+        values[ids.Y02] = values[ids.Y0]
+    return values
+
+
+# --- URL query ------------------------------------------------------------------
+
+_BOOL = {
+    "1": True,
+    "true": True,
+    "yes": True,
+    "on": True,
+    "0": False,
+    "false": False,
+    "no": False,
+    "off": False,
+}
+
+
+def _in_range(spec: Control, v: float) -> bool:
+    lo_ok = v >= spec.lo if spec.id in SLIDER_SPECS or spec.id == ids.T_END else v > spec.lo
+    return lo_ok and v <= spec.hi
+
+
+def parse_query(search: str | None) -> tuple[dict[str, Any], list[str]]:
+    """Controls from a URL query string, with a message per bad value.
+
+    Unknown keys and bad values are reported and replaced by the defaults.
+    A ``y02`` in the query turns on the unequal road unless ``unequal=0``.
+
+    Returns
+    -------
+    controls, warnings : dict, list of str
+    """
+    values = dict(DEFAULTS)
+    warnings: list[str] = []
+    query = (search or "").lstrip("?")
+    pairs = parse_qsl(query, keep_blank_values=True)
+    seen = {k for k, _ in pairs}
+    for key, raw in pairs:
+        if key in NUMERIC_SPECS:
+            spec = NUMERIC_SPECS[key]
+            try:
+                v = float(raw)
+            except ValueError:
+                warnings.append(f"`{key}={raw}` is not a number; using {spec.fmt.format(spec.default)}")
+                continue
+            if not math.isfinite(v) or not _in_range(spec, v):
+                warnings.append(
+                    f"`{key}={raw}` is outside [{spec.lo:g}, {spec.hi:g}] [{spec.unit}]; "
+                    f"using {spec.fmt.format(spec.default)}"
+                )
+                continue
+            values[key] = v
+        elif key in (ids.UNEQUAL, ids.PRESENT):
+            if raw.lower() in _BOOL:
+                values[key] = _BOOL[raw.lower()]
+            else:
+                warnings.append(f"`{key}={raw}` must be 0 or 1; using {int(DEFAULTS[key])}")
+        elif key == ids.PHASE_PAIR:
+            if raw in PHASE_PAIRS:
+                values[key] = raw
+            else:
+                warnings.append(f"`{key}={raw}` must be one of {', '.join(PHASE_PAIRS)}; using wheels")
+        elif key == ids.VIEW:
+            if raw in ids.VIEWS:
+                values[key] = raw
+            else:
+                warnings.append(f"`{key}={raw}` must be one of {', '.join(ids.VIEWS)}; using time")
+        elif key == ids.WAVELENGTH:
+            try:
+                v = float(raw)
+            except ValueError:
+                v = float("nan")
+            if v in WAVELENGTHS:
+                values[key] = v
+            else:
+                warnings.append(
+                    f"`{key}={raw}` must be one of {', '.join(f'{w:g}' for w in WAVELENGTHS)} [m]; "
+                    f"using {DEFAULTS[key]:g}"
+                )
+        elif key == ids.THRESHOLD:
+            try:
+                v = float(raw)
+            except ValueError:
+                v = float("nan")
+            if math.isfinite(v) and 0.0 < v <= 100.0:
+                values[key] = v
+            else:
+                warnings.append(f"`{key}={raw}` must be in (0, 100]; using {DEFAULTS[key]:g}")
+        else:
+            warnings.append(f"unknown URL key `{key}` ignored")
+    if ids.Y02 in seen and ids.UNEQUAL not in seen and values[ids.Y02] != DEFAULTS[ids.Y02]:
+        values[ids.UNEQUAL] = True
+    if not values[ids.UNEQUAL]:
+        values[ids.Y02] = values[ids.Y0]
+    return values, warnings
+
+
+def encode_query(values: dict[str, Any]) -> str:
+    """The URL query (``?…``) carrying every control that differs from its default.
+
+    ``y02`` is written only on an unequal road; ``p`` to 4 decimals.
+    """
+    out: list[tuple[str, str]] = []
+    for key, spec in NUMERIC_SPECS.items():
+        if key == ids.Y02 and not values.get(ids.UNEQUAL):
+            continue
+        v = values.get(key)
+        if v is None:
+            continue
+        if key == ids.Y02 or not _same(v, spec.default):
+            out.append((key, _num(v)))
+    for key in (ids.UNEQUAL, ids.PRESENT):
+        if bool(values.get(key)) != DEFAULTS[key]:
+            out.append((key, "1" if values.get(key) else "0"))
+    for key in (ids.PHASE_PAIR, ids.VIEW, ids.WAVELENGTH, ids.THRESHOLD):
+        v = values.get(key)
+        if v is not None and v != DEFAULTS[key]:
+            out.append((key, _num(v) if isinstance(v, float | int) else str(v)))
+    return "?" + urlencode(out) if out else ""
+
+
+def _same(a: Any, b: float) -> bool:
+    try:
+        return abs(float(a) - b) <= 1e-12 * max(1.0, abs(b))
+    except (TypeError, ValueError):
+        return False
+
+
+def _num(v: Any) -> str:
+    try:
+        return f"{float(v):.10g}"
+    except (TypeError, ValueError):
+        return str(v)
+
+
+# --- params store ------------------------------------------------------------------
+
+
+def assemble(values: dict[str, Any]) -> dict[str, Any]:
+    """The params store from the controls: validated dataclasses as dicts, or an error.
+
+    Returns
+    -------
+    dict
+        ``{"vehicle": asdict(VehicleParams), "road": asdict(Road), "t_end": s,
+        "y0": m, "token": str, "error": None}``, or ``{"error": message, ...}``
+        with ``vehicle``/``road`` set to None when an input is invalid.
+    """
+    store: dict[str, Any] = {
+        "vehicle": None,
+        "road": None,
+        "t_end": None,
+        "y0": None,
+        "token": None,
+        "error": None,
+    }
+    try:
+        for key, spec in NUMERIC_SPECS.items():
+            v = values.get(key)
+            if v is None or isinstance(v, bool) or not isinstance(v, int | float):
+                raise ValueError(f"`{key}` ({spec.label}) must be a number [{spec.unit}], got {v!r}")
+        y0 = float(values[ids.Y0])
+        if y0 <= 0.0:
+            raise ValueError(f"`y0` must be > 0 [m] to show responses relative to the road, got {y0!r}")
+        vehicle = VehicleParams.from_ratio(
+            float(values[ids.P]),
+            float(values[ids.B]),
+            m=float(values[ids.M]),
+            Ix=float(values[ids.IX]),
+            m1=float(values[ids.M1]),
+            m2=float(values[ids.M2]),
+            k=float(values[ids.K]),
+            c=float(values[ids.C]),
+            kt=float(values[ids.KT]),
+            kR=float(values[ids.KR]),
+        )
+        y02 = float(values[ids.Y02]) if values.get(ids.UNEQUAL) else y0
+        road = Road(y01=y0, y02=y02, omega=float(values[ids.OMEGA]))
+        t_end = float(values[ids.T_END])
+        spec = MORE_SPECS[ids.T_END]
+        if not spec.lo <= t_end <= spec.hi:
+            raise ValueError(f"`t_end` must be in [{spec.lo:g}, {spec.hi:g}] [s], got {t_end!r}")
+    except ValueError as exc:
+        store["error"] = str(exc)
+        return store
+    store.update(vehicle=dataclasses.asdict(vehicle), road=dataclasses.asdict(road), t_end=t_end, y0=y0)
+    store["token"] = hashlib.sha1(
+        json.dumps([store["vehicle"], store["road"], t_end], sort_keys=True).encode()
+    ).hexdigest()[:12]
+    return store
+
+
+def vehicle_of(store: dict[str, Any]) -> VehicleParams:
+    """The VehicleParams of a valid store."""
+    return VehicleParams(**store["vehicle"])
+
+
+def road_of(store: dict[str, Any]) -> Road:
+    """The Road of a valid store."""
+    return Road(**store["road"])
