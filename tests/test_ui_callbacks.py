@@ -1,0 +1,329 @@
+"""Dashboard callbacks as plain functions (no browser): state, views, invalid input, export."""
+
+from __future__ import annotations
+
+import io
+import math
+import re
+
+import numpy as np
+import pytest
+from dash import html, no_update
+
+import halfcar
+from halfcar.cache import ResultCache
+from halfcar.ui import callbacks as cb
+from halfcar.ui import compute, ids, state
+
+TIME_COLUMNS = ["t", "x", "phi", "x1", "x2", "x_dot", "phi_dot", "x1_dot", "x2_dot", "xr1", "xr2", "I1", "I2"]
+SWEEP_COLUMNS = [
+    "omega",
+    "x_linear",
+    "phi_linear",
+    "x1_linear",
+    "x2_linear",
+    "x_separation",
+    "phi_separation",
+    "x1_separation",
+    "x2_separation",
+    "airborne1",
+    "airborne2",
+]
+
+
+@pytest.fixture(autouse=True, scope="module")
+def private_cache(tmp_path_factory):
+    compute.set_cache(ResultCache(tmp_path_factory.mktemp("cache")))
+    yield
+    compute.set_cache(None)
+
+
+def _store(query: str = "") -> dict:
+    values, warnings = state.parse_query(query)
+    assert warnings == []
+    return state.assemble(values)
+
+
+def _text(component) -> str:
+    """All text inside a dash component tree."""
+    if component is None:
+        return ""
+    if isinstance(component, str | int | float):
+        return str(component)
+    if isinstance(component, list | tuple):
+        return " ".join(_text(c) for c in component)
+    return _text(getattr(component, "children", None))
+
+
+# --- URL and state -----------------------------------------------------------------------------
+
+
+def test_page_load_parses_the_query_into_controls_and_store():
+    out = cb.sync_state(None, "?y0=0.1&omega=20&kR=1000", {}, None)
+    assert out["controls"][ids.Y0] == 0.1 and out["controls"][ids.OMEGA] == 20.0
+    assert out["controls"][ids.Y02] == 0.1  # follows y0
+    assert out["y02_disabled"] is True
+    store = out["store"]
+    assert store["error"] is None
+    assert store["road"] == {"y01": 0.1, "y02": 0.1, "omega": 20.0}
+    assert store["vehicle"]["kR"] == 1000.0
+    assert store["vehicle"]["b1"] + store["vehicle"]["b2"] == pytest.approx(halfcar.TRACK_WIDTH)
+    assert out["search"] == "?kR=1000&y0=0.1&omega=20"  # canonical order
+    assert cb.sync_state(None, out["search"], {}, None)["search"] is no_update
+    assert out["message"] == []
+
+
+def test_bad_query_values_are_reported_and_replaced_by_defaults():
+    out = cb.sync_state(None, "?m=abc&y0=5&omega=20&zzz=1&T=3", {}, None)
+    c = out["controls"]
+    assert c[ids.M] == halfcar.TABLE1.m
+    assert c[ids.Y0] == state.DEFAULTS[ids.Y0]
+    assert c[ids.OMEGA] == 20.0
+    assert c[ids.WAVELENGTH] == 8.0
+    text = _text(out["message"])
+    for fragment in ("m=abc", "y0=5", "zzz", "T=3"):
+        assert fragment in text
+    assert out["store"]["error"] is None
+    assert out["search"] == "?omega=20"  # the URL is cleaned
+
+
+def test_query_round_trip_carries_every_control():
+    values = state.preset_controls("fig3")
+    values.update(
+        {
+            ids.M: 500.0,
+            ids.P: 0.4,
+            ids.T_END: 8.0,
+            ids.PHASE_PAIR: "body",
+            ids.WAVELENGTH: 16.0,
+            ids.THRESHOLD: 0.8,
+            ids.PRESENT: True,
+            ids.VIEW: "freq",
+            ids.KT: 150000.0,
+        }
+    )
+    search = state.encode_query(values)
+    back, warnings = state.parse_query(search)
+    assert warnings == []
+    assert back == values
+    assert "y02=0.02" in search and "unequal=1" in search
+
+
+@pytest.mark.parametrize("name", list(state.PRESETS))
+def test_presets_set_their_figure_inputs(name):
+    out = cb.sync_state({"type": ids.PRESET, "index": name}, "", {}, None)
+    expected = {**state.DEFAULTS, **state.PRESETS[name].values}
+    c = cb.from_widgets(out["controls"])
+    for key, value in state.PRESETS[name].values.items():
+        assert c[key] == value
+    road = out["store"]["road"]
+    assert road["y01"] == expected[ids.Y0] and road["omega"] == expected[ids.OMEGA]
+    assert road["y02"] == (expected[ids.Y02] if expected[ids.UNEQUAL] else expected[ids.Y0])
+
+
+def test_paper_preset_values():
+    assert state.PRESETS["fig2"].values[ids.Y0] == 0.01 and state.PRESETS["fig2"].values[ids.OMEGA] == 8.0
+    assert state.PRESETS["fig3"].values[ids.Y02] == 0.02
+    assert state.PRESETS["fig4"].values[ids.Y0] == 0.1 and state.PRESETS["fig4"].values[ids.OMEGA] == 20.0
+    assert state.PRESETS["fig5"].values[ids.OMEGA] == 30.0 and state.PRESETS["fig6"].values[ids.Y0] == 0.1
+    assert state.PRESETS["fig13"].values[ids.KR] == 1000.0
+
+
+def test_reset_restores_table1():
+    out = cb.sync_state(ids.RESET, "?y0=0.1&m=600", {}, None)
+    v = state.vehicle_of(out["store"])
+    assert v == halfcar.VehicleParams.from_ratio(halfcar.TABLE1.p, halfcar.TRACK_WIDTH)
+    assert v.b1 == pytest.approx(halfcar.TABLE1.b1)
+    assert out["search"] == ""
+
+
+def test_moving_a_control_rewrites_store_and_url_and_y02_follows_y0():
+    first = cb.sync_state(None, "", {}, None)
+    widgets = {k: v for k, v in first["controls"].items()}
+    widgets[ids.Y0] = 0.05
+    out = cb.sync_state(ids.Y0, "", widgets, first["store"])
+    assert out["controls"][ids.Y02] == 0.05
+    assert out["controls"][ids.M] is no_update
+    assert out["store"]["road"]["y02"] == 0.05
+    assert out["search"] == "?y0=0.05"
+    # a view-only control does not rewrite the store (no recomputation)
+    widgets[ids.PHASE_PAIR] = "body"
+    again = cb.sync_state(ids.PHASE_PAIR, "?y0=0.05", widgets, out["store"])
+    assert again["store"] is no_update
+    assert "phase=body" in again["search"]
+
+
+def test_unequal_road_keeps_its_own_right_amplitude():
+    values = state.preset_controls("fig3")
+    widgets = cb.to_widgets(values)
+    out = cb.sync_state(ids.Y02, "", widgets, None)
+    assert out["store"]["road"] == {"y01": 0.01, "y02": 0.02, "omega": 8.0}
+    assert out["y02_disabled"] is False
+
+
+# --- invalid input ---------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("key", "value", "match"),
+    [
+        (ids.IX, -1.0, "`Ix` must be > 0"),
+        (ids.M1, 0.0, "`m1` must be > 0"),
+        (ids.KT, None, "`kt`"),
+        (ids.B, float("inf"), "`b`"),
+        (ids.Y0, 0.0, "`y0` must be > 0"),
+        (ids.T_END, 50.0, "`t_end`"),
+    ],
+)
+def test_invalid_input_gives_a_message_in_status_and_every_view(key, value, match):
+    widgets = cb.to_widgets(state.preset_controls("table1"))
+    widgets[key] = value
+    out = cb.sync_state(key, "", widgets, None)
+    store = out["store"]
+    assert store["error"] is not None and re.search(re.escape(match), store["error"])
+    assert "Invalid input" in _text(out["message"])
+    fig, status = cb.time_view(store)
+    assert "Invalid input" in fig.layout.annotations[0].text and status == []
+    assert "Invalid input" in cb.phase_view(store).layout.annotations[0].text
+    fig, status = cb.freq_view(store)
+    assert "Invalid input" in fig.layout.annotations[0].text
+    fig, _table = cb.speed_view(store, 1.2)
+    assert "Invalid input" in fig.layout.annotations[0].text
+    assert "Invalid input" in cb.liftoff_view(store, 8.0).layout.annotations[0].text
+    assert cb.time_csv(store) is None and cb.sweep_csv(store) is None
+
+
+def test_a_store_not_yet_written_shows_a_waiting_message():
+    fig, _ = cb.time_view(None)
+    assert "Waiting" in fig.layout.annotations[0].text
+
+
+# --- views -------------------------------------------------------------------------------------------
+
+
+def _lift_offs(status) -> tuple[int, int]:
+    m = re.search(r"lift-offs: left (\d+), right (\d+)", _text(status))
+    assert m, _text(status)
+    return int(m.group(1)), int(m.group(2))
+
+
+def test_time_view_reports_lift_off_for_fig4_inputs():
+    # Fig. 4: y0 = 0.1 m is far above the static compression x_T ~ 0.013 m, both wheels fly
+    store = _store("?y0=0.1&omega=20")
+    assert store["y0"] > max(halfcar.TABLE1.static_compressions)
+    fig, status = cb.time_view(store)
+    left, right = _lift_offs(status)
+    assert left > 0 and right > 0
+    assert "airborne: left" in _text(status)
+    assert re.search(r"cache (hit|miss)", _text(status))
+    assert fig.layout.meta["token"] == store["token"]
+    assert any("airborne" in (tr.name or "") for tr in fig.data)
+
+
+def test_time_view_reports_no_lift_off_for_fig2_inputs():
+    store = _store("?y0=0.01&omega=8")
+    _fig, status = cb.time_view(store)
+    assert _lift_offs(status) == (0, 0)
+    assert "stay on the road" in _text(status)
+
+
+def test_second_identical_request_is_a_cache_hit():
+    store = _store("?y0=0.07&omega=17")
+    _, first = cb.time_view(store)
+    _, second = cb.time_view(store)
+    assert "cache miss" in _text(first) and "cache hit" in _text(second)
+    _, s1 = cb.freq_view(store)
+    _, s2 = cb.freq_view(store)
+    assert "cache miss" in _text(s1) and "cache hit" in _text(s2)
+
+
+def test_phase_view_switches_between_fig5_and_fig6():
+    store = _store("?y0=0.1&omega=30")
+    wheels = cb.phase_view(store, "wheels")
+    body = cb.phase_view(store, "body")
+    assert "Fig. 5" in wheels.layout.title.text and "Fig. 6" in body.layout.title.text
+    assert "x1 [m]" == wheels.layout.xaxis.title.text and "φ [rad]" == body.layout.xaxis2.title.text
+    assert "Fig. 5" in cb.phase_view(store, "nonsense").layout.title.text
+
+
+def test_freq_view_marks_the_separation_point_of_the_sweep():
+    store = _store("?y0=0.1&omega=20")
+    fig, status = cb.freq_view(store)
+    sw = compute.sweep(store).result
+    S = sw.separation_omega
+    assert S is not None and f"ω = {S:.1f} rad/s" in _text(status)
+    assert any(s.type == "line" and s.x0 == pytest.approx(S) for s in fig.layout.shapes)
+    assert any(s.type == "line" and s.x0 == 20.0 for s in fig.layout.shapes)  # current omega
+    # at y0 = 0.01 m the wheels stay down well past Fig. 2's 8 rad/s
+    _, low = cb.freq_view(_store("?y0=0.01"))
+    m = re.search(r"S: ω = ([\d.]+)", _text(low))
+    assert m is None or float(m.group(1)) > 8.0
+
+
+def test_speed_view_table_gives_eq13_speeds_per_wavelength():
+    store = _store("")
+    _fig, children = cb.speed_view(store, 1.2)
+    table = next(c for c in children if isinstance(c, html.Table))
+    rows = table.children[1].children
+    assert len(rows) == len(halfcar.WAVELENGTHS)
+    res = halfcar.resonances(halfcar.VehicleParams(**store["vehicle"]))
+    for row, T in zip(rows, halfcar.WAVELENGTHS, strict=True):
+        cells = [c.children for c in row.children]
+        assert float(cells[0]) == T
+        for k, w in enumerate(res.body_peaks):
+            assert float(cells[1 + k]) == pytest.approx(3.6 * T * w / (2 * math.pi), abs=0.05)
+    # the paper: T = 8 m meets the first resonance (~6 rad/s) at about 28 km/h
+    assert 26 < float(rows[4].children[1].children) < 31
+
+
+def test_speed_view_falls_back_on_a_bad_threshold():
+    _fig, children = cb.speed_view(_store(""), -3)
+    assert "must be a number > 0" in _text(children)
+
+
+def test_liftoff_view_marks_the_current_point():
+    store = _store("?y0=0.05&omega=25")
+    fig = cb.liftoff_view(store, 16.0)
+    marks = [tr for tr in fig.data if tr.name == "current (ω, y0)"]
+    assert float(marks[0].x[0]) == 25.0 and float(marks[0].y[0]) == 0.05
+    assert float(marks[1].x[0]) == pytest.approx(3.6 * 16 * 25 / (2 * math.pi))
+
+
+def test_presentation_mode_enlarges_figures_and_shows_one_view():
+    store = _store("")
+    small, _ = cb.time_view(store, [])
+    big, _ = cb.time_view(store, ["on"])
+    assert big.layout.font.size > small.layout.font.size
+    root, cards = cb.layout_mode(["on"], "freq", list(ids.VIEWS))
+    assert root == "app present"
+    assert [c == "card" for c in cards] == [v == "freq" for v in ids.VIEWS]
+    root, cards = cb.layout_mode([], "freq", list(ids.VIEWS))
+    assert root == "app" and set(cards) == {"card"}
+
+
+# --- export ------------------------------------------------------------------------------------------
+
+
+def _csv(download: dict) -> tuple[list[str], np.ndarray]:
+    text = download["content"]
+    header = text.splitlines()[0].split(",")
+    return header, np.loadtxt(io.StringIO(text), delimiter=",", skiprows=1)
+
+
+def test_time_csv_has_the_cli_columns_at_full_resolution():
+    store = _store("?y0=0.1&omega=20")
+    header, data = _csv(cb.time_csv(store))
+    assert header == TIME_COLUMNS
+    resp = compute.time_response(store).result
+    assert data.shape == (len(resp.t), len(TIME_COLUMNS))  # not decimated
+    assert np.allclose(data[:, 3], resp.q[:, 2], rtol=1e-9, atol=1e-15)
+    assert set(np.unique(data[:, 11])) <= {0.0, 0.05} and set(np.unique(data[:, 12])) <= {0.0, -0.05}
+
+
+def test_sweep_csv_has_the_cli_columns():
+    store = _store("?y0=0.1")
+    download = cb.sweep_csv(store)
+    header, data = _csv(download)
+    assert header == SWEEP_COLUMNS
+    assert data.shape == (compute.OMEGA_POINTS, len(SWEEP_COLUMNS))
+    assert download["filename"].endswith(".csv")
