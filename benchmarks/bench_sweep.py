@@ -34,8 +34,9 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "tests"))
 
-import halfcar  # noqa: E402
 from reference import rhs_factory  # noqa: E402
+
+import halfcar  # noqa: E402
 
 Y0 = 0.1
 VEHICLE = halfcar.TABLE1
@@ -81,7 +82,7 @@ def reference_peaks(omega: float, t_end: float) -> np.ndarray:
             for j in range(4):
                 k = int(np.argmax(y[j]))
                 a, b = t[max(k - 1, 0)], t[min(k + 1, len(t) - 1)]
-                res = scipy.optimize.minimize_scalar(lambda s, j=j: -abs(sol.sol(s)[j]), bounds=(a, b),
+                res = scipy.optimize.minimize_scalar(lambda s, j=j, f=sol.sol: -abs(f(s)[j]), bounds=(a, b),
                                                      method="bounded", options={"xatol": 1e-12})
                 peaks[j] = max(peaks[j], y[j, k], -res.fun)
         if sol.status != 1:

@@ -196,19 +196,22 @@ def _quintic_extremum(p0, v0, a0, p1, v1, a1, tau):
 
 
 @njit(cache=True, inline="always")
-def _may_switch(airborne, g1, gd0, gd1):
+def _may_switch(airborne, g1, gd0, gd1, tol):
     """Cheap test on the step ends: 1 if the gap crossed zero, 2 if it turned back, else 0.
 
-    In contact the gap is negative: it crossed if it ends >= 0, and it may
-    have crossed and come back if it rose then fell.  In the air, mirrored.
+    In contact the gap is negative: it crossed if it ends above ``tol``, and
+    it may have crossed and come back if it rose then fell.  In the air,
+    mirrored.  ``tol`` (~1e-14 m) is the rounding floor of the gap: without
+    it a switch landing on a stop could flip back and forth on rounding
+    noise (seen: 10^6 zero-length events at p = 0.33, omega = 87.3 rad/s).
     """
     if airborne == 0:
-        if g1 >= 0.0:
+        if g1 >= tol:
             return 1
         if gd0 > 0.0 and gd1 < 0.0:
             return 2
     else:
-        if g1 < 0.0:
+        if g1 < -tol:
             return 1
         if gd0 < 0.0 and gd1 > 0.0:
             return 2
@@ -217,7 +220,7 @@ def _may_switch(airborne, g1, gd0, gd1):
 
 @njit(cache=True, inline="always")
 def _locate_switch(wheel, mode, crossed, A, bc, Apow, nt, XR, XI, y0, xT, omega, t0, tau, e0, f0, coef,
-                   g0, g1, gd0, gd1):
+                   g0, g1, gd0, gd1, tol):
     """Time after t0 of the first contact switch of ``wheel`` in [0, tau], or -1.
 
     Called only when :func:`_may_switch` flagged the step; ``g0, g1, gd0, gd1``
@@ -233,18 +236,33 @@ def _locate_switch(wheel, mode, crossed, A, bc, Apow, nt, XR, XI, y0, xT, omega,
     # In contact the gap starts negative; in the air it starts non-negative.
     start_negative = airborne == 0
     end = tau
+    start = 0.0
+    if crossed:
+        # Right after a switch the gap sits at zero within rounding, and the
+        # polynomial may put s = 0 on the wrong side: the switch just made
+        # would be found again.  If the gap is moving away from zero, start
+        # the bracket where it is clearly on its own side.
+        g_start, gd_start, _ = _evaluate(coef, nt, 0.0, alpha, beta, omega, t0, const)
+        clear = g_start < -tol if start_negative else g_start >= tol
+        moving_away = gd_start < 0.0 if start_negative else gd_start > 0.0
+        if not clear and moving_away:
+            d = 4.0 * tol / abs(gd_start)
+            if d < tau:
+                g_d, _, _ = _evaluate(coef, nt, d, alpha, beta, omega, t0, const)
+                if (g_d < -tol) if start_negative else (g_d >= tol):
+                    start = d
     if not crossed:
         # The gap turns inside the step: does its extremum cross zero?
         end = _bracket_root(coef, nt, alpha, beta, omega, t0, const, 1,
                             0.0, tau, not start_negative, tau * gd0 / (gd0 - gd1))
         gm, _, _ = _evaluate(coef, nt, end, alpha, beta, omega, t0, const)
-        if (gm < 0.0) == start_negative:
+        if (gm < tol) if start_negative else (gm >= -tol):
             return -1.0
         guess = 0.5 * end
     else:
         guess = tau * g0 / (g0 - g1) if g0 != g1 else 0.5 * tau
     return _bracket_root(coef, nt, alpha, beta, omega, t0, const, 0,
-                         0.0, end, start_negative, guess)
+                         start, end, start_negative, guess)
 
 
 @njit(cache=True)
@@ -274,6 +292,7 @@ def run(omega, A, bs, bc, E, cE, level, h, nt, Apow, XR, XI, y0, xT, w_init,
     """
     n_stops = stops.shape[0]
     tol_t = 1e-13 * max(1.0, t_end)
+    gap_tol = 1e-13 * max(max(xT[0], xT[1]), max(y0[0], y0[1]))
     e = np.empty(8)
     e1 = np.empty(8)
     w0 = np.empty(8)
@@ -345,12 +364,12 @@ def run(omega, A, bs, bc, E, cE, level, h, nt, Apow, XR, XI, y0, xT, w_init,
             g1 = w1[row] - y0[wheel] * sn1 - xT[wheel]
             gd0 = w0[row + 4] - y0[wheel] * omega * cs0
             gd1 = w1[row + 4] - y0[wheel] * omega * cs1
-            flag = _may_switch((mode >> wheel) & 1, g1, gd0, gd1)
-            if flag == 0:
+            flag = _may_switch((mode >> wheel) & 1, g1, gd0, gd1, gap_tol)
+            if flag == 0 or tau <= 0.0:
                 continue
             g0 = w0[row] - y0[wheel] * sn0 - xT[wheel]
             s = _locate_switch(wheel, mode, flag == 1, A, bc, Apow, nt, XR, XI, y0, xT, omega,
-                               t, tau, e, f0, coef, g0, g1, gd0, gd1)
+                               t, tau, e, f0, coef, g0, g1, gd0, gd1, gap_tol)
             if s >= 0.0 and s < s_first:
                 s_first = s
                 wheel_first = wheel

@@ -402,6 +402,33 @@ class SpeedBands:
                 for T, bands in zip(self.wavelengths, self.speeds, strict=True) for lo, hi in bands]
 
 
+def exceedance_bands(omega: NDArray[np.float64], values: NDArray[np.float64], threshold: float) -> NDArray:
+    """``[start, end]`` of every run of ``values > threshold`` on the grid ``omega``, shape (k, 2).
+
+    Band edges are interpolated linearly between grid points; a band touching
+    an end of the grid ends there.
+    """
+    above = values > threshold
+    bands = []
+    i, n = 0, len(omega)
+    while i < n:
+        if not above[i]:
+            i += 1
+            continue
+        j = i
+        while j + 1 < n and above[j + 1]:
+            j += 1
+        lo = omega[i]
+        if i > 0:
+            lo = np.interp(threshold, [values[i - 1], values[i]], [omega[i - 1], omega[i]])
+        hi = omega[j]
+        if j < n - 1:
+            hi = np.interp(threshold, [values[j + 1], values[j]], [omega[j + 1], omega[j]])
+        bands.append((lo, hi))
+        i = j + 1
+    return np.array(bands, dtype=float).reshape(-1, 2)
+
+
 def speed_bands(
     omega: ArrayLike,
     ratio: ArrayLike,
@@ -428,22 +455,7 @@ def speed_bands(
     if np.any(np.diff(w) <= 0):
         raise ValueError("`omega` must be strictly increasing")
     threshold = check_real("threshold", threshold, (0.0, False, 1e6, True, "-"))
-    above = r > threshold
-    bands = []
-    i = 0
-    n = len(w)
-    while i < n:
-        if not above[i]:
-            i += 1
-            continue
-        j = i
-        while j + 1 < n and above[j + 1]:
-            j += 1
-        lo = w[i] if i == 0 else np.interp(threshold, [r[i - 1], r[i]], [w[i - 1], w[i]])
-        hi = w[j] if j == n - 1 else np.interp(threshold, [r[j + 1], r[j]], [w[j + 1], w[j]])
-        bands.append((lo, hi))
-        i = j + 1
-    band_arr = np.array(bands, dtype=float).reshape(-1, 2)
+    band_arr = exceedance_bands(w, r, threshold)
     T = np.atleast_1d(np.asarray(wavelengths, dtype=float))
     speeds = 3.6 * T[:, None, None] * band_arr[None] / (2.0 * math.pi)
     return SpeedBands(threshold=threshold, omega=band_arr, wavelengths=T, speeds=speeds)
