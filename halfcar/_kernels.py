@@ -467,6 +467,23 @@ def run(omega, A, bs, bc, E, cE, level, h, nt, Apow, XR, XI, y0, xT, w_init,
     info[2] = n_events
 
 
+@njit(cache=True)
+def _sweep_one(i, omegas, A, bs, bc, E, cE, levels, hs, nt, Apow, XR, XI, y0, xT,
+               w_init, t_ends, max_events, peaks, air, info):
+    stops = np.empty(2)
+    stops[0] = 0.5 * t_ends[i]
+    stops[1] = t_ends[i]
+    rec_w = np.empty((0, 8))
+    rec_mode = np.empty(0, np.int64)
+    ev_t = np.empty(0)
+    ev_wheel = np.empty(0, np.int64)
+    ev_kind = np.empty(0, np.int64)
+    ev_w = np.empty((0, 8))
+    run(omegas[i], A, bs, bc, E, cE, levels[i], hs[i], nt, Apow, XR[i], XI[i], y0, xT,
+        w_init[i], t_ends[i], stops[0], stops, False, rec_w, rec_mode,
+        ev_t, ev_wheel, ev_kind, ev_w, max_events, peaks[i], air[i], info[i])
+
+
 @njit(cache=True, parallel=True)
 def sweep(omegas, order, A, bs, bc, E, cE, levels, hs, nt, Apow, XR, XI, y0, xT,
           w_init, t_ends, max_events, peaks, air, info):
@@ -475,19 +492,20 @@ def sweep(omegas, order, A, bs, bc, E, cE, levels, hs, nt, Apow, XR, XI, y0, xT,
     ``order`` permutes the frequencies so that the threads share long and
     short runs evenly.  Outputs are written at each frequency's own index.
     """
-    n = omegas.shape[0]
-    for idx in prange(n):
-        i = order[idx]
-        stops = np.empty(2)
-        stops[0] = 0.5 * t_ends[i]
-        stops[1] = t_ends[i]
-        rec_w = np.empty((0, 8))
-        rec_mode = np.empty(0, np.int64)
-        ev_t = np.empty(0)
-        ev_wheel = np.empty(0, np.int64)
-        ev_kind = np.empty(0, np.int64)
-        ev_w = np.empty((0, 8))
-        run(omegas[i], A, bs, bc, E, cE, levels[i], hs[i], nt, Apow, XR[i], XI[i], y0, xT,
-            w_init[i], t_ends[i], stops[0], stops, False, rec_w, rec_mode,
-            ev_t, ev_wheel, ev_kind, ev_w, max_events, peaks[i], air[i], info[i])
+    for idx in prange(omegas.shape[0]):
+        _sweep_one(order[idx], omegas, A, bs, bc, E, cE, levels, hs, nt, Apow, XR, XI, y0, xT,
+                   w_init, t_ends, max_events, peaks, air, info)
 
+
+@njit(cache=True)
+def sweep_serial(omegas, order, A, bs, bc, E, cE, levels, hs, nt, Apow, XR, XI, y0, xT,
+                 w_init, t_ends, max_events, peaks, air, info):
+    """:func:`sweep` on one thread, for processes forked after the parallel pool started.
+
+    The OpenMP runtime that numba's parallel layer uses is not fork-safe: a
+    forked child that enters it is terminated.  Dash's background jobs and
+    Celery's prefork pool fork such children.
+    """
+    for idx in range(omegas.shape[0]):
+        _sweep_one(order[idx], omegas, A, bs, bc, E, cE, levels, hs, nt, Apow, XR, XI, y0, xT,
+                   w_init, t_ends, max_events, peaks, air, info)

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import functools
 import math
+import os
 from dataclasses import dataclass
 
 import numba
@@ -48,6 +49,24 @@ INDICATOR_RIGHT = -0.05
 MAX_T_END = 10_000.0
 #: Most output samples of one time response.
 MAX_SAMPLES = 2_000_000
+
+
+#: pid of the process in which the parallel sweep kernel started its thread pool.
+_parallel_owner: int | None = None
+
+
+def _sweep_kernel():
+    """The parallel kernel, or the serial one in a process forked after the pool started.
+
+    numba's OpenMP layer terminates a forked child that enters a pool
+    started by its parent ("fork() called from a process already using GNU
+    OpenMP"); gunicorn, Dash background jobs and Celery all fork.
+    """
+    global _parallel_owner
+    pid = os.getpid()
+    if _parallel_owner is None:
+        _parallel_owner = pid
+    return _kernels.sweep if _parallel_owner == pid else _kernels.sweep_serial
 
 
 @functools.cache
@@ -457,13 +476,14 @@ def steady_peaks(
     w_init = XI[:, 0].copy() if initial == "steady" else np.zeros((n, 8))
     # numba splits the prange into one contiguous block per thread: deal the
     # runs out round-robin by cost so that every block gets an equal share.
+    kernel = _sweep_kernel()
     by_cost = np.argsort(-(t_end / hs), kind="stable")
-    threads = numba.get_num_threads()
+    threads = numba.get_num_threads() if kernel is _kernels.sweep else 1
     order = np.concatenate([by_cost[b::threads] for b in range(threads)]).astype(np.int64)
     peaks = np.zeros((n, 4))
     air = np.zeros((n, 2))
     info = np.zeros((n, 3), np.int64)
-    _kernels.sweep(omegas, order, flow.systems.A, flow.systems.b_sin, flow.systems.b_const, E, cE,
+    kernel(omegas, order, flow.systems.A, flow.systems.b_sin, flow.systems.b_const, E, cE,
                    levels, hs, flow.nt, flow.apow, XR, XI, flow.y0, flow.x_T, w_init, t_end,
                    options.max_events, peaks, air, info)
     if np.any(info[:, 0] == _kernels.STATUS_EVENT_BUDGET):

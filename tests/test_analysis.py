@@ -170,3 +170,30 @@ def test_sweep_budget_refused():
         sweep(TABLE1, 0.1, omega=frequency_grid(1, 100, 400), options=SolverOptions(max_sweep_steps=1000))
     with pytest.raises(ValueError, match="`periods`"):
         sweep(TABLE1, 0.1, omega=[0.001], periods=1e4)
+
+
+def test_sweep_in_a_forked_child():
+    """gunicorn workers, Dash background jobs and Celery fork: a child must still sweep.
+
+    numba's OpenMP pool terminates a forked child that enters it; the solver
+    falls back to its serial kernel there, with identical numbers.
+    """
+    import os
+
+    omegas = [10.0, 20.0, 30.0]
+    parent = sweep(TABLE1, 0.1, omega=omegas)
+    read, write = os.pipe()
+    pid = os.fork()
+    if pid == 0:  # child
+        try:
+            child = sweep(TABLE1, 0.1, omega=omegas)
+            os.write(write, child.separation.tobytes())
+        finally:
+            os._exit(0)
+    os.close(write)
+    data = b""
+    while chunk := os.read(read, 4096):
+        data += chunk
+    _, status = os.waitpid(pid, 0)
+    assert os.waitstatus_to_exitcode(status) == 0
+    np.testing.assert_array_equal(np.frombuffer(data).reshape(parent.separation.shape), parent.separation)
