@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import time
 from collections.abc import Callable, Sequence
 from typing import NoReturn, TextIO
 
@@ -18,7 +19,7 @@ import numpy as np
 from . import __version__
 from .analysis import WAVELENGTHS, frequency_grid, liftoff_onset, sweep, vehicle_speed
 from .params import TRACK_WIDTH, Road, VehicleParams, check_real
-from .solver import simulate
+from .solver import simulate, warm_up
 
 EXIT_USAGE = 2
 
@@ -170,6 +171,12 @@ def _cmd_speed(args: argparse.Namespace, out: TextIO) -> None:
     _emit({"wavelength": T, "speed_kmh": vehicle_speed(omega, T)}, args.format, out)
 
 
+def _cmd_warmup(args: argparse.Namespace, out: TextIO) -> None:
+    start = time.perf_counter()
+    warm_up()
+    out.write(f"kernels ready in {time.perf_counter() - start:.1f} s\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The ``python -m halfcar`` argument parser."""
     parser = _Parser(
@@ -221,6 +228,11 @@ def build_parser() -> argparse.ArgumentParser:
                      help="road wavelength [m]; repeat for several (default: eq. 14)")
     _add_format(spd)
     spd.set_defaults(run=_cmd_speed)
+
+    warm = sub.add_parser("warmup", help="compile the solver kernels into numba's disk cache",
+                          description="Compile (or load) every kernel once; run at build time "
+                                      "so that no server worker pays the compile (NUMBA_CACHE_DIR).")
+    warm.set_defaults(run=_cmd_warmup)
     return parser
 
 

@@ -491,3 +491,15 @@ def steady_peaks(
         raise BudgetError(f"more than {options.max_events} events at omega = {bad:g} rad/s: budget exceeded")
     return PeakResponse(omega=omegas, t_end=t_end, peaks=peaks, airborne=air / (0.5 * t_end)[:, None],
                         n_events=info[:, 2].copy(), n_steps=info[:, 1].copy())
+
+
+def warm_up() -> None:
+    """Compile the kernels, or load them from numba's on-disk cache, with two tiny runs.
+
+    Run at image build time (``python -m halfcar warmup``) so that the cache
+    is filled, and in every server worker before its first request.
+    """
+    road = Road.equal(0.1, 20.0)
+    vehicle = VehicleParams()
+    simulate(vehicle, road, 0.5, 3)
+    steady_peaks(vehicle, 0.1, 0.1, np.array([20.0, 70.0]), np.array([0.5, 0.5]))

@@ -1,0 +1,36 @@
+"""gunicorn settings for ``gunicorn app:server`` (read from the working directory).
+
+Environment:
+    HALFCAR_BIND      address to bind (default 127.0.0.1:8050; the container sets 0.0.0.0:8050)
+    WEB_CONCURRENCY   worker processes (default 2, one per core here)
+"""
+
+import os
+
+bind = os.environ.get("HALFCAR_BIND", "127.0.0.1:8050")
+workers = int(os.environ.get("WEB_CONCURRENCY", "2"))
+# Sync workers: a request is a burst of compiled numerics on one core, the
+# parallel sweep uses the worker's own thread pool, and the OpenMP runtime
+# behind it is thread-safe but must not be shared across a fork.
+worker_class = "sync"
+# The longest request is a sweep at the full step budget (5e7 steps, about
+# 15 s on one core); anything longer runs as a background job.
+timeout = 60
+graceful_timeout = 30
+keepalive = 5
+# Import the app in each worker after the fork, never in the master: the
+# OpenMP pool of the solver is not fork-safe.
+preload_app = False
+max_requests = 2000
+max_requests_jitter = 200
+accesslog = "-"
+errorlog = "-"
+loglevel = "info"
+
+
+def post_worker_init(worker):
+    """Load the compiled kernels from the disk cache before the first request."""
+    from halfcar.solver import warm_up
+
+    warm_up()
+    worker.log.info("halfcar kernels ready")
