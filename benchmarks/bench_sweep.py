@@ -80,11 +80,19 @@ def reference_peaks(omega: float, t_end: float) -> np.ndarray:
             t = np.linspace(lo, hi, max(int((hi - lo) / 2e-4), 3))
             y = np.abs(sol.sol(t)[:4])
             for j in range(4):
-                k = int(np.argmax(y[j]))
-                a, b = t[max(k - 1, 0)], t[min(k + 1, len(t) - 1)]
-                res = scipy.optimize.minimize_scalar(lambda s, j=j, f=sol.sol: -abs(f(s)[j]), bounds=(a, b),
-                                                     method="bounded", options={"xatol": 1e-12})
-                peaks[j] = max(peaks[j], y[j, k], -res.fun)
+                # polish every sampled local maximum near the top, not only the
+                # largest sample: the true peak can hide next to a lower sample
+                yj = y[j]
+                near_top = np.flatnonzero(yj >= yj.max() * (1 - 1e-3))
+                peaks[j] = max(peaks[j], yj.max())
+                for k in near_top:
+                    if 0 < k < len(t) - 1 and not (yj[k] >= yj[k - 1] and yj[k] >= yj[k + 1]):
+                        continue
+                    a, b = t[max(k - 1, 0)], t[min(k + 1, len(t) - 1)]
+                    res = scipy.optimize.minimize_scalar(lambda s, j=j, f=sol.sol: -abs(f(s)[j]),
+                                                         bounds=(a, b), method="bounded",
+                                                         options={"xatol": 1e-12})
+                    peaks[j] = max(peaks[j], -res.fun)
         if sol.status != 1:
             return peaks
         te, wheel = min((sol.t_events[i][0], i) for i in range(2) if len(sol.t_events[i]))
