@@ -10,6 +10,7 @@ the second half, start from rest unless stated.
 """
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -234,6 +235,7 @@ def test_fig12_roll_ratio_and_danger_zone(anti_roll):
 def test_fig13_low_anti_roll(anti_roll):
     assert anti_roll.separation_points() == pytest.approx([12.662, 12.662], abs=1e-3)
     soft = VehicleParams(kR=1000.0)
+    assert natural_frequencies(soft) == pytest.approx([3.663, 6.734, 62.951, 62.965], abs=1e-3)
     assert _onset_root(soft) == pytest.approx(16.636, abs=1e-3)
     peaks = anti_roll.peaks(1, True)
     assert peaks == pytest.approx([0.01363, 0.0479], abs=1e-4)
@@ -264,6 +266,30 @@ def test_fig15_sixteen_percent_other_readings():
     assert rel == pytest.approx([0.405, 0.468, 0.483, 0.397], abs=0.003)
 
 
+def test_fig15_sixteen_percent_time_series_reading():
+    """Fig. 14-style max over 0-5 s from rest, vs the contact-only model (g = 100 lifts x_T to 0.13 m)."""
+    road = Road.equal(Y0, 20.0)
+    rel = []
+    for p in (0.30, 0.35, 0.40, 0.45):
+        sep = simulate(TABLE1.with_ratio(p), road, 5.0, 5001)
+        contact = simulate(replace(TABLE1.with_ratio(p), g=100.0), road, 5.0, 5001)
+        assert contact.n_events == 0 and sep.n_events > 0
+        rel.append(1.0 - np.abs(contact.q[:, 1]).max() / np.abs(sep.q[:, 1]).max())
+    assert rel == pytest.approx([0.381, 0.383, 0.387, 0.392], abs=0.002)
+
+
+def test_fig15_sixteen_percent_above_separation(mass_centre):
+    """Max over the frequencies above S only (12.66 or 20 rad/s): 58-95 %."""
+    rel = []
+    for lo in (12.66, 20.0):
+        above = mass_centre.omega >= lo
+        sep = mass_centre.curves(1, True)[:-1, above].max(axis=1)
+        lin = mass_centre.curves(1, False)[:-1, above].max(axis=1)
+        rel.append((sep - lin) / sep)
+    rel = np.concatenate(rel)
+    assert rel.min() == pytest.approx(0.582, abs=0.003) and rel.max() == pytest.approx(0.945, abs=0.003)
+
+
 # --- Eq. 13, Fig. 8 --------------------------------------------------------------------
 
 def test_eq13_speeds():
@@ -281,3 +307,6 @@ def test_eq13_points_a_c_belong_to_2_m():
     assert omega_of(75, 2.0) == pytest.approx(65.45, abs=0.01)
     res = resonances(TABLE1)
     assert omega_of(62, 2.0) < res.body_peaks[1] < omega_of(75, 2.0)
+    amp = linear_response(TABLE1, [omega_of(62, 2.0), omega_of(75, 2.0)]).amplitude
+    assert amp[:, 0] == pytest.approx([0.243, 0.212], abs=0.002)
+    assert amp[:, 2] == pytest.approx([2.68, 2.86], abs=0.01)
