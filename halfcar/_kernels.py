@@ -161,13 +161,29 @@ def _bracket_root(coef, nt, alpha, beta, omega, t0, const, order, a, b, a_negati
             xn = 0.5 * (a + b)
         if not (a < xn < b):
             xn = 0.5 * (a + b)
-        if abs(xn - x) < 0.5 * ROOT_TOL:
-            # Newton has converged on one side: probe just across the root.
-            xn = x + 0.5 * ROOT_TOL if on_a_side else x - 0.5 * ROOT_TOL
-            if not (a < xn < b):
-                xn = 0.5 * (a + b)
+        elif abs(xn - x) < 0.01 * ROOT_TOL:
+            # Newton has converged (its error is about its last step, far
+            # below the tolerance): the root is at xn, so a point half a
+            # tolerance beyond it, towards b, is on b's side.
+            return min(b, xn + 0.5 * ROOT_TOL) if on_a_side else xn
         x = xn
     return b
+
+
+@njit(cache=True, inline="always")
+def _hermite_root(g0, gd0, g1, gd1, tau):
+    """Root in [0, tau] of the cubic Hermite interpolant of a sign change: a Newton start."""
+    u = g0 / (g0 - g1) if g0 != g1 else 0.5
+    c1 = tau * gd0
+    c2 = 3.0 * (g1 - g0) - tau * (2.0 * gd0 + gd1)
+    c3 = 2.0 * (g0 - g1) + tau * (gd0 + gd1)
+    for _ in range(4):
+        p = g0 + u * (c1 + u * (c2 + u * c3))
+        dp = c1 + u * (2.0 * c2 + 3.0 * u * c3)
+        if dp == 0.0:
+            break
+        u = min(1.0, max(0.0, u - p / dp))
+    return u * tau
 
 
 @njit(cache=True, inline="always")
@@ -260,7 +276,7 @@ def _locate_switch(wheel, mode, crossed, A, bc, Apow, nt, XR, XI, y0, xT, omega,
             return -1.0
         guess = 0.5 * end
     else:
-        guess = tau * g0 / (g0 - g1) if g0 != g1 else 0.5 * tau
+        guess = _hermite_root(g0, gd0, g1, gd1, tau)
     return _bracket_root(coef, nt, alpha, beta, omega, t0, const, 0,
                          start, end, start_negative, guess)
 
