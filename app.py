@@ -1,7 +1,12 @@
 """The halfcar dashboard: ``python app.py`` serves it at http://127.0.0.1:8050.
 
-``server = app.server`` is the WSGI application (``gunicorn app:server``).
-Callbacks are registered by importing :mod:`halfcar.ui.callbacks`.
+``server = app.server`` is the WSGI application (``gunicorn app:server``,
+settings in gunicorn.conf.py).  Callbacks are registered by importing
+:mod:`halfcar.ui.callbacks`.  Background jobs run through Dash's
+DiskcacheManager, or through its CeleryManager when ``HALFCAR_REDIS_URL``
+is set; ``celery_app`` is then the Celery application for the workers::
+
+    celery -A app:celery_app worker --concurrency 2
 """
 
 from __future__ import annotations
@@ -11,11 +16,16 @@ import argparse
 import dash
 
 import halfcar.ui.callbacks  # noqa: F401  (registers the callbacks)
+from halfcar.ui.background import make_manager
+from halfcar.ui.health import register_health
 from halfcar.ui.layout import build_layout
 
-app = dash.Dash(__name__, title="halfcar — wheel\u2013road separation lab", update_title=None)
+background_manager, celery_app = make_manager()
+app = dash.Dash(__name__, title="halfcar — wheel\u2013road separation lab", update_title=None,
+                background_callback_manager=background_manager)
 app.layout = build_layout
 server = app.server
+register_health(server)
 
 
 def main(argv: list[str] | None = None) -> None:

@@ -1,0 +1,52 @@
+"""The background-callback manager: diskcache on one machine, Celery + Redis beyond it.
+
+Long jobs (the design studies, dense sweeps) run as Dash background
+callbacks.  By default they run in local processes through Dash's
+``DiskcacheManager``; with ``HALFCAR_REDIS_URL`` set they go through Dash's
+``CeleryManager`` to Celery workers, with Redis as broker and result store
+-- no distribution code of our own.  Start the workers with::
+
+    HALFCAR_REDIS_URL=redis://host:6379/0 celery -A app:celery_app worker --concurrency 2
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import dash
+import diskcache
+
+from ..cache import cache_directory
+
+__all__ = ["jobs_directory", "make_manager"]
+
+#: A job's wall-time limit [s]: the largest study is well under a minute.
+JOB_TIME_LIMIT = 600
+
+
+def jobs_directory() -> Path:
+    """``$HALFCAR_JOBS_DIR``, else a ``-jobs`` sibling of the result cache directory."""
+    env = os.environ.get("HALFCAR_JOBS_DIR")
+    if env:
+        return Path(env)
+    results = cache_directory()
+    return results.with_name(results.name + "-jobs")
+
+
+def make_manager():
+    """``(manager, celery_app)``: Celery if ``HALFCAR_REDIS_URL`` is set, else diskcache and None."""
+    url = os.environ.get("HALFCAR_REDIS_URL")
+    if url:
+        from celery import Celery
+
+        celery_app = Celery("halfcar", broker=url, backend=url)
+        celery_app.conf.update(
+            task_time_limit=JOB_TIME_LIMIT,
+            worker_prefetch_multiplier=1,
+            result_expires=3600,
+            broker_connection_retry_on_startup=True,
+        )
+        return dash.CeleryManager(celery_app), celery_app
+    jobs = diskcache.Cache(str(jobs_directory()), size_limit=256 * 2**20)
+    return dash.DiskcacheManager(jobs), None
