@@ -23,6 +23,8 @@ from .params import VehicleParams
 from .solver import TimeResponse
 
 __all__ = [
+    "FREQ_OMEGA_SHAPES",
+    "LIFTOFF_MARKER_TRACES",
     "NORMAL",
     "PRESENTATION",
     "Theme",
@@ -50,8 +52,15 @@ NORMAL = Theme()
 #: For projectors: larger text and lines (the UI shows one view at a time).
 PRESENTATION = Theme(font=19, line=3.2, marker=12, scale=1.25)
 
+#: Indices of the current-omega lines in the frequency-response shapes (for partial updates).
+FREQ_OMEGA_SHAPES = (0, 1, 2, 3)
+#: Indices of the current-point markers in the lift-off map's traces (for partial updates).
+LIFTOFF_MARKER_TRACES = (4, 9)
+
 #: Most points of one displayed trace.
-MAX_POINTS = 1200
+MAX_POINTS = 1000
+#: Most points of one 3-D helix (WebGL lines are the costliest to draw).
+MAX_POINTS_3D = 700
 
 _COLORS = ("#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf")
 _ROAD = "#7f7f7f"
@@ -450,7 +459,7 @@ def phase_portrait_figure(
     t = resp.t
     t_half = 0.5 * float(t[-1])
     steady = t >= t_half
-    stride = max(1, math.ceil(len(t) / max_points))
+    stride = max(1, math.ceil(len(t) / min(max_points, MAX_POINTS_3D)))
     for j, (i, name, unit, label) in enumerate(coords):
         q, v = resp.q[:, i], resp.q_dot[:, i]
         qs, vs = q[steady], v[steady]
@@ -542,6 +551,7 @@ def frequency_response_figure(
     g = _grid(2, 2, hspace=0.1, vspace=0.15, shared_x=True)
     lay = g.layout
     data: list[dict] = []
+    omega_lines: list[dict] = []  # first in the shapes: FREQ_OMEGA_SHAPES
     shapes: list[dict] = []
     annotations: list[dict] = []
     titles = (
@@ -610,8 +620,15 @@ def frequency_response_figure(
                     "xshift": -2,
                 }
             )
-        if omega_now is not None:
-            shapes.append(_vline(omega_now, xref, yref, color=_COLORS[2], width=max(1.0, theme.line * 0.9)))
+        now = _vline(
+            omega_now if omega_now is not None else 0.0,
+            xref,
+            yref,
+            color=_COLORS[2],
+            width=max(1.0, theme.line * 0.9),
+        )
+        now["visible"] = omega_now is not None
+        omega_lines.append(now)
         if i >= 2:
             x_T = vehicle.static_compressions[i - 2] / y0
             shapes.append(_hline(x_T, xref, yref, color="#555", width=1.2, dash="dashdot"))
@@ -665,7 +682,7 @@ def frequency_response_figure(
         if cell[0] == 2:
             lay[_ax(xref)]["title"] = _title("road frequency ω [rad/s]")
     lay.update(
-        shapes=shapes,
+        shapes=omega_lines + shapes,
         annotations=annotations,
         hovermode="x unified",
         legend={

@@ -11,6 +11,7 @@ import pytest
 from dash import html, no_update
 
 import halfcar
+from halfcar import figures
 from halfcar.cache import ResultCache
 from halfcar.ui import callbacks as cb
 from halfcar.ui import compute, ids, state
@@ -42,6 +43,11 @@ def _store(query: str = "") -> dict:
     values, warnings = state.parse_query(query)
     assert warnings == []
     return state.assemble(values)
+
+
+def _sub(store: dict | None, key: str) -> dict | None:
+    """The sub-store ``key`` of a params store, as the views receive it."""
+    return state.split(store)[key] if store else None
 
 
 def _text(component) -> str:
@@ -182,19 +188,22 @@ def test_invalid_input_gives_a_message_in_status_and_every_view(key, value, matc
     store = out["store"]
     assert store["error"] is not None and re.search(re.escape(match), store["error"])
     assert "Invalid input" in _text(out["message"])
-    fig, status = cb.time_view(store)
+    fig, status = cb.time_view(_sub(store, "time"))
     assert "Invalid input" in fig.layout.annotations[0].text and status == []
-    assert "Invalid input" in cb.phase_view(store).layout.annotations[0].text
-    fig, status = cb.freq_view(store)
+    assert "Invalid input" in cb.phase_view(_sub(store, "time")).layout.annotations[0].text
+    fig, status = cb.freq_view(_sub(store, "sweep"), _sub(store, "point"))
     assert "Invalid input" in fig.layout.annotations[0].text
-    fig, _table = cb.speed_view(store, 1.2)
+    fig, _table = cb.speed_view(_sub(store, "vehicle"), 1.2)
     assert "Invalid input" in fig.layout.annotations[0].text
-    assert "Invalid input" in cb.liftoff_view(store, 8.0).layout.annotations[0].text
+    assert (
+        "Invalid input"
+        in cb.liftoff_view(_sub(store, "vehicle"), _sub(store, "point"), 8.0).layout.annotations[0].text
+    )
     assert cb.time_csv(store) is None and cb.sweep_csv(store) is None
 
 
 def test_a_store_not_yet_written_shows_a_waiting_message():
-    fig, _ = cb.time_view(None)
+    fig, _ = cb.time_view(_sub(None, "time"))
     assert "Waiting" in fig.layout.annotations[0].text
 
 
@@ -211,58 +220,58 @@ def test_time_view_reports_lift_off_for_fig4_inputs():
     # Fig. 4: y0 = 0.1 m is far above the static compression x_T ~ 0.013 m, both wheels fly
     store = _store("?y0=0.1&omega=20")
     assert store["y0"] > max(halfcar.TABLE1.static_compressions)
-    fig, status = cb.time_view(store)
+    fig, status = cb.time_view(_sub(store, "time"))
     left, right = _lift_offs(status)
     assert left > 0 and right > 0
     assert "airborne: left" in _text(status)
     assert re.search(r"cache (hit|miss)", _text(status))
-    assert fig.layout.meta["token"] == store["token"]
+    assert fig.layout.meta["token"] == state.view_tokens(state.split(store))["time"]
     assert any("airborne" in (tr.name or "") for tr in fig.data)
 
 
 def test_time_view_reports_no_lift_off_for_fig2_inputs():
     store = _store("?y0=0.01&omega=8")
-    _fig, status = cb.time_view(store)
+    _fig, status = cb.time_view(_sub(store, "time"))
     assert _lift_offs(status) == (0, 0)
     assert "stay on the road" in _text(status)
 
 
 def test_second_identical_request_is_a_cache_hit():
     store = _store("?y0=0.07&omega=17")
-    _, first = cb.time_view(store)
-    _, second = cb.time_view(store)
+    _, first = cb.time_view(_sub(store, "time"))
+    _, second = cb.time_view(_sub(store, "time"))
     assert "cache miss" in _text(first) and "cache hit" in _text(second)
-    _, s1 = cb.freq_view(store)
-    _, s2 = cb.freq_view(store)
+    _, s1 = cb.freq_view(_sub(store, "sweep"), _sub(store, "point"))
+    _, s2 = cb.freq_view(_sub(store, "sweep"), _sub(store, "point"))
     assert "cache miss" in _text(s1) and "cache hit" in _text(s2)
 
 
 def test_phase_view_switches_between_fig5_and_fig6():
     store = _store("?y0=0.1&omega=30")
-    wheels = cb.phase_view(store, "wheels")
-    body = cb.phase_view(store, "body")
+    wheels = cb.phase_view(_sub(store, "time"), "wheels")
+    body = cb.phase_view(_sub(store, "time"), "body")
     assert "Fig. 5" in wheels.layout.title.text and "Fig. 6" in body.layout.title.text
     assert "x1 [m]" == wheels.layout.xaxis.title.text and "φ [rad]" == body.layout.xaxis2.title.text
-    assert "Fig. 5" in cb.phase_view(store, "nonsense").layout.title.text
+    assert "Fig. 5" in cb.phase_view(_sub(store, "time"), "nonsense").layout.title.text
 
 
 def test_freq_view_marks_the_separation_point_of_the_sweep():
     store = _store("?y0=0.1&omega=20")
-    fig, status = cb.freq_view(store)
-    sw = compute.sweep(store).result
+    fig, status = cb.freq_view(_sub(store, "sweep"), _sub(store, "point"))
+    sw = compute.sweep(state.vehicle_of(store), store["road"]["y01"], store["road"]["y02"]).result
     S = sw.separation_omega
     assert S is not None and f"ω = {S:.1f} rad/s" in _text(status)
     assert any(s.type == "line" and s.x0 == pytest.approx(S) for s in fig.layout.shapes)
     assert any(s.type == "line" and s.x0 == 20.0 for s in fig.layout.shapes)  # current omega
     # at y0 = 0.01 m the wheels stay down well past Fig. 2's 8 rad/s
-    _, low = cb.freq_view(_store("?y0=0.01"))
+    _, low = cb.freq_view(_sub(_store("?y0=0.01"), "sweep"), _sub(_store("?y0=0.01"), "point"))
     m = re.search(r"S: ω = ([\d.]+)", _text(low))
     assert m is None or float(m.group(1)) > 8.0
 
 
 def test_speed_view_table_gives_eq13_speeds_per_wavelength():
     store = _store("")
-    _fig, children = cb.speed_view(store, 1.2)
+    _fig, children = cb.speed_view(_sub(store, "vehicle"), 1.2)
     table = next(c for c in children if isinstance(c, html.Table))
     rows = table.children[1].children
     assert len(rows) == len(halfcar.WAVELENGTHS)
@@ -277,13 +286,13 @@ def test_speed_view_table_gives_eq13_speeds_per_wavelength():
 
 
 def test_speed_view_falls_back_on_a_bad_threshold():
-    _fig, children = cb.speed_view(_store(""), -3)
+    _fig, children = cb.speed_view(_sub(_store(""), "vehicle"), -3)
     assert "must be a number > 0" in _text(children)
 
 
 def test_liftoff_view_marks_the_current_point():
     store = _store("?y0=0.05&omega=25")
-    fig = cb.liftoff_view(store, 16.0)
+    fig = cb.liftoff_view(_sub(store, "vehicle"), _sub(store, "point"), 16.0)
     marks = [tr for tr in fig.data if tr.name == "current (ω, y0)"]
     assert float(marks[0].x[0]) == 25.0 and float(marks[0].y[0]) == 0.05
     assert float(marks[1].x[0]) == pytest.approx(3.6 * 16 * 25 / (2 * math.pi))
@@ -291,8 +300,8 @@ def test_liftoff_view_marks_the_current_point():
 
 def test_presentation_mode_enlarges_figures_and_shows_one_view():
     store = _store("")
-    small, _ = cb.time_view(store, [])
-    big, _ = cb.time_view(store, ["on"])
+    small, _ = cb.time_view(_sub(store, "time"), [])
+    big, _ = cb.time_view(_sub(store, "time"), ["on"])
     assert big.layout.font.size > small.layout.font.size
     root, cards = cb.layout_mode(["on"], "freq", list(ids.VIEWS))
     assert root == "app present"
@@ -314,7 +323,7 @@ def test_time_csv_has_the_cli_columns_at_full_resolution():
     store = _store("?y0=0.1&omega=20")
     header, data = _csv(cb.time_csv(store))
     assert header == TIME_COLUMNS
-    resp = compute.time_response(store).result
+    resp = compute.time_response(state.vehicle_of(store), state.road_of(store), store["t_end"]).result
     assert data.shape == (len(resp.t), len(TIME_COLUMNS))  # not decimated
     assert np.allclose(data[:, 3], resp.q[:, 2], rtol=1e-9, atol=1e-15)
     assert set(np.unique(data[:, 11])) <= {0.0, 0.05} and set(np.unique(data[:, 12])) <= {0.0, -0.05}
@@ -327,3 +336,57 @@ def test_sweep_csv_has_the_cli_columns():
     assert header == SWEEP_COLUMNS
     assert data.shape == (compute.OMEGA_POINTS, len(SWEEP_COLUMNS))
     assert download["filename"].endswith(".csv")
+
+
+# --- partial updates ------------------------------------------------------------------------------
+
+
+def test_moving_omega_rewrites_only_the_time_and_point_substores():
+    first = cb.sync_state(None, "?y0=0.05", {}, None)
+    widgets = dict(first["controls"])
+    widgets[ids.OMEGA] = 21.0
+    out = cb.sync_state(ids.OMEGA, "?y0=0.05", widgets, first["store"])
+    subs = out["subs"]
+    assert subs["sweep"] is no_update and subs["vehicle"] is no_update
+    assert subs["time"]["road"]["omega"] == 21.0 and subs["point"]["omega"] == 21.0
+    import json
+
+    expected = json.loads(out["tokens"])
+    assert expected["freq"] == f"{first['subs']['sweep']['token']}:{subs['point']['token']}"
+
+
+def test_point_only_updates_are_patches_that_move_the_markers():
+    store = _store("?y0=0.05&omega=25")
+    sweep, point, vehicle = _sub(store, "sweep"), _sub(store, "point"), _sub(store, "vehicle")
+    full, _ = cb.freq_view(sweep, point)
+    moved = state.split(_store("?y0=0.05&omega=30"))["point"]
+    patch, status = cb.freq_view(sweep, moved, point_only=True)
+    assert status is no_update
+    ops = patch.to_plotly_json()["operations"]
+    targets = {tuple(op["location"]): op["params"]["value"] for op in ops}
+    for i in figures.FREQ_OMEGA_SHAPES:
+        assert full.layout.shapes[i].x0 == 25.0  # the current-omega lines come first
+        assert targets[("layout", "shapes", i, "x0")] == 30.0
+    assert targets[("layout", "meta")]["token"] == f"{sweep['token']}:{moved['token']}"
+    full_map = cb.liftoff_view(vehicle, point, 8.0)
+    for i in figures.LIFTOFF_MARKER_TRACES:
+        assert full_map.data[i].name == "current (ω, y0)"
+    patch = cb.liftoff_view(vehicle, moved, 8.0, point_only=True)
+    targets = {tuple(op["location"]): op["params"]["value"] for op in patch.to_plotly_json()["operations"]}
+    assert targets[("data", figures.LIFTOFF_MARKER_TRACES[0], "x")] == [30.0]
+    assert targets[("data", figures.LIFTOFF_MARKER_TRACES[1], "x")] == [
+        pytest.approx(3.6 * 8 * 30 / (2 * math.pi))
+    ]
+
+
+def test_a_store_that_went_through_json_is_recognised_as_unchanged():
+    import json
+
+    first = cb.sync_state(None, "", {}, None)
+    back = json.loads(json.dumps(first["store"]).replace(".0,", ",").replace(".0}", "}"))
+    assert back["vehicle"]["m"] == 420 and isinstance(back["vehicle"]["m"], int)
+    widgets = dict(first["controls"])
+    widgets[ids.OMEGA] = 9.0
+    out = cb.sync_state(ids.OMEGA, "", widgets, back)
+    assert out["subs"]["sweep"] is no_update and out["subs"]["vehicle"] is no_update
+    assert out["subs"]["point"]["omega"] == 9.0

@@ -6,17 +6,22 @@ call directly: read controls -> build params (the dataclasses validate) ->
 compute through the cache (:mod:`.compute`) -> figure builders.
 
 Flow: one callback (:func:`sync_state`) owns the URL, the presets and every
-control; it writes the params store.  The views read the store.
+control; it writes the params store and its sub-stores by dependency
+(:func:`halfcar.ui.state.split`), each only when it changes.  The views read
+the sub-stores, so moving omega does not recompute the sweep; when only the
+current point moves, the frequency response and the lift-off map get a
+:class:`dash.Patch` that moves their markers instead of a new figure.
 """
 
 from __future__ import annotations
 
+import json
 from typing import Any
 
 import numpy as np
-from dash import ALL, Input, Output, State, callback, ctx, dcc, html, no_update
+from dash import ALL, Input, Output, Patch, State, callback, ctx, dcc, html, no_update
 
-from .. import figures, speed_bands, vehicle_speed
+from .. import Road, VehicleParams, figures, speed_bands, vehicle_speed
 from . import compute, ids
 from .export import columns_to_csv
 from .layout import bands_table
@@ -29,7 +34,10 @@ from .state import (
     encode_query,
     parse_query,
     preset_controls,
+    road_of,
+    split,
     vehicle_of,
+    view_tokens,
 )
 
 #: Every control whose value the URL carries, in a fixed order.
@@ -81,7 +89,7 @@ def _messages(warnings: list[str], error: str | None) -> list:
 def sync_state(
     trigger: Any, search: str | None, widgets: dict[str, Any], current: dict | None
 ) -> dict[str, Any]:
-    """Reconcile URL, presets and controls into control values, the params store and the URL.
+    """Reconcile URL, presets and controls into control values, the params stores and the URL.
 
     Parameters
     ----------
@@ -94,12 +102,14 @@ def sync_state(
     widgets : dict
         the current widget values by control id.
     current : dict or None
-        the store as it is (unchanged stores are not rewritten).
+        the params store as it is (unchanged stores are not rewritten, so
+        nothing is recomputed).
 
     Returns
     -------
     dict with ``controls`` (widget values or ``no_update`` each), ``y02_disabled``,
-    ``store``, ``search`` and ``message``.
+    ``store``, ``subs`` (the sub-stores by dependency, each or ``no_update``),
+    ``tokens`` (JSON of the views' expected tokens), ``search`` and ``message``.
     """
     warnings: list[str] = []
     if trigger is None or trigger == ids.URL:
@@ -119,14 +129,26 @@ def sync_state(
             values[ids.Y02] = values[ids.Y0]
             out_controls[ids.Y02] = values[ids.Y0]
     store = assemble(values)
+    subs = split(store)
+    old = split(current) if current else {}  # `current` went through JSON: ints for whole floats
     new_search = encode_query(values)
     return {
         "controls": out_controls,
         "y02_disabled": not values[ids.UNEQUAL],
         "store": no_update if store == current else store,
+        "subs": {k: no_update if old.get(k) == sub else sub for k, sub in subs.items()},
+        "tokens": json.dumps(view_tokens(subs), sort_keys=True),
         "search": no_update if new_search == (search or "") else new_search,
         "message": _messages(warnings, store["error"]),
     }
+
+
+_SUB_IDS = {
+    "time": ids.STORE_TIME,
+    "sweep": ids.STORE_SWEEP,
+    "vehicle": ids.STORE_VEHICLE,
+    "point": ids.STORE_POINT,
+}
 
 
 @callback(
@@ -134,6 +156,8 @@ def sync_state(
         "controls": {k: Output(k, "value") for k in CONTROL_IDS},
         "y02_disabled": Output(ids.Y02, "disabled"),
         "store": Output(ids.STORE, "data"),
+        "subs": {k: Output(v, "data") for k, v in _SUB_IDS.items()},
+        "tokens": Output(ids.VIEW_TOKENS, "children"),
         "search": Output(ids.URL, "search"),
         "message": Output(ids.STATUS_PARAMS, "children"),
     },
@@ -174,18 +198,23 @@ def _theme(present: Any) -> figures.Theme:
     return figures.PRESENTATION if _on(present) else figures.NORMAL
 
 
-def _problem(store: dict | None) -> str | None:
-    if not store:
-        return "Waiting for the parameters…"
-    if store.get("error"):
-        return f"Invalid input: {store['error']}"
+def _problem(*subs: dict | None) -> str | None:
+    for sub in subs:
+        if not sub:
+            return "Waiting for the parameters\u2026"
+        if sub.get("error"):
+            return f"Invalid input: {sub['error']}"
     return None
 
 
-def _tag(fig, store: dict | None):
-    """Stamp the figure with the params it shows (the benchmark waits for it)."""
-    fig.layout.meta = {"token": (store or {}).get("token")}
+def _tag(fig, token: str):
+    """Stamp the figure with the token of the inputs it shows (tests and the benchmark wait for it)."""
+    fig.layout.meta = {"token": token}
     return fig
+
+
+def _token(*subs: dict | None) -> str:
+    return ":".join(str((s or {}).get("token")) for s in subs)
 
 
 def _ms(seconds: float) -> str:
@@ -196,20 +225,27 @@ def _cache_text(hit: bool) -> str:
     return "cache hit" if hit else "cache miss, computed"
 
 
-def time_view(store: dict | None, present: Any = False) -> tuple[Any, list]:
-    """The time-response figure (Fig. 4 planes) and the time part of the status line."""
+def _vehicle(sub: dict) -> VehicleParams:
+    return VehicleParams(**sub["vehicle"])
+
+
+def time_view(sub: dict | None, present: Any = False) -> tuple[Any, list]:
+    """The time-response figure (Fig. 4 planes) and the time part of the status line.
+
+    ``sub`` is the ``time`` sub-store (vehicle, road, t_end).
+    """
     theme = _theme(present)
-    problem = _problem(store)
+    problem = _problem(sub)
+    tok = _token(sub)
     if problem:
-        return _tag(figures.message_figure(problem, "Time response", theme), store), []
+        return _tag(figures.message_figure(problem, "Time response", theme), tok), []
     try:
-        got = compute.time_response(store)
+        got = compute.time_response(_vehicle(sub), Road(**sub["road"]), sub["t_end"])
     except ValueError as exc:
         msg = f"Time response not computed: {exc}"
-        return (
-            _tag(figures.message_figure(msg, "Time response", theme), store),
-            [html.Span(msg, className="error")],
-        )
+        return _tag(figures.message_figure(msg, "Time response", theme), tok), [
+            html.Span(msg, className="error")
+        ]
     resp = got.result
     n1, n2 = resp.lift_offs(1), resp.lift_offs(2)
     a1, a2 = resp.airborne_fraction(1), resp.airborne_fraction(2)
@@ -222,38 +258,52 @@ def time_view(store: dict | None, present: Any = False) -> tuple[Any, list]:
     ]
     if n1 + n2 == 0:
         parts.append(html.Span("both wheels stay on the road", className="item ok"))
-    return _tag(figures.time_response_figure(resp, theme), store), parts
+    return _tag(figures.time_response_figure(resp, theme), tok), parts
 
 
-def phase_view(store: dict | None, pair: str = "wheels", present: Any = False):
-    """The phase-portrait figure (Figs. 5-6)."""
+def phase_view(sub: dict | None, pair: str = "wheels", present: Any = False):
+    """The phase-portrait figure (Figs. 5-6) from the ``time`` sub-store."""
     theme = _theme(present)
-    problem = _problem(store)
+    problem = _problem(sub)
+    tok = _token(sub)
     if problem:
-        return _tag(figures.message_figure(problem, "Phase portraits", theme), store)
+        return _tag(figures.message_figure(problem, "Phase portraits", theme), tok)
     try:
-        resp = compute.time_response(store).result
+        resp = compute.time_response(_vehicle(sub), Road(**sub["road"]), sub["t_end"]).result
     except ValueError as exc:
-        return _tag(figures.message_figure(f"Not computed: {exc}", "Phase portraits", theme), store)
-    return _tag(
-        figures.phase_portrait_figure(resp, pair if pair in ("wheels", "body") else "wheels", theme), store
-    )
+        return _tag(figures.message_figure(f"Not computed: {exc}", "Phase portraits", theme), tok)
+    pair = pair if pair in ("wheels", "body") else "wheels"
+    return _tag(figures.phase_portrait_figure(resp, pair, theme), tok)
 
 
-def freq_view(store: dict | None, present: Any = False) -> tuple[Any, list]:
-    """The frequency-response figure (Figs. 9-13) and the sweep part of the status line."""
+def freq_view(
+    sweep_sub: dict | None, point: dict | None, present: Any = False, point_only: bool = False
+) -> tuple[Any, Any]:
+    """The frequency-response figure (Figs. 9-13) and the sweep part of the status line.
+
+    With ``point_only`` (only the current point moved) the answer is a
+    :class:`dash.Patch` moving the current-omega lines, and no status change.
+    """
     theme = _theme(present)
-    problem = _problem(store)
+    problem = _problem(sweep_sub, point)
+    tok = _token(sweep_sub, point)
     if problem:
-        return _tag(figures.message_figure(problem, "Frequency response", theme), store), []
+        return _tag(figures.message_figure(problem, "Frequency response", theme), tok), []
+    omega = float(point["omega"])
+    if point_only:
+        patch = Patch()
+        for i in figures.FREQ_OMEGA_SHAPES:
+            patch["layout"]["shapes"][i]["x0"] = omega
+            patch["layout"]["shapes"][i]["x1"] = omega
+        patch["layout"]["meta"] = {"token": tok}
+        return patch, no_update
     try:
-        got = compute.sweep(store)
+        got = compute.sweep(_vehicle(sweep_sub), sweep_sub["y01"], sweep_sub["y02"])
     except ValueError as exc:
         msg = f"Sweep not computed: {exc}"
-        return (
-            _tag(figures.message_figure(msg, "Frequency response", theme), store),
-            [html.Span(msg, className="error")],
-        )
+        return _tag(figures.message_figure(msg, "Frequency response", theme), tok), [
+            html.Span(msg, className="error")
+        ]
     sw = got.result
     S = sw.separation_omega
     parts = [
@@ -264,22 +314,21 @@ def freq_view(store: dict | None, present: Any = False) -> tuple[Any, list]:
         html.Span(
             f"separation point S: ω = {S:.1f} rad/s"
             if S is not None
-            else "no separation on 1\u2013100 rad/s",
+            else f"no separation on 1{DASH}100 rad/s",
             className="item",
         ),
     ]
-    fig = figures.frequency_response_figure(
-        sw, vehicle_of(store), store["road"]["omega"], theme, ROLLOVER_DEG
-    )
-    return _tag(fig, store), parts
+    fig = figures.frequency_response_figure(sw, _vehicle(sweep_sub), omega, theme, ROLLOVER_DEG)
+    return _tag(fig, tok), parts
 
 
-def speed_view(store: dict | None, threshold: Any = None, present: Any = False) -> tuple[Any, Any]:
-    """The resonance-speed figure (Fig. 8) and the table of speed bands to avoid."""
+def speed_view(sub: dict | None, threshold: Any = None, present: Any = False) -> tuple[Any, Any]:
+    """The resonance-speed figure (Fig. 8) and the table of speed bands to avoid (``vehicle`` sub-store)."""
     theme = _theme(present)
-    problem = _problem(store)
+    problem = _problem(sub)
+    tok = _token(sub)
     if problem:
-        return _tag(figures.message_figure(problem, "Resonance speed", theme), store), []
+        return _tag(figures.message_figure(problem, "Resonance speed", theme), tok), []
     note = None
     try:
         thr = float(threshold)
@@ -288,8 +337,9 @@ def speed_view(store: dict | None, threshold: Any = None, present: Any = False) 
     except (TypeError, ValueError):
         thr = DEFAULTS[ids.THRESHOLD]
         note = html.P(f"The threshold must be a number > 0; using {thr:g}.", className="warning")
-    lin = compute.linear(store).result
-    res = compute.resonances(store).result
+    vehicle = _vehicle(sub)
+    lin = compute.linear(vehicle).result
+    res = compute.resonances(vehicle).result
     body = lin.amplitude[:, 0] / lin.y01
     bands = speed_bands(lin.omega, body, thr, res.wavelengths)
     lines = vehicle_speed(lin.omega[:, None], res.wavelengths[None, :])
@@ -298,90 +348,104 @@ def speed_view(store: dict | None, threshold: Any = None, present: Any = False) 
     for j, T in enumerate(res.wavelengths):
         text = ", ".join(f"{lo:.0f}{DASH}{hi:.0f}" for lo, hi in bands.speeds[j]) or "none"
         rows.append((float(T), [float(v) for v in res.speeds[:, j]], text))
+    omega_bands = ", ".join(f"{lo:.1f}{DASH}{hi:.1f}" for lo, hi in bands.omega) or "none"
     table = [
         html.P(
-            f"Speed bands where the body response x/y0 exceeds {thr:g} (linear, "
-            f"ω bands {', '.join(f'{lo:.1f}{DASH}{hi:.1f}' for lo, hi in bands.omega) or 'none'} rad/s):",
+            f"Speed bands where the body response x/y0 exceeds {thr:g} "
+            f"(linear; ω bands {omega_bands} rad/s):",
             className="bands-caption",
         ),
         bands_table(rows, [float(w) for w in res.body_peaks]),
     ]
-    return _tag(fig, store), ([note] if note else []) + table
+    return _tag(fig, tok), ([note] if note else []) + table
 
 
-def liftoff_view(store: dict | None, wavelength: Any = 8.0, present: Any = False):
-    """The lift-off map (onset amplitude per wheel vs frequency and speed)."""
+def liftoff_view(
+    sub: dict | None,
+    point: dict | None,
+    wavelength: Any = 8.0,
+    present: Any = False,
+    point_only: bool = False,
+):
+    """The lift-off map (onset amplitude per wheel vs frequency and speed).
+
+    With ``point_only`` the answer is a :class:`dash.Patch` moving the markers.
+    """
     theme = _theme(present)
-    problem = _problem(store)
+    problem = _problem(sub, point)
+    tok = _token(sub, point)
     if problem:
-        return _tag(figures.message_figure(problem, "Lift-off map", theme), store)
+        return _tag(figures.message_figure(problem, "Lift-off map", theme), tok)
     try:
         T = float(wavelength)
     except (TypeError, ValueError):
         T = DEFAULTS[ids.WAVELENGTH]
-    onset = compute.onset(store).result
-    omega = float(store["road"]["omega"])
-    fig = figures.liftoff_map_figure(
-        onset,
-        float(store["y0"]),
-        omega,
-        vehicle_speed(onset.omega, T),
-        float(vehicle_speed(omega, T)),
-        T,
-        theme,
-    )
-    return _tag(fig, store)
+    omega, y0 = float(point["omega"]), float(point["y0"])
+    speed = float(vehicle_speed(omega, T))
+    if point_only:
+        patch = Patch()
+        for i, x in zip(figures.LIFTOFF_MARKER_TRACES, (omega, speed), strict=True):
+            patch["data"][i]["x"] = [x]
+            patch["data"][i]["y"] = [y0]
+        patch["layout"]["meta"] = {"token": tok}
+        return patch
+    onset = compute.onset(_vehicle(sub)).result
+    fig = figures.liftoff_map_figure(onset, y0, omega, vehicle_speed(onset.omega, T), speed, T, theme)
+    return _tag(fig, tok)
+
+
+def _point_only() -> bool:
+    """Whether only the current point (y0, omega) fired this callback."""
+    return set(ctx.triggered_prop_ids) == {f"{ids.STORE_POINT}.data"}
 
 
 @callback(
     Output(ids.FIG_TIME, "figure"),
     Output(ids.STATUS_TIME, "children"),
-    Input(ids.STORE, "data"),
-    Input(ids.PRESENT, "value"),
-)
-def on_time(store, present):
-    return time_view(store, present)
-
-
-@callback(
     Output(ids.FIG_PHASE, "figure"),
-    Input(ids.STORE, "data"),
+    Input(ids.STORE_TIME, "data"),
     Input(ids.PHASE_PAIR, "value"),
     Input(ids.PRESENT, "value"),
 )
-def on_phase(store, pair, present):
-    return phase_view(store, pair, present)
+def on_time(sub, pair, present):
+    """Time response and phase portraits in one request: they share the simulation."""
+    if set(ctx.triggered_prop_ids) == {f"{ids.PHASE_PAIR}.value"}:  # only the pair changed
+        return no_update, no_update, phase_view(sub, pair, present)
+    fig, status = time_view(sub, present)
+    return fig, status, phase_view(sub, pair, present)
 
 
 @callback(
     Output(ids.FIG_FREQ, "figure"),
     Output(ids.STATUS_SWEEP, "children"),
-    Input(ids.STORE, "data"),
+    Input(ids.STORE_SWEEP, "data"),
+    Input(ids.STORE_POINT, "data"),
     Input(ids.PRESENT, "value"),
 )
-def on_freq(store, present):
-    return freq_view(store, present)
+def on_freq(sweep_sub, point, present):
+    return freq_view(sweep_sub, point, present, point_only=_point_only())
 
 
 @callback(
     Output(ids.FIG_SPEED, "figure"),
     Output(ids.BANDS_TABLE, "children"),
-    Input(ids.STORE, "data"),
+    Input(ids.STORE_VEHICLE, "data"),
     Input(ids.THRESHOLD, "value"),
     Input(ids.PRESENT, "value"),
 )
-def on_speed(store, threshold, present):
-    return speed_view(store, threshold, present)
+def on_speed(sub, threshold, present):
+    return speed_view(sub, threshold, present)
 
 
 @callback(
     Output(ids.FIG_LIFTOFF, "figure"),
-    Input(ids.STORE, "data"),
+    Input(ids.STORE_VEHICLE, "data"),
+    Input(ids.STORE_POINT, "data"),
     Input(ids.WAVELENGTH, "value"),
     Input(ids.PRESENT, "value"),
 )
-def on_liftoff(store, wavelength, present):
-    return liftoff_view(store, wavelength, present)
+def on_liftoff(sub, point, wavelength, present):
+    return liftoff_view(sub, point, wavelength, present, point_only=_point_only())
 
 
 # --- export ----------------------------------------------------------------------------------
@@ -396,7 +460,7 @@ def time_csv(store: dict | None) -> dict | None:
     """The current time response as a CSV download (full resolution), or None if invalid."""
     if _problem(store):
         return None
-    resp = compute.time_response(store).result
+    resp = compute.time_response(vehicle_of(store), road_of(store), store["t_end"]).result
     return dcc.send_string(columns_to_csv(resp.columns()), f"halfcar_time_{_name(store)}.csv")
 
 
@@ -404,7 +468,8 @@ def sweep_csv(store: dict | None) -> dict | None:
     """The current sweep as a CSV download, or None if invalid."""
     if _problem(store):
         return None
-    sw = compute.sweep(store).result
+    road = road_of(store)
+    sw = compute.sweep(vehicle_of(store), road.y01, road.y02).result
     return dcc.send_string(columns_to_csv(sw.columns()), f"halfcar_sweep_{_name(store)}.csv")
 
 

@@ -1,6 +1,6 @@
 """The dashboard's calls into the analysis layer, all through the on-disk result cache.
 
-Each function takes the params store (a plain dict) and returns a
+Each function takes validated parameter dataclasses and returns a
 :class:`Computed` (result, wall time, cache hit), so a callback can become a
 background callback later without change: the functions are pure, picklable
 inputs in, immutable results out.
@@ -16,7 +16,7 @@ import numpy as np
 
 from .. import analysis, solver
 from ..cache import ResultCache, default_cache
-from .state import road_of, vehicle_of
+from ..params import Road, VehicleParams
 
 T = TypeVar("T")
 
@@ -59,29 +59,27 @@ def omega_grid() -> np.ndarray:
     return analysis.frequency_grid(OMEGA_MIN, OMEGA_MAX, OMEGA_POINTS)
 
 
-def time_response(store: dict[str, Any]) -> Computed[solver.TimeResponse]:
-    """Time response of the store's vehicle on its road, from rest."""
-    t_end = float(store["t_end"])
-    samples = round(SAMPLES_PER_SECOND * t_end) + 1
-    return _call(solver.simulate, vehicle_of(store), road_of(store), t_end=t_end, samples=samples)
+def time_response(vehicle: VehicleParams, road: Road, t_end: float) -> Computed[solver.TimeResponse]:
+    """Time response from rest over ``[0, t_end]`` [s], ``SAMPLES_PER_SECOND`` samples per second."""
+    samples = round(SAMPLES_PER_SECOND * float(t_end)) + 1
+    return _call(solver.simulate, vehicle, road, t_end=float(t_end), samples=samples)
 
 
-def sweep(store: dict[str, Any]) -> Computed[analysis.SweepResult]:
+def sweep(vehicle: VehicleParams, y01: float, y02: float) -> Computed[analysis.SweepResult]:
     """Frequency response with and without separation on the default grid."""
-    road = road_of(store)
-    return _call(analysis.sweep, vehicle_of(store), road.y01, road.y02, omega_grid())
+    return _call(analysis.sweep, vehicle, float(y01), float(y02), omega_grid())
 
 
-def linear(store: dict[str, Any]) -> Computed[analysis.LinearResponse]:
+def linear(vehicle: VehicleParams) -> Computed[analysis.LinearResponse]:
     """Linear transfer functions per metre of equal road on the default grid."""
-    return _call(analysis.linear_response, vehicle_of(store), omega_grid(), 1.0, 1.0)
+    return _call(analysis.linear_response, vehicle, omega_grid(), 1.0, 1.0)
 
 
-def resonances(store: dict[str, Any]) -> Computed[analysis.Resonances]:
+def resonances(vehicle: VehicleParams) -> Computed[analysis.Resonances]:
     """Body resonances and their speeds on the paper's wavelengths."""
-    return _call(analysis.resonances, vehicle_of(store), analysis.WAVELENGTHS)
+    return _call(analysis.resonances, vehicle, analysis.WAVELENGTHS)
 
 
-def onset(store: dict[str, Any]) -> Computed[analysis.OnsetResult]:
+def onset(vehicle: VehicleParams) -> Computed[analysis.OnsetResult]:
     """Lift-off onset amplitude per wheel on the default grid."""
-    return _call(analysis.liftoff_onset, vehicle_of(store), omega_grid())
+    return _call(analysis.liftoff_onset, vehicle, omega_grid())

@@ -36,6 +36,12 @@ VIEW = "view"  # radio: which view presentation mode shows
 # --- structure -----------------------------------------------------------------
 URL = "url"
 STORE = "params-store"
+#: Sub-stores of STORE by dependency (written by the same callback, only when they change).
+STORE_TIME = "store-time"
+STORE_SWEEP = "store-sweep"
+STORE_VEHICLE = "store-vehicle"
+STORE_POINT = "store-point"
+VIEW_TOKENS = "view-tokens"  # hidden: JSON of the token each view will carry once up to date
 PRESET = "preset"  # pattern-matching id type: {"type": PRESET, "index": name}
 RESET = "reset"
 MORE_DETAILS = "more-details"

@@ -336,10 +336,65 @@ def assemble(values: dict[str, Any]) -> dict[str, Any]:
         store["error"] = str(exc)
         return store
     store.update(vehicle=dataclasses.asdict(vehicle), road=dataclasses.asdict(road), t_end=t_end, y0=y0)
-    store["token"] = hashlib.sha1(
-        json.dumps([store["vehicle"], store["road"], t_end], sort_keys=True).encode()
-    ).hexdigest()[:12]
+    store["token"] = token([store["vehicle"], store["road"], t_end])
     return store
+
+
+def _floats(obj: Any) -> Any:
+    """Integers as floats: a store that went through JSON (420.0 -> 420) hashes as before."""
+    if isinstance(obj, dict):
+        return {k: _floats(v) for k, v in obj.items() if k != "token"}
+    if isinstance(obj, list | tuple):
+        return [_floats(v) for v in obj]
+    if isinstance(obj, int) and not isinstance(obj, bool):
+        return float(obj)
+    return obj
+
+
+def token(obj: Any) -> str:
+    """A short, stable hash of a JSON-able object (ints and floats alike, any ``token`` key ignored)."""
+    return hashlib.sha1(json.dumps(_floats(obj), sort_keys=True).encode()).hexdigest()[:12]
+
+
+#: The sub-stores, by what the views depend on.
+SUBSTORES = ("time", "sweep", "vehicle", "point")
+
+
+def split(store: dict[str, Any]) -> dict[str, dict[str, Any]]:
+    """The params store cut by dependency, so that a view recomputes only when its inputs change.
+
+    ``time``: vehicle, road, t_end (time response, phase portraits); ``sweep``:
+    vehicle, y01, y02 (frequency response); ``vehicle``: vehicle (resonance
+    speeds, lift-off curves); ``point``: y0, omega (the markers of the current
+    point).  Each has a ``token`` and an ``error`` (the same for all when the
+    input is invalid).
+    """
+    if store.get("error"):
+        bad = {"error": store["error"], "token": "error-" + token(store["error"])}
+        return {k: dict(bad) for k in SUBSTORES}
+    v, r = store["vehicle"], store["road"]
+    subs = {
+        "time": {"vehicle": v, "road": r, "t_end": store["t_end"]},
+        "sweep": {"vehicle": v, "y01": r["y01"], "y02": r["y02"]},
+        "vehicle": {"vehicle": v},
+        "point": {"y0": store["y0"], "omega": r["omega"]},
+    }
+    for d in subs.values():
+        d["token"] = token(d)
+        d["error"] = None
+    return subs
+
+
+def view_tokens(subs: dict[str, dict[str, Any]]) -> dict[str, str]:
+    """The token each view's figure carries (``layout.meta.token``) once it shows ``subs``."""
+    t = {k: subs[k]["token"] for k in SUBSTORES}
+    return {
+        "time": t["time"],
+        "phase": t["time"],
+        "freq": f"{t['sweep']}:{t['point']}",
+        "speed": t["vehicle"],
+        "liftoff": f"{t['vehicle']}:{t['point']}",
+    }
 
 
 def vehicle_of(store: dict[str, Any]) -> VehicleParams:
