@@ -677,7 +677,10 @@ def frequency_response_figure(
                 )
                 top = max(top, hi_b)
             else:
-                head["text"] = f"<b>{titles[i]}</b> - {band} from φ/y0 = {lo_b:.3g} rad/m, off scale"
+                head["text"] = (
+                    f"<b>{titles[i]}</b>; {rollover_deg[0]:g}°\u2013{rollover_deg[1]:g}° band "
+                    f"≥ {lo_b:.3g}, off scale"
+                )
         lay[_ax(yref)].update(title=_title(units[i]), range=[0, 1.08 * top if top > 0 else 1.0])
         if cell[0] == 2:
             lay[_ax(xref)]["title"] = _title("road frequency ω [rad/s]")
