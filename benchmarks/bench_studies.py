@@ -17,8 +17,8 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-import halfcar  # noqa: E402
-from halfcar.studies import amplitude_study, anti_roll_study, mass_centre_study  # noqa: E402
+import halfcar
+from halfcar.studies import amplitude_study, anti_roll_study, mass_centre_study
 
 
 def main() -> None:
@@ -33,8 +33,10 @@ def main() -> None:
         ("amplitude study, 3 y0 x 400 omega", lambda: amplitude_study(car)),
     ]:
         times = [run().compute_seconds for _ in range(args.repeats)]
-        print(f"{name}: median {statistics.median(times):.2f} s, "
-              f"min {min(times):.2f} s, max {max(times):.2f} s over {args.repeats} runs")
+        print(
+            f"{name}: median {statistics.median(times):.2f} s, "
+            f"min {min(times):.2f} s, max {max(times):.2f} s over {args.repeats} runs"
+        )
 
 
 if __name__ == "__main__":

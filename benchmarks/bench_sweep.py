@@ -44,8 +44,10 @@ VEHICLE = halfcar.TABLE1
 
 def paper_method_peaks(omega: float, t_end: float) -> np.ndarray:
     """RK45 at default tolerances, switching by the indicator inside the RHS."""
-    rhs_by_mode = {a: rhs_factory(VEHICLE, Y0, Y0, omega, a)[0]
-                   for a in [(False, False), (True, False), (False, True), (True, True)]}
+    rhs_by_mode = {
+        a: rhs_factory(VEHICLE, Y0, Y0, omega, a)[0]
+        for a in [(False, False), (True, False), (False, True), (True, True)]
+    }
     x_T = VEHICLE.static_compressions
 
     def rhs(t, s):
@@ -68,13 +70,24 @@ def reference_peaks(omega: float, t_end: float) -> np.ndarray:
         rhs, x_T = rhs_factory(VEHICLE, Y0, Y0, omega, tuple(airborne))
         events = []
         for i in range(2):
+
             def ev(t, s, i=i, x_T=x_T):
                 return s[2 + i] - Y0 * np.sin(omega * t) - x_T[i]
+
             ev.terminal = True
             ev.direction = -1.0 if airborne[i] else 1.0
             events.append(ev)
-        sol = solve_ivp(rhs, (t0, t_end), state, method="DOP853", rtol=1e-12, atol=1e-14,
-                        max_step=1e-3, dense_output=True, events=events)
+        sol = solve_ivp(
+            rhs,
+            (t0, t_end),
+            state,
+            method="DOP853",
+            rtol=1e-12,
+            atol=1e-14,
+            max_step=1e-3,
+            dense_output=True,
+            events=events,
+        )
         lo, hi = max(t0, t_end / 2), sol.t[-1]
         if hi > lo:
             t = np.linspace(lo, hi, max(int((hi - lo) / 2e-4), 3))
@@ -89,9 +102,12 @@ def reference_peaks(omega: float, t_end: float) -> np.ndarray:
                     if 0 < k < len(t) - 1 and not (yj[k] >= yj[k - 1] and yj[k] >= yj[k + 1]):
                         continue
                     a, b = t[max(k - 1, 0)], t[min(k + 1, len(t) - 1)]
-                    res = scipy.optimize.minimize_scalar(lambda s, j=j, f=sol.sol: -abs(f(s)[j]),
-                                                         bounds=(a, b), method="bounded",
-                                                         options={"xatol": 1e-12})
+                    res = scipy.optimize.minimize_scalar(
+                        lambda s, j=j, f=sol.sol: -abs(f(s)[j]),
+                        bounds=(a, b),
+                        method="bounded",
+                        options={"xatol": 1e-12},
+                    )
                     peaks[j] = max(peaks[j], -res.fun)
         if sol.status != 1:
             return peaks
@@ -133,9 +149,11 @@ def main() -> None:
         ref = reference_peaks(omega, t_end)
         paper_err.append(relative_error(paper, ref))
         our_err.append(relative_error(ours.separation[i], ref))
-        print(f"  omega {omega:7.3f} rad/s: paper-method {paper_times[-1]*1e3:8.1f} ms, "
-              f"max rel err ours {our_err[-1].max():.1e}, paper method {paper_err[-1].max():.1e}",
-              flush=True)
+        print(
+            f"  omega {omega:7.3f} rad/s: paper-method {paper_times[-1] * 1e3:8.1f} ms, "
+            f"max rel err ours {our_err[-1].max():.1e}, paper method {paper_err[-1].max():.1e}",
+            flush=True,
+        )
     paper_err = np.array(paper_err)
     our_err = np.array(our_err)
     sweep_median = statistics.median(sweep_times)
@@ -143,19 +161,27 @@ def main() -> None:
 
     print()
     print(f"halfcar {halfcar.__version__}, numba threads {halfcar.solver.numba.get_num_threads()}")
-    print(f"400-point sweep (warm): median {sweep_median * 1e3:.1f} ms, min {min(sweep_times) * 1e3:.1f} ms, "
-          f"max {max(sweep_times) * 1e3:.1f} ms over {args.repeats} runs "
-          f"({int(ours.n_steps.sum())} steps, {int(ours.n_events.sum())} events)")
-    print(f"5 s time response (warm): median {statistics.median(sim_times) * 1e3:.2f} ms, "
-          f"max {max(sim_times) * 1e3:.2f} ms over {len(sim_times)} runs")
-    print(f"paper's method on {len(sample)} of the frequencies: {sum(paper_times):.2f} s, "
-          f"scaled to 400: {paper_400:.1f} s")
+    print(
+        f"400-point sweep (warm): median {sweep_median * 1e3:.1f} ms, min {min(sweep_times) * 1e3:.1f} ms, "
+        f"max {max(sweep_times) * 1e3:.1f} ms over {args.repeats} runs "
+        f"({int(ours.n_steps.sum())} steps, {int(ours.n_events.sum())} events)"
+    )
+    print(
+        f"5 s time response (warm): median {statistics.median(sim_times) * 1e3:.2f} ms, "
+        f"max {max(sim_times) * 1e3:.2f} ms over {len(sim_times)} runs"
+    )
+    print(
+        f"paper's method on {len(sample)} of the frequencies: {sum(paper_times):.2f} s, "
+        f"scaled to 400: {paper_400:.1f} s"
+    )
     print(f"speed-up: {paper_400 / sweep_median:.0f}x")
     print(f"accuracy vs reference (relative, over {len(sample)} frequencies x 4 coordinates):")
     print(f"  ours:   median {np.median(our_err):.1e}, max {our_err.max():.1e}")
     print(f"  paper:  median {np.median(paper_err):.1e}, max {paper_err.max():.1e}")
-    print(f"  ratio of medians {np.median(paper_err) / np.median(our_err):.0f}x, "
-          f"ratio of maxima {paper_err.max() / our_err.max():.0f}x")
+    print(
+        f"  ratio of medians {np.median(paper_err) / np.median(our_err):.0f}x, "
+        f"ratio of maxima {paper_err.max() / our_err.max():.0f}x"
+    )
 
 
 if __name__ == "__main__":

@@ -53,13 +53,18 @@ def free_port() -> int:
 
 def start_server(workers: int) -> tuple[subprocess.Popen, str, float]:
     port = free_port()
-    env = dict(os.environ, HALFCAR_BIND=f"127.0.0.1:{port}", WEB_CONCURRENCY=str(workers),
-               HALFCAR_CACHE_DIR=tempfile.mkdtemp(prefix="halfcar-load-"))
+    env = dict(
+        os.environ,
+        HALFCAR_BIND=f"127.0.0.1:{port}",
+        WEB_CONCURRENCY=str(workers),
+        HALFCAR_CACHE_DIR=tempfile.mkdtemp(prefix="halfcar-load-"),
+    )
     env.pop("HALFCAR_REDIS_URL", None)
     gunicorn = Path(sys.executable).with_name("gunicorn")
     start = time.monotonic()
-    proc = subprocess.Popen([str(gunicorn), "app:server"], cwd=ROOT, env=env,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    proc = subprocess.Popen(
+        [str(gunicorn), "app:server"], cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL
+    )
     base = f"http://127.0.0.1:{port}"
     send = http_transport(base, timeout=5.0)
     while True:
@@ -114,7 +119,8 @@ def user(base: str, changes: int, seed: int, stats: Stats, kill_at: threading.Ev
                 results = session.forge(control, "value", rng.choice(INVALID))
                 stats.add(requests=len(results))
                 ok = all(r.status in (200, 204) for r in results) and any(
-                    "params-store" in str(r.body) for r in results)
+                    "params-store" in str(r.body) for r in results
+                )
                 stats.add(invalid_answered=int(ok), invalid_unanswered=int(not ok))
                 continue
             if kind < 0.6:
@@ -189,11 +195,15 @@ def main() -> None:
     print(f"{args.users} users x {args.changes} changes, {args.workers} workers, wall {wall:.1f} s")
     print(f"requests: {stats.requests}")
     print(f"errors on valid input: {stats.errors_valid}")
-    print(f"invalid values answered with the validation message: {stats.invalid_answered}, "
-          f"not answered: {stats.invalid_unanswered}")
+    print(
+        f"invalid values answered with the validation message: {stats.invalid_answered}, "
+        f"not answered: {stats.invalid_unanswered}"
+    )
     print(f"lost in flight (worker killed: {killed or 'none'}): {stats.lost_in_flight}")
-    print(f"slider change, whole callback chain: median {statistics.median(lat) * 1e3:.0f} ms, "
-          f"p95 {p95 * 1e3:.0f} ms, max {lat[-1] * 1e3:.0f} ms over {len(lat)} changes")
+    print(
+        f"slider change, whole callback chain: median {statistics.median(lat) * 1e3:.0f} ms, "
+        f"p95 {p95 * 1e3:.0f} ms, max {lat[-1] * 1e3:.0f} ms over {len(lat)} changes"
+    )
     print(f"server peak memory (master + workers, RSS): {peak / 2**20:.0f} MiB")
     print(f"after the run: {after}")
 

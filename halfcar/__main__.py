@@ -20,6 +20,7 @@ from . import __version__
 from .analysis import WAVELENGTHS, frequency_grid, liftoff_onset, sweep, vehicle_speed
 from .params import TRACK_WIDTH, Road, VehicleParams, check_real
 from .solver import simulate, warm_up
+from .tables import to_csv
 
 EXIT_USAGE = 2
 
@@ -123,12 +124,7 @@ def _emit(columns: dict[str, np.ndarray], fmt: str, out: TextIO, extra: dict | N
         json.dump(payload, out, allow_nan=False)
         out.write("\n")
         return
-    out.write(",".join(names) + "\n")
-    data = np.column_stack([np.asarray(columns[n], dtype=float) for n in names])
-    is_int = [np.issubdtype(np.asarray(columns[n]).dtype, np.integer) for n in names]
-    for row in data:
-        out.write(",".join(str(int(v)) if i else repr(float(v)) for v, i in zip(row, is_int, strict=True)))
-        out.write("\n")
+    out.write(to_csv(columns))
 
 
 def _cmd_simulate(args: argparse.Namespace, out: TextIO) -> None:

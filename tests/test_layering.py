@@ -8,8 +8,9 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = ROOT / "halfcar"
 # Each layer may import only layers to its left.
-ORDER = ["params", "model", "_kernels", "solver", "analysis", "studies", "cache", "figures", "ui"]
-CORE = ["params", "model", "_kernels", "solver", "analysis", "studies", "cache", "__main__"]
+ORDER = ["params", "model", "_kernels", "solver", "analysis", "studies", "tables", "cache",
+         "figures", "reproduce", "ui"]
+CORE = ["params", "model", "_kernels", "solver", "analysis", "studies", "tables", "cache", "__main__"]
 
 
 def _imports(path):
