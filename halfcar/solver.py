@@ -203,23 +203,30 @@ class TimeResponse:
         """Number of lift-offs of ``wheel`` (1 = left, 2 = right)."""
         return sum(1 for ev in self.events if ev.wheel == wheel and ev.kind == "lift-off")
 
+    def airborne_intervals(self, wheel: int) -> list[tuple[float, float]]:
+        """``[(lift-off, touch-down), ...]`` of ``wheel`` (1 or 2) from the located events [s].
+
+        An interval still open at the end closes at ``t_end``.
+        """
+        intervals, since = [], None
+        for ev in self.events:
+            if ev.wheel != wheel:
+                continue
+            if ev.kind == "lift-off":
+                since = ev.t
+            elif since is not None:
+                intervals.append((since, ev.t))
+                since = None
+        if since is not None:
+            intervals.append((since, float(self.t[-1])))
+        return intervals
+
     def airborne_fraction(self, wheel: int, t_from: float = 0.0) -> float:
         """Fraction of ``[t_from, t_end]`` that ``wheel`` (1 or 2) spends in the air, from the events."""
         t_end = float(self.t[-1])
         if not 0.0 <= t_from < t_end:
             raise ValueError(f"`t_from` must be in [0, {t_end:g}) [s], got {t_from!r}")
-        airborne_since: float | None = None
-        total = 0.0
-        for ev in self.events:
-            if ev.wheel != wheel:
-                continue
-            if ev.kind == "lift-off":
-                airborne_since = ev.t
-            elif airborne_since is not None:
-                total += max(0.0, ev.t - max(airborne_since, t_from))
-                airborne_since = None
-        if airborne_since is not None:
-            total += t_end - max(airborne_since, t_from)
+        total = sum(max(0.0, off - max(on, t_from)) for on, off in self.airborne_intervals(wheel))
         return total / (t_end - t_from)
 
     def columns(self) -> dict[str, NDArray[np.float64]]:
