@@ -18,10 +18,10 @@ from __future__ import annotations
 import json
 from typing import Any
 
-import numpy as np
 from dash import ALL, Input, Output, Patch, State, callback, ctx, dcc, html, no_update
 
-from .. import Road, VehicleParams, figures, speed_bands, vehicle_speed
+from .. import figures, speed_bands, vehicle_speed
+from ..params import check_real
 from . import compute, ids
 from .export import columns_to_csv
 from .layout import bands_table
@@ -30,13 +30,17 @@ from .state import (
     PRESETS,
     ROLLOVER_DEG,
     SLIDER_SPECS,
+    THRESHOLD_LIMITS,
+    Restored,
+    StoreError,
     assemble,
+    check_wavelength,
     encode_query,
     parse_query,
     preset_controls,
-    road_of,
+    previous_subs,
+    restore,
     split,
-    vehicle_of,
     view_tokens,
 )
 
@@ -130,7 +134,7 @@ def sync_state(
             out_controls[ids.Y02] = values[ids.Y0]
     store = assemble(values)
     subs = split(store)
-    old = split(current) if current else {}  # `current` went through JSON: ints for whole floats
+    old = previous_subs(current)  # `current` went through JSON (ints for whole floats), or is forged
     new_search = encode_query(values)
     return {
         "controls": out_controls,
@@ -198,13 +202,9 @@ def _theme(present: Any) -> figures.Theme:
     return figures.PRESENTATION if _on(present) else figures.NORMAL
 
 
-def _problem(*subs: dict | None) -> str | None:
-    for sub in subs:
-        if not sub:
-            return "Waiting for the parameters\u2026"
-        if sub.get("error"):
-            return f"Invalid input: {sub['error']}"
-    return None
+def _restore(*pairs: tuple[Any, str]) -> list[Restored]:
+    """The stores a view reads, validated (:func:`.state.restore`); raises StoreError."""
+    return [restore(sub, kind) for sub, kind in pairs]
 
 
 def _tag(fig, token: str):
@@ -213,8 +213,27 @@ def _tag(fig, token: str):
     return fig
 
 
-def _token(*subs: dict | None) -> str:
-    return ":".join(str((s or {}).get("token")) for s in subs)
+def _token(*stores: Restored) -> str:
+    return ":".join(r.token for r in stores)
+
+
+def _refused(exc: StoreError, pairs: tuple[tuple[Any, str], ...]) -> str:
+    """The token a view carries while it shows a message: what :func:`.state.view_tokens` expects."""
+    toks = []
+    for sub, kind in pairs:
+        try:
+            toks.append(restore(sub, kind).token)
+        except StoreError as e:
+            toks.append(e.token)
+    return ":".join(toks)
+
+
+def _message(exc: StoreError, pairs, title: str, theme):
+    return _tag(figures.message_figure(str(exc), title, theme), _refused(exc, pairs))
+
+
+def _status_error(exc: StoreError) -> list:
+    return [html.Span(str(exc), className="error")] if exc.invalid and exc.token == "malformed" else []
 
 
 def _ms(seconds: float) -> str:
@@ -225,22 +244,20 @@ def _cache_text(hit: bool) -> str:
     return "cache hit" if hit else "cache miss, computed"
 
 
-def _vehicle(sub: dict) -> VehicleParams:
-    return VehicleParams(**sub["vehicle"])
-
-
 def time_view(sub: dict | None, present: Any = False) -> tuple[Any, list]:
     """The time-response figure (Fig. 4 planes) and the time part of the status line.
 
     ``sub`` is the ``time`` sub-store (vehicle, road, t_end).
     """
     theme = _theme(present)
-    problem = _problem(sub)
-    tok = _token(sub)
-    if problem:
-        return _tag(figures.message_figure(problem, "Time response", theme), tok), []
+    pairs = ((sub, "time"),)
     try:
-        got = compute.time_response(_vehicle(sub), Road(**sub["road"]), sub["t_end"])
+        (r,) = _restore(*pairs)
+    except StoreError as exc:
+        return _message(exc, pairs, "Time response", theme), _status_error(exc)
+    tok = _token(r)
+    try:
+        got = compute.time_response(r.vehicle, r.road, r.t_end)
     except ValueError as exc:
         msg = f"Time response not computed: {exc}"
         return _tag(figures.message_figure(msg, "Time response", theme), tok), [
@@ -264,12 +281,14 @@ def time_view(sub: dict | None, present: Any = False) -> tuple[Any, list]:
 def phase_view(sub: dict | None, pair: str = "wheels", present: Any = False):
     """The phase-portrait figure (Figs. 5-6) from the ``time`` sub-store."""
     theme = _theme(present)
-    problem = _problem(sub)
-    tok = _token(sub)
-    if problem:
-        return _tag(figures.message_figure(problem, "Phase portraits", theme), tok)
+    pairs = ((sub, "time"),)
     try:
-        resp = compute.time_response(_vehicle(sub), Road(**sub["road"]), sub["t_end"]).result
+        (r,) = _restore(*pairs)
+    except StoreError as exc:
+        return _message(exc, pairs, "Phase portraits", theme)
+    tok = _token(r)
+    try:
+        resp = compute.time_response(r.vehicle, r.road, r.t_end).result
     except ValueError as exc:
         return _tag(figures.message_figure(f"Not computed: {exc}", "Phase portraits", theme), tok)
     pair = pair if pair in ("wheels", "body") else "wheels"
@@ -285,11 +304,13 @@ def freq_view(
     :class:`dash.Patch` moving the current-omega lines, and no status change.
     """
     theme = _theme(present)
-    problem = _problem(sweep_sub, point)
-    tok = _token(sweep_sub, point)
-    if problem:
-        return _tag(figures.message_figure(problem, "Frequency response", theme), tok), []
-    omega = float(point["omega"])
+    pairs = ((sweep_sub, "sweep"), (point, "point"))
+    try:
+        sw_in, pt = _restore(*pairs)
+    except StoreError as exc:
+        return _message(exc, pairs, "Frequency response", theme), _status_error(exc)
+    tok = _token(sw_in, pt)
+    omega = pt.omega
     if point_only:
         patch = Patch()
         for i in figures.FREQ_OMEGA_SHAPES:
@@ -298,7 +319,7 @@ def freq_view(
         patch["layout"]["meta"] = {"token": tok}
         return patch, no_update
     try:
-        got = compute.sweep(_vehicle(sweep_sub), sweep_sub["y01"], sweep_sub["y02"])
+        got = compute.sweep(sw_in.vehicle, sw_in.y01, sw_in.y02)
     except ValueError as exc:
         msg = f"Sweep not computed: {exc}"
         return _tag(figures.message_figure(msg, "Frequency response", theme), tok), [
@@ -318,26 +339,30 @@ def freq_view(
             className="item",
         ),
     ]
-    fig = figures.frequency_response_figure(sw, _vehicle(sweep_sub), omega, theme, ROLLOVER_DEG)
+    fig = figures.frequency_response_figure(sw, sw_in.vehicle, omega, theme, ROLLOVER_DEG)
     return _tag(fig, tok), parts
 
 
 def speed_view(sub: dict | None, threshold: Any = None, present: Any = False) -> tuple[Any, Any]:
     """The resonance-speed figure (Fig. 8) and the table of speed bands to avoid (``vehicle`` sub-store)."""
     theme = _theme(present)
-    problem = _problem(sub)
-    tok = _token(sub)
-    if problem:
-        return _tag(figures.message_figure(problem, "Resonance speed", theme), tok), []
+    pairs = ((sub, "vehicle"),)
+    try:
+        (r,) = _restore(*pairs)
+    except StoreError as exc:
+        return _message(exc, pairs, "Resonance speed", theme), _status_error(exc)
+    tok = _token(r)
     note = None
     try:
-        thr = float(threshold)
-        if not np.isfinite(thr) or thr <= 0:
-            raise ValueError
-    except (TypeError, ValueError):
+        thr = check_real("threshold", threshold, THRESHOLD_LIMITS)
+    except ValueError as exc:
         thr = DEFAULTS[ids.THRESHOLD]
-        note = html.P(f"The threshold must be a number > 0; using {thr:g}.", className="warning")
-    vehicle = _vehicle(sub)
+        note = html.P(
+            f"The threshold must be a number > 0 and <= {THRESHOLD_LIMITS[2]:g} ({str(exc)[:120]}); "
+            f"using {thr:g}.",
+            className="warning",
+        )
+    vehicle = r.vehicle
     lin = compute.linear(vehicle).result
     res = compute.resonances(vehicle).result
     body = lin.amplitude[:, 0] / lin.y01
@@ -372,15 +397,14 @@ def liftoff_view(
     With ``point_only`` the answer is a :class:`dash.Patch` moving the markers.
     """
     theme = _theme(present)
-    problem = _problem(sub, point)
-    tok = _token(sub, point)
-    if problem:
-        return _tag(figures.message_figure(problem, "Lift-off map", theme), tok)
+    pairs = ((sub, "vehicle"), (point, "point"))
     try:
-        T = float(wavelength)
-    except (TypeError, ValueError):
-        T = DEFAULTS[ids.WAVELENGTH]
-    omega, y0 = float(point["omega"]), float(point["y0"])
+        veh, pt = _restore(*pairs)
+        T = check_wavelength(wavelength)
+    except StoreError as exc:
+        return _message(exc, pairs, "Lift-off map", theme)
+    tok = _token(veh, pt)
+    omega, y0 = pt.omega, pt.y0
     speed = float(vehicle_speed(omega, T))
     if point_only:
         patch = Patch()
@@ -389,7 +413,7 @@ def liftoff_view(
             patch["data"][i]["y"] = [y0]
         patch["layout"]["meta"] = {"token": tok}
         return patch
-    onset = compute.onset(_vehicle(sub)).result
+    onset = compute.onset(veh.vehicle).result
     fig = figures.liftoff_map_figure(onset, y0, omega, vehicle_speed(onset.omega, T), speed, T, theme)
     return _tag(fig, tok)
 
@@ -451,26 +475,29 @@ def on_liftoff(sub, point, wavelength, present):
 # --- export ----------------------------------------------------------------------------------
 
 
-def _name(store: dict) -> str:
-    r = store["road"]
-    return f"y01-{r['y01']:g}_y02-{r['y02']:g}_omega-{r['omega']:g}_{store['token']}"
+def _name(r: Restored) -> str:
+    road = r.road
+    return f"y01-{road.y01:g}_y02-{road.y02:g}_omega-{road.omega:g}_{r.token}"
 
 
 def time_csv(store: dict | None) -> dict | None:
     """The current time response as a CSV download (full resolution), or None if invalid."""
-    if _problem(store):
+    try:
+        r = restore(store, "store")
+    except StoreError:
         return None
-    resp = compute.time_response(vehicle_of(store), road_of(store), store["t_end"]).result
-    return dcc.send_string(columns_to_csv(resp.columns()), f"halfcar_time_{_name(store)}.csv")
+    resp = compute.time_response(r.vehicle, r.road, r.t_end).result
+    return dcc.send_string(columns_to_csv(resp.columns()), f"halfcar_time_{_name(r)}.csv")
 
 
 def sweep_csv(store: dict | None) -> dict | None:
     """The current sweep as a CSV download, or None if invalid."""
-    if _problem(store):
+    try:
+        r = restore(store, "store")
+    except StoreError:
         return None
-    road = road_of(store)
-    sw = compute.sweep(vehicle_of(store), road.y01, road.y02).result
-    return dcc.send_string(columns_to_csv(sw.columns()), f"halfcar_sweep_{_name(store)}.csv")
+    sw = compute.sweep(r.vehicle, r.road.y01, r.road.y02).result
+    return dcc.send_string(columns_to_csv(sw.columns()), f"halfcar_sweep_{_name(r)}.csv")
 
 
 @callback(

@@ -17,7 +17,7 @@ from typing import Any
 from urllib.parse import parse_qsl, urlencode
 
 from .. import TABLE1, WAVELENGTHS, Road, VehicleParams
-from ..params import FIELD_LIMITS, TRACK_WIDTH
+from ..params import FIELD_LIMITS, TRACK_WIDTH, check_real
 from . import ids
 
 
@@ -172,6 +172,10 @@ def _in_range(spec: Control, v: float) -> bool:
     return lo_ok and v <= spec.hi
 
 
+#: Longest URL query parsed [characters] (the longest real one is ~200).
+_MAX_QUERY = 4000
+
+
 def parse_query(search: str | None) -> tuple[dict[str, Any], list[str]]:
     """Controls from a URL query string, with a message per bad value.
 
@@ -184,7 +188,11 @@ def parse_query(search: str | None) -> tuple[dict[str, Any], list[str]]:
     """
     values = dict(DEFAULTS)
     warnings: list[str] = []
+    if search is not None and not isinstance(search, str):
+        return preset_controls("table1"), ["the URL query must be text; using Table 1"]
     query = (search or "").lstrip("?")
+    if len(query) > _MAX_QUERY:
+        return preset_controls("table1"), [f"the URL query is over {_MAX_QUERY} characters; using Table 1"]
     pairs = parse_qsl(query, keep_blank_values=True)
     seen = {k for k, _ in pairs}
     for key, raw in pairs:
@@ -234,9 +242,9 @@ def parse_query(search: str | None) -> tuple[dict[str, Any], list[str]]:
                 v = float(raw)
             except ValueError:
                 v = float("nan")
-            if math.isfinite(v) and 0.0 < v <= 100.0:
-                values[key] = v
-            else:
+            try:
+                values[key] = check_real(key, v, THRESHOLD_LIMITS)
+            except ValueError:
                 warnings.append(f"`{key}={raw}` must be in (0, 100]; using {DEFAULTS[key]:g}")
         else:
             warnings.append(f"unknown URL key `{key}` ignored")
@@ -405,3 +413,163 @@ def vehicle_of(store: dict[str, Any]) -> VehicleParams:
 def road_of(store: dict[str, Any]) -> Road:
     """The Road of a valid store."""
     return Road(**store["road"])
+
+
+# --- stores back into parameters -------------------------------------------------------
+#
+# A store comes back from the browser, i.e. from anyone who can post to
+# ``/_dash-update-component``: it may be missing, not a dict, or a dict with
+# missing or garbage keys.  :func:`restore` is the one place that turns it back
+# into validated dataclasses (the same checks as the controls: VehicleParams,
+# Road, check_real) or raises :class:`StoreError` with a message for the user.
+
+#: Box of the speed-band threshold x/y0 (the URL's ``thr`` and the number box alike).
+THRESHOLD_LIMITS = (0.0, False, 100.0, True, "-")
+_T_END_LIMITS = (MORE_SPECS[ids.T_END].lo, True, MORE_SPECS[ids.T_END].hi, True, "s")
+_Y0_LIMITS = (0.0, False, FIELD_LIMITS["y0"][2], True, "m")
+#: The data keys of each store kind (besides ``token`` and ``error``).
+STORE_KEYS = {
+    "time": ("vehicle", "road", "t_end"),
+    "sweep": ("vehicle", "y01", "y02"),
+    "vehicle": ("vehicle",),
+    "point": ("y0", "omega"),
+    "store": ("vehicle", "road", "t_end", "y0"),
+}
+_MAX_ERROR = 300
+WAITING = "Waiting for the parameters\u2026"
+
+
+class StoreError(ValueError):
+    """A store that cannot be shown: not written yet, an invalid input, or malformed (forged).
+
+    ``token`` is the token a view showing this message carries; ``invalid`` is
+    True for an invalid input or a malformed store (False while waiting).
+    """
+
+    def __init__(self, message: str, token: str, invalid: bool = True) -> None:
+        super().__init__(message)
+        self.token = token
+        self.invalid = invalid
+
+
+@dataclass(frozen=True)
+class Restored:
+    """A store rebuilt into validated parameters; fields not in the store's kind are None.
+
+    Parameters
+    ----------
+    kind : str
+        one of :data:`STORE_KEYS`.
+    token : str
+        the token of the validated content (as :func:`split` computes it).
+    vehicle : VehicleParams or None
+    road : Road or None
+    t_end : float or None
+        simulated duration [s].
+    y01, y02 : float or None
+        road amplitudes of the sweep [m].
+    y0 : float or None
+        road amplitude of the current point [m].
+    omega : float or None
+        frequency of the current point [rad/s].
+    """
+
+    kind: str
+    token: str
+    vehicle: VehicleParams | None = None
+    road: Road | None = None
+    t_end: float | None = None
+    y01: float | None = None
+    y02: float | None = None
+    y0: float | None = None
+    omega: float | None = None
+
+
+def _fields_dict(name: str, value: Any, cls: type) -> Any:
+    names = [f.name for f in dataclasses.fields(cls)]
+    if not isinstance(value, dict) or set(value) != set(names):
+        raise ValueError(f"`{name}` must be an object with the fields {', '.join(names)}")
+    return cls(**value)
+
+
+def _restore_value(key: str, value: Any) -> Any:
+    if key == "vehicle":
+        return _fields_dict("vehicle", value, VehicleParams)
+    if key == "road":
+        return _fields_dict("road", value, Road)
+    if key == "t_end":
+        return check_real("t_end", value, _T_END_LIMITS)
+    if key == "y0":
+        return check_real("y0", value, _Y0_LIMITS)
+    return check_real(key, value)  # y01, y02, omega: their FIELD_LIMITS
+
+
+def restore(sub: Any, kind: str) -> Restored:
+    """Validate a (possibly forged) store of ``kind`` and rebuild its parameters.
+
+    Parameters
+    ----------
+    sub : object
+        the store as posted by the browser: a sub-store of :func:`split`
+        (``kind`` "time", "sweep", "vehicle", "point") or the params store of
+        :func:`assemble` (``kind`` "store").
+    kind : str
+        which store it is (a key of :data:`STORE_KEYS`).
+
+    Returns
+    -------
+    Restored
+
+    Raises
+    ------
+    StoreError
+        ``None`` (not written yet), a store carrying an input error, or a store
+        that is not what the server wrote: not a dict, keys missing or extra,
+        a value refused by the parameter classes.
+    """
+    keys = STORE_KEYS[kind]
+    if sub is None:
+        raise StoreError(WAITING, "None", invalid=False)
+    if not isinstance(sub, dict):
+        raise StoreError(f"Invalid input: the {kind} parameters must be an object", "malformed")
+    error = sub.get("error")
+    if error is not None:
+        if not isinstance(error, str):
+            raise StoreError(f"Invalid input: the {kind} parameters are malformed", "malformed")
+        error = error[:_MAX_ERROR]
+        raise StoreError(f"Invalid input: {error}", "error-" + token(error))
+    extra = set(sub) - set(keys) - {"token", "error"}
+    missing = [k for k in keys if k not in sub]
+    if extra or missing:
+        raise StoreError(
+            f"Invalid input: the {kind} parameters must have exactly the keys {', '.join(keys)}", "malformed"
+        )
+    try:
+        values = {k: _restore_value(k, sub[k]) for k in keys}
+    except ValueError as exc:
+        raise StoreError(f"Invalid input: {str(exc)[:_MAX_ERROR]}", "malformed") from None
+    plain = {k: dataclasses.asdict(v) if dataclasses.is_dataclass(v) else v for k, v in values.items()}
+    tok = token([plain["vehicle"], plain["road"], plain["t_end"]]) if kind == "store" else token(plain)
+    return Restored(kind=kind, token=tok, **values)
+
+
+def check_wavelength(value: Any) -> float:
+    """The wavelength of the lift-off map's speed axis [m]: one of WAVELENGTHS, else StoreError."""
+    choices = ", ".join(f"{w:g}" for w in WAVELENGTHS)
+    try:
+        v = check_real("T", value, (0.0, False, max(WAVELENGTHS), True, "m"))
+    except ValueError as exc:
+        raise StoreError(f"Invalid input: {str(exc)[:120]}; choose one of {choices} [m]", "T") from None
+    if v not in WAVELENGTHS:
+        raise StoreError(f"Invalid input: `T` must be one of {choices} [m], got {v!r}", "T")
+    return v
+
+
+def previous_subs(current: Any) -> dict[str, dict[str, Any]]:
+    """The sub-stores of the params store the page holds, or ``{}`` if it is not a valid store."""
+    try:
+        restore(current, "store")
+    except StoreError as exc:
+        if not exc.invalid or exc.token == "malformed":
+            return {}
+    return split(current)
