@@ -1,4 +1,4 @@
-"""Command line: ``python -m halfcar {simulate,sweep,onset,speed} ...`` (SI units).
+"""Command line: ``python -m halfcar {simulate,sweep,onset,speed,figures} ...`` (SI units).
 
 Every number goes through the same validated parameter classes as the
 Python API.  Bad input ends with exit status 2 and one line on stderr that
@@ -167,6 +167,13 @@ def _cmd_speed(args: argparse.Namespace, out: TextIO) -> None:
     _emit({"wavelength": T, "speed_kmh": vehicle_speed(omega, T)}, args.format, out)
 
 
+def _cmd_figures(args: argparse.Namespace, out: TextIO) -> None:
+    from .reproduce import write_figures  # lazy: plotly and kaleido only for this command
+
+    for path in write_figures(args.out, args.format, progress=not args.quiet, only=args.only):
+        out.write(f"{path}\n")
+
+
 def _cmd_warmup(args: argparse.Namespace, out: TextIO) -> None:
     start = time.perf_counter()
     warm_up()
@@ -224,6 +231,18 @@ def build_parser() -> argparse.ArgumentParser:
                      help="road wavelength [m]; repeat for several (default: eq. 14)")
     _add_format(spd)
     spd.set_defaults(run=_cmd_speed)
+
+    figs = sub.add_parser("figures", help="regenerate the paper's Figs. 2-15 as PNG and HTML",
+                          description="Build the paper's Figs. 2-15 from the inputs it states, with the "
+                                      "dashboard's figure builders, and write figNN.png / figNN.html "
+                                      "(plotly.js embedded: opens offline). Prints the files written.")
+    figs.add_argument("--out", required=True, metavar="DIR", help="output directory (created if missing)")
+    figs.add_argument("--only", type=_count, nargs="+", metavar="N",
+                      help="figure numbers, e.g. --only 2 9 14 (default: 2-15)")
+    figs.add_argument("--format", nargs="+", choices=("png", "html"), default=["png", "html"],
+                      help="png and/or html (default both)")
+    figs.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
+    figs.set_defaults(run=_cmd_figures)
 
     warm = sub.add_parser("warmup", help="compile the solver kernels into numba's disk cache",
                           description="Compile (or load) every kernel once; run at build time "

@@ -986,3 +986,377 @@ def liftoff_map_figure(
         "Lift-off map — linear steady state: above y0* a wheel leaves the road (from rest a little earlier)"
     )
     return _figure(data, lay, title, theme, 460, top=95)
+
+
+# --- design studies ---------------------------------------------------------------------------
+# Figs. 7, 10-15 of the paper and the design studies of :mod:`halfcar.studies`.  Like the
+# builders above they draw result objects; the danger zones and peaks come from the results.
+
+from .studies import ROLL_INDEX, ParameterStudy  # noqa: E402  (section kept apart)
+
+__all__ += [
+    "amplitude_study_figure",
+    "frequency_response_panel_figure",
+    "linear_response_figure",
+    "peak_roll_figure",
+    "roll_study_figure",
+    "roll_time_series_figure",
+]
+
+#: Axis label and unit of each study parameter (``ParameterStudy.parameter``).
+STUDY_PARAMETERS = {
+    "p": ("mass-centre ratio p = b1/b", "-"),
+    "kR": ("anti-roll stiffness kR", "N m/rad"),
+    "y0": ("road amplitude y0", "m"),
+}
+#: Coordinates of the sweeps: (name, ratio label, unit of the ratio to y0).
+_COORDS = (
+    ("body bounce x", "x/y0", "-"),
+    ("roll φ", "φ/y0", "rad/m"),
+    ("left wheel x1", "x1/y0", "-"),
+    ("right wheel x2", "x2/y0", "-"),
+)
+_ZONE_ALPHA = 0.16
+
+
+def _value_label(parameter: str, value: float) -> str:
+    """``p = 0.4``, ``kR = 1000 N m/rad``, ``y0 = 0.1 m``."""
+    unit = STUDY_PARAMETERS.get(parameter, ("", "-"))[1]
+    return f"{parameter} = {value:.6g}" + ("" if unit == "-" else f" {unit}")
+
+
+def _rgba(color: str, alpha: float) -> str:
+    r, g, b = (int(color[i : i + 2], 16) for i in (1, 3, 5))
+    return f"rgba({r}, {g}, {b}, {alpha})"
+
+
+def _zone_shape(lo: float, hi: float, xref: str, yref: str, color: str, name: str) -> dict:
+    return {
+        "type": "rect",
+        "name": name,
+        "xref": xref,
+        "x0": float(lo),
+        "x1": float(hi),
+        "yref": f"{yref} domain",
+        "y0": 0,
+        "y1": 1,
+        "fillcolor": _rgba(color, _ZONE_ALPHA),
+        "line": {"width": 1, "color": color, "dash": "dot"},
+        "layer": "below",
+    }
+
+
+def _band_note(lo: float, hi: float, top: float, unit: str) -> str | None:
+    """None if a band ``[lo, hi]`` is within 1.5x the plotted top, else a note saying where it is."""
+    return None if lo <= 1.5 * top else f"rollover band ≥ {lo:.3g} {unit}, off scale"
+
+
+def linear_response_figure(lin: LinearResponse, theme: Theme = NORMAL) -> go.Figure:
+    """Fig. 7: the linear (in-contact) frequency response ``x/y0, φ/y0, x1/y0, x2/y0``.
+
+    Parameters
+    ----------
+    lin : LinearResponse
+        ratios are to its left road amplitude ``y01`` [m] (per metre of road: ``y01 = 1``).
+
+    Bounce and wheels on the left axis [-], roll on the right axis [rad/m].
+    """
+    g = _grid(1, 1, secondary=[(1, 1)])
+    lay = g.layout
+    xref, yref = g.xy[(1, 1)]
+    y2 = g.xy[(1, 1, 2)]
+    ratio = lin.amplitude / lin.y01
+    data = []
+    styles = ({"color": "black"}, {"color": _COLORS[4], "dash": "dash"},
+              {"color": _COLORS[0]}, {"color": _COLORS[1], "dash": "dot"})
+    for i, (name, label, unit) in enumerate(_COORDS):
+        axis_note = "right axis" if i == 1 else "left axis"
+        data.append(_line(lin.omega, ratio[:, i], xref, y2 if i == 1 else yref,
+                          name=f"{name}: {label} [{unit}] ({axis_note})",
+                          line={"width": theme.line, **styles[i]}))
+    lay[_ax(xref)].update(title=_title("road frequency ω [rad/s]"))
+    lay[_ax(yref)].update(title=_title("x/y0, x1/y0, x2/y0 [-]"), rangemode="tozero")
+    lay[_ax(y2)].update(title=_title("roll φ/y0 [rad/m]"), rangemode="tozero", showgrid=False)
+    lay.update(legend={"orientation": "h", "x": 0.0, "y": 1.02, "yanchor": "bottom"}, hovermode="x unified")
+    title = "Fig. 7 — linear frequency response, wheels on the road"
+    return _figure(data, lay, title, theme, 480, top=90, right=80)
+
+
+def frequency_response_panel_figure(
+    sw: SweepResult,
+    vehicle: VehicleParams,
+    coordinate: int,
+    theme: Theme = NORMAL,
+    rollover_deg: tuple[float, float] | None = None,
+    danger_zones: NDArray[np.float64] | Sequence[Sequence[float]] = (),
+    title: str | None = None,
+) -> go.Figure:
+    """Figs. 10-12: one coordinate of a sweep, linear (solid) and with separation (dashed).
+
+    Parameters
+    ----------
+    sw : SweepResult
+    vehicle : VehicleParams
+        for the static compressions ``x_Ti`` [m] drawn on the wheel plots (Fig. 10).
+    coordinate : int
+        0 body ``x``, 1 roll ``φ``, 2 left wheel ``x1``, 3 right wheel ``x2``.
+    rollover_deg : (float, float), optional
+        a rollover band [deg], drawn as ``φ/y0`` on the roll plot (Fig. 12).
+    danger_zones : array_like, shape (z, 2)
+        ``[start, end]`` frequency bands [rad/s] to shade (e.g. ``ParameterStudy.danger_zones``).
+    """
+    if coordinate not in range(4):
+        raise ValueError(f"`coordinate` must be 0, 1, 2 or 3, got {coordinate!r}")
+    y0 = sw.y01
+    if y0 <= 0:
+        return message_figure("The road amplitude y0 is 0: no ratio to show.", "Frequency response", theme)
+    name, label, unit = _COORDS[coordinate]
+    g = _grid(1, 1)
+    lay = g.layout
+    xref, yref = g.xy[(1, 1)]
+    lin = sw.linear[:, coordinate] / y0
+    sep = sw.separation[:, coordinate] / y0
+    data = [
+        _line(sw.omega, lin, xref, yref, name="linear (wheels on the road)",
+              line={"color": _COLORS[0], "width": theme.line}),
+        _line(sw.omega, sep, xref, yref, name="with separation",
+              line={"color": _COLORS[1], "width": theme.line, "dash": "dash"}),
+    ]
+    top = float(np.nanmax(np.concatenate([lin, sep])))
+    shapes: list[dict] = []
+    annotations: list[dict] = []
+    notes: list[str] = []
+    S = sw.separation_omega
+    if S is not None:
+        shapes.append(_vline(S, xref, yref, color="#444", width=1.2, dash="dot"))
+        annotations.append({"text": f"<b>S</b> = {S:.1f} rad/s", "x": S, "xref": xref, "y": 1.0,
+                            "yref": f"{yref} domain", "showarrow": False, "xanchor": "left",
+                            "yanchor": "top", "xshift": 3})
+    if coordinate >= 2:
+        x_T = vehicle.static_compressions[coordinate - 2] / y0
+        shapes.append(_hline(x_T, xref, yref, color="#555", width=1.2, dash="dashdot"))
+        annotations.append({"text": f"static compression x_T{coordinate - 1}/y0 = {x_T:.3g}", "x": 1.0,
+                            "xref": f"{xref} domain", "y": x_T, "yref": yref, "showarrow": False,
+                            "xanchor": "right", "yanchor": "bottom"})
+        top = max(top, x_T)
+    if coordinate == 1 and rollover_deg is not None:
+        lo_b, hi_b = (math.radians(d) / y0 for d in rollover_deg)
+        note = _band_note(lo_b, hi_b, top, "rad/m")
+        if note is None:
+            shapes.append({"type": "rect", "name": "rollover band", "xref": f"{xref} domain", "x0": 0,
+                           "x1": 1, "yref": yref, "y0": lo_b, "y1": hi_b, "fillcolor": _LIFT,
+                           "line": {"width": 0}, "layer": "below"})
+            annotations.append({"text": f"rollover {rollover_deg[0]:g}°–{rollover_deg[1]:g}°", "x": 0.02,
+                                "xref": f"{xref} domain", "y": hi_b, "yref": yref, "showarrow": False,
+                                "xanchor": "left", "yanchor": "top"})
+            top = max(top, hi_b)
+        else:
+            notes.append(f"{rollover_deg[0]:g}°–{rollover_deg[1]:g}° {note}")
+    zones = np.asarray(danger_zones, dtype=float).reshape(-1, 2)
+    for k, (lo, hi) in enumerate(zones):
+        shapes.append(_zone_shape(lo, hi, xref, yref, _COLORS[3], f"danger zone DZ{k + 1}"))
+        annotations.append({"text": f"DZ{k + 1}", "x": 0.5 * (lo + hi), "xref": xref, "y": 0.92,
+                            "yref": f"{yref} domain", "showarrow": False})
+    lay[_ax(xref)].update(title=_title("road frequency ω [rad/s]"))
+    lay[_ax(yref)].update(title=_title(f"{label} [{unit}]"), range=[0, 1.08 * top if top > 0 else 1.0])
+    lay.update(shapes=shapes, annotations=annotations, hovermode="x unified",
+               legend={"orientation": "h", "x": 1.0, "xanchor": "right", "y": 1.02, "yanchor": "bottom"})
+    head = title or f"{name} — y0 = {y0:g} m"
+    if notes:
+        head += "<br><sup>" + "; ".join(notes) + "</sup>"
+    return _figure(data, lay, head, theme, 440, top=80)
+
+
+def roll_study_figure(
+    study: ParameterStudy,
+    danger_zones: Sequence[NDArray[np.float64]] | None = None,
+    threshold: float | None = None,
+    theme: Theme = NORMAL,
+    rollover_deg: tuple[float, float] | None = (7.0, 10.0),
+    title: str | None = None,
+) -> go.Figure:
+    """Fig. 13 and the design studies: roll amplitude ``φ`` [rad] vs ω for each parameter value.
+
+    Parameters
+    ----------
+    study : ParameterStudy
+        one sweep per value; with separation solid, linear dotted, one colour per value.
+    danger_zones : sequence of ndarray, shape (z_i, 2), optional
+        per value, ``[start, end]`` bands [rad/s] where roll exceeds ``threshold``
+        (``study.danger_zones(threshold)``); shaded in the value's colour.
+    threshold : float, optional
+        the roll threshold of the danger zones [rad], drawn as a horizontal line.
+    rollover_deg : (float, float), optional
+        rollover band [deg] (drawn in rad), noted in the title when off scale.
+    """
+    g = _grid(1, 1)
+    lay = g.layout
+    xref, yref = g.xy[(1, 1)]
+    omega = study.omega
+    sep = study.curves(ROLL_INDEX, True)
+    lin = study.curves(ROLL_INDEX, False)
+    data: list[dict] = []
+    shapes: list[dict] = []
+    annotations: list[dict] = []
+    notes: list[str] = []
+    for i, value in enumerate(study.values):
+        color = _COLORS[i % len(_COLORS)]
+        label = _value_label(study.parameter, float(value))
+        data.append(_line(omega, sep[i], xref, yref, name=f"{label}, with separation", legendgroup=f"v{i}",
+                          line={"color": color, "width": theme.line}))
+        data.append(_line(omega, lin[i], xref, yref, name=f"{label}, linear", legendgroup=f"v{i}",
+                          line={"color": color, "width": theme.line * 0.7, "dash": "dot"}))
+        if danger_zones is not None:
+            for k, (lo, hi) in enumerate(np.asarray(danger_zones[i], dtype=float).reshape(-1, 2)):
+                shapes.append(_zone_shape(lo, hi, xref, yref, color, f"danger zone {label} DZ{k + 1}"))
+    top = float(np.nanmax(np.concatenate([sep.ravel(), lin.ravel()])))
+    if threshold is not None:
+        shown = threshold <= 1.5 * top
+        if shown:
+            shapes.append(_hline(threshold, xref, yref, color=_COLORS[1], width=1.2, dash="dash"))
+            annotations.append({"text": f"threshold {math.degrees(threshold):.3g}° = {threshold:.3g} rad",
+                                "x": 1.0, "xref": f"{xref} domain", "y": threshold, "yref": yref,
+                                "showarrow": False, "xanchor": "right", "yanchor": "bottom"})
+            top = max(top, threshold)
+        else:
+            notes.append(f"threshold {math.degrees(threshold):.3g}° off scale")
+    if rollover_deg is not None:
+        lo_b, hi_b = (math.radians(d) for d in rollover_deg)
+        note = _band_note(lo_b, hi_b, top, "rad")
+        if note is None:
+            shapes.append({"type": "rect", "name": "rollover band", "xref": f"{xref} domain", "x0": 0,
+                           "x1": 1, "yref": yref, "y0": lo_b, "y1": hi_b, "fillcolor": _LIFT,
+                           "line": {"width": 0}, "layer": "below"})
+            top = max(top, hi_b)
+        else:
+            notes.append(f"{rollover_deg[0]:g}°–{rollover_deg[1]:g}° {note}")
+    if danger_zones is not None and not any(len(np.asarray(z).reshape(-1, 2)) for z in danger_zones):
+        notes.append("no danger zone")
+    lay[_ax(xref)].update(title=_title("road frequency ω [rad/s]"))
+    lay[_ax(yref)].update(title=_title("roll amplitude φ [rad]"), range=[0, 1.08 * top if top > 0 else 1.0])
+    lay.update(shapes=shapes, annotations=annotations, hovermode="x unified",
+               legend={"orientation": "v", "x": 1.02, "xanchor": "left", "y": 1.0})
+    param = STUDY_PARAMETERS.get(study.parameter, (study.parameter, ""))[0]
+    head = title or f"Roll vs ω for several values of the {param}"
+    if notes:
+        head += "<br><sup>" + "; ".join(notes) + "</sup>"
+    return _figure(data, lay, head, theme, 480, top=80, right=30)
+
+
+def peak_roll_figure(study: ParameterStudy, theme: Theme = NORMAL, title: str | None = None) -> go.Figure:
+    """Fig. 15: the peak roll over the frequency grid against the parameter, with and without separation.
+
+    Parameters
+    ----------
+    study : ParameterStudy
+        ``study.peaks(ROLL_INDEX, separation)`` [rad] per value of ``study.parameter``.
+    """
+    g = _grid(1, 1)
+    lay = g.layout
+    xref, yref = g.xy[(1, 1)]
+    label, unit = STUDY_PARAMETERS.get(study.parameter, (study.parameter, "-"))
+    x = np.asarray(study.values, dtype=float)
+    sep = study.peaks(ROLL_INDEX, True)
+    lin = study.peaks(ROLL_INDEX, False)
+    hover = f"{study.parameter} = %{{x:.4g}}<br>peak φ = %{{y:.4g}} rad<extra>%{{fullData.name}}</extra>"
+    data = [
+        {"type": "scatter", "mode": "lines+markers", "x": x, "y": sep, "xaxis": xref, "yaxis": yref,
+         "name": "with separation", "line": {"color": _COLORS[1], "width": theme.line, "dash": "dash"},
+         "marker": {"size": theme.marker}, "hovertemplate": hover},
+        {"type": "scatter", "mode": "lines+markers", "x": x, "y": lin, "xaxis": xref, "yaxis": yref,
+         "name": "without separation (wheels on the road)",
+         "line": {"color": _COLORS[0], "width": theme.line},
+         "marker": {"size": theme.marker, "symbol": "square"},
+         "hovertemplate": hover},
+    ]
+    lay[_ax(xref)].update(title=_title(f"{label} [{unit}]"))
+    if study.parameter == "kR" and x.size > 1 and x.min() > 0 and x.max() / x.min() > 20:
+        lay[_ax(xref)]["type"] = "log"
+    lay[_ax(yref)].update(title=_title("peak roll φ over 1–100 rad/s [rad]"), rangemode="tozero")
+    lay.update(hovermode="closest",
+               legend={"orientation": "h", "x": 1.0, "xanchor": "right", "y": 1.02, "yanchor": "bottom"})
+    head = title or f"Peak roll against the {label}"
+    return _figure(data, lay, head, theme, 420, top=80)
+
+
+def roll_time_series_figure(
+    responses: Sequence[TimeResponse], theme: Theme = NORMAL, max_points: int = MAX_POINTS
+) -> go.Figure:
+    """Fig. 14: roll ``φ(t)`` [rad] in one plane per response (e.g. per mass-centre ratio p).
+
+    Each plane is labelled with its ``p = b1/b``; the intervals in which a wheel
+    is in the air are shaded (from the located events).
+    """
+    n = len(responses)
+    if n == 0:
+        return message_figure("No time responses to show.", "Roll time series", theme)
+    g = _grid(n, 1, vspace=0.06 if n > 2 else 0.1, shared_x=True)
+    lay = g.layout
+    data: list[dict] = []
+    annotations: list[dict] = []
+    # One scale for all planes, so that the roll's growth away from p = 0.5 shows as in the paper.
+    span = max(float(np.abs(resp.q[:, 1]).max()) for resp in responses) or 1e-3
+    for r, resp in enumerate(responses):
+        xref, yref = g.xy[(r + 1, 1)]
+        phi = resp.q[:, 1]
+        intervals = sorted(_airborne_intervals(resp, 1) + _airborne_intervals(resp, 2))
+        if intervals:
+            shade = _shade_trace(intervals, -1.1 * span, 1.1 * span, "a wheel in the air",
+                                 xref, yref, "legend")
+            shade.update(legendgroup="air", showlegend=r == 0)
+            data.append(shade)
+        idx = decimate_indices(phi, max_points)
+        data.append(_line(resp.t[idx], phi[idx], xref, yref, name=f"p = {resp.vehicle.p:.3g}",
+                          showlegend=False, line={"color": _COLORS[r % len(_COLORS)], "width": theme.line}))
+        lay[_ax(yref)].update(title=_title("φ [rad]"), range=[-1.1 * span, 1.1 * span])
+        x_dom, y_dom = g.domains[(r + 1, 1)]
+        annotations.append({"text": f"<b>plane {r + 1}: p = b1/b = {resp.vehicle.p:.3g}</b>", "x": x_dom[0],
+                            "y": y_dom[1], "xref": "paper", "yref": "paper", "xanchor": "left",
+                            "yanchor": "bottom", "showarrow": False})
+        if r == n - 1:
+            lay[_ax(xref)]["title"] = _title("time t [s]")
+    lay.update(annotations=annotations, hovermode="x",
+               legend={"orientation": "h", "x": 1.0, "xanchor": "right", "y": 1.04, "yanchor": "bottom"})
+    road = responses[0].road
+    title = (f"Fig. 14 — roll angle for several mass-centre ratios, "
+             f"y0 = {road.y01:g} m, ω = {road.omega:g} rad/s")
+    return _figure(data, lay, title, theme, 170 * n + 120, top=70)
+
+
+def amplitude_study_figure(
+    study: ParameterStudy, theme: Theme = NORMAL, title: str | None = None
+) -> go.Figure:
+    """Separation response for several road amplitudes: body ``x/y0`` [-] and roll ``φ/y0`` [rad/m] vs ω.
+
+    One colour per ``y0`` (with separation, solid) and its separation point S
+    (dotted line); the linear ratio (dashed black) is that of the first amplitude.
+    """
+    g = _grid(1, 2, hspace=0.1)
+    lay = g.layout
+    data: list[dict] = []
+    shapes: list[dict] = []
+    annotations: list[dict] = []
+    for col, coordinate in ((1, 0), (2, 1)):
+        xref, yref = g.xy[(1, col)]
+        name, label, unit = _COORDS[coordinate]
+        first = study.sweeps[0]
+        data.append(_line(first.omega, first.linear[:, coordinate] / first.y01, xref, yref,
+                          name="linear (wheels on the road)", legendgroup="lin", showlegend=col == 1,
+                          line={"color": "black", "width": theme.line * 0.8, "dash": "dash"}))
+        for i, sw in enumerate(study.sweeps):
+            color = _COLORS[(i + 1) % len(_COLORS)]
+            data.append(_line(sw.omega, sw.separation[:, coordinate] / sw.y01, xref, yref,
+                              name=f"y0 = {sw.y01:g} m, with separation", legendgroup=f"v{i}",
+                              showlegend=col == 1, line={"color": color, "width": theme.line}))
+            if sw.separation_omega is not None:
+                shapes.append(_vline(sw.separation_omega, xref, yref, color=color, width=1.2, dash="dot"))
+        lay[_ax(xref)]["title"] = _title("road frequency ω [rad/s]")
+        lay[_ax(yref)].update(title=_title(f"{label} [{unit}]"), rangemode="tozero")
+        x_dom, y_dom = g.domains[(1, col)]
+        annotations.append({"text": f"<b>{name}</b>", "x": x_dom[0], "y": y_dom[1], "xref": "paper",
+                            "yref": "paper", "xanchor": "left", "yanchor": "bottom", "showarrow": False})
+    lay.update(shapes=shapes, annotations=annotations, hovermode="x unified",
+               legend={"orientation": "h", "x": 0.0, "y": -0.18, "yanchor": "top"})
+    s_text = ", ".join(f"{s:.1f}" if s is not None else "none" for s in study.separation_points())
+    head = title or f"Road amplitude study — dotted lines: separation points S = {s_text} rad/s"
+    return _figure(data, lay, head, theme, 480, top=80)
