@@ -54,13 +54,18 @@ def rhs_factory(v, y01, y02, omega, airborne):
 
 
 def reference(v, y01, y02, omega, t_end, samples, y_init=None, method="DOP853",
-              rtol=RTOL, atol=ATOL, max_step=MAX_STEP):
+              rtol=RTOL, atol=ATOL, max_step=None):
     """Reference time response at ``samples`` equally spaced times on [0, t_end].
 
     ``max_step`` matters: solve_ivp sees an event only as a sign change
     between its own steps, and a large step can jump over a short contact
-    (found here: DOP853 at rtol 1e-12 stepped over a 6.8 ms touch-down).
+    (found here: DOP853 at rtol 1e-12 stepped over a 6.8 ms touch-down, and
+    with a 1 ms cap still over a shorter one of a stiff-tyred light wheel).
+    Default: ``MAX_STEP``, or 1/64 of the wheel-hop or road period if shorter.
     """
+    if max_step is None:
+        hop = np.sqrt((v.k + v.kt) / min(v.m1, v.m2))  # fastest rate, bounded from above
+        max_step = min(MAX_STEP, 2 * np.pi / (64 * max(hop, omega)))
     t_eval = np.linspace(0.0, t_end, samples)
     airborne = [False, False]
     state = np.zeros(8) if y_init is None else np.asarray(y_init, float)

@@ -109,3 +109,15 @@ def test_mass_centre_sweep_that_once_chattered():
     omega = np.linspace(1.0, 100.0, 400)[348]
     res = sweep(TABLE1.with_ratio(0.32999999999999996), 0.1, omega=[omega])
     assert 0 < res.n_events[0] < 1000
+
+
+@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(vehicle=realistic, y01=_box("y01", 0.0, 0.15), y02=_box("y02", 0.0, 0.15), omega=st.floats(5.0, 120.0))
+def test_random_cars_match_the_reference(vehicle, y01, y02, omega):
+    """Random cars and roads, lift-off or not: the exact solver equals the tight DOP853 oracle."""
+    from reference import reference
+
+    ours = simulate(vehicle, Road(y01, y02, omega), 2.0, 401)
+    ref = reference(vehicle, y01, y02, omega, 2.0, 401)
+    assert [(e.wheel, e.kind) for e in ours.events] == [(w, k) for _, w, k in ref.events]
+    assert np.abs(ours.q - ref.y[:, :4]).max() <= 1e-8
