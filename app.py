@@ -15,7 +15,8 @@ import argparse
 
 import dash
 
-import halfcar.ui.callbacks  # noqa: F401  (registers the callbacks)
+import halfcar.ui.callbacks  # (registers the callbacks)
+import halfcar.ui.studies  # noqa: F401  (registers the design-study callbacks)
 from halfcar.ui.background import make_manager
 from halfcar.ui.health import register_health
 from halfcar.ui.layout import build_layout

@@ -69,3 +69,22 @@ DOWNLOAD_SWEEP = "download-sweep"
 
 #: View keys (presentation mode selector values and card indices).
 VIEWS = ("time", "phase", "freq", "speed", "liftoff")
+
+# --- design studies panel (halfcar/ui/studies.py) ------------------------------------
+STUDY_PANEL = "study-panel"
+STUDY_KIND = "study-kind"  # radio: "p" (mass centre) | "kR" (anti-roll) | "y0" (road amplitude)
+STUDY_ROW = "study-row"  # pattern-matching id type of the input rows: {"type": STUDY_ROW, "index": kind}
+STUDY_P_FROM = "study-p-from"  # mass-centre ratio, first value [-]
+STUDY_P_TO = "study-p-to"  # mass-centre ratio, last value [-]
+STUDY_P_COUNT = "study-p-count"  # number of p values
+STUDY_KR_VALUES = "study-kr-values"  # text: kR values [N m/rad], comma separated
+STUDY_Y0_VALUES = "study-y0-values"  # text: y0 values [m], comma separated
+STUDY_THRESHOLD = "study-threshold"  # roll threshold of the danger zones [deg]
+STUDY_RUN = "study-run"
+STUDY_CANCEL = "study-cancel"
+STUDY_PROGRESS = "study-progress"  # html.Progress: value = sweeps done, max = sweeps in all
+STUDY_PROGRESS_TEXT = "study-progress-text"
+STUDY_MESSAGE = "study-message"  # the outcome: an error, or the summary table
+STUDY_RESULT = "study-result"  # container of the result figures (hidden until a study has run)
+STUDY_FIG = "study-fig"  # roll vs omega per value, danger zones
+STUDY_FIG_SUMMARY = "study-fig-summary"  # peak roll vs the parameter (Fig. 15) / amplitude study

@@ -257,7 +257,9 @@ def views_panel() -> html.Main:
             ids.FIG_LIFTOFF,
         ),
     ]
-    return html.Main(className="views", children=[status, selector, *cards])
+    from .studies import studies_panel  # the "Design studies" card, below the views
+
+    return html.Main(className="views", children=[status, selector, *cards, studies_panel()])
 
 
 def build_layout() -> html.Div:
