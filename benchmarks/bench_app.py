@@ -4,7 +4,8 @@ Starts ``app.py`` in a subprocess with an empty result cache, opens the page in
 headless Chromium and, for each of several sliders, presses the right arrow
 on its thumb a few times (new parameter sets: *uncached*) and then the left
 arrow as often (parameter sets seen before: *cached*).  Each change is timed
-in the browser, from dispatching the key event until all five figures carry
+in the browser, from dispatching the key event until every figure on screen
+(views off screen are drawn when they come into view) carries
 the token of the parameters they depend on (``layout.meta.token``; views
 whose inputs did not change are up to date as they are) and the next two
 animation frames have run (so the new figures are painted).
@@ -61,7 +62,11 @@ _STATE_JS = """
 function viewState(figs, views) {
   var el = document.getElementById('view-tokens');
   var expected = el && el.textContent ? JSON.parse(el.textContent) : null;
+  // a view off screen is drawn when it comes into view (assets/visibility.js, same 150 px margin)
   var ok = !!expected && views.every(function (v, i) {
+    var el = document.getElementById(figs[i]);
+    var r = el && el.offsetParent !== null ? el.getBoundingClientRect() : null;
+    if (!r || r.bottom <= -150 || r.top >= window.innerHeight + 150) { return true; }
     var gd = document.querySelector('#' + figs[i] + ' .js-plotly-plot');
     return gd && gd.layout && gd.layout.meta && gd.layout.meta.token === expected[v];
   });

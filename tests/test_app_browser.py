@@ -41,8 +41,15 @@ var shown = figs.map(function (id) {
     var gd = document.querySelector('#' + id + ' .js-plotly-plot');
     return gd && gd.layout && gd.layout.meta ? gd.layout.meta.token : null;
 });
-var ok = !!expected && views.every(function (v, i) { return shown[i] === expected[v]; });
-return {expected: expected ? JSON.stringify(expected) : null, ok: ok};
+// views off screen are drawn when they come into view (assets/visibility.js, same margin)
+var onScreen = figs.map(function (id) {
+    var el = document.getElementById(id);
+    if (!el || el.offsetParent === null) { return false; }
+    var r = el.getBoundingClientRect();
+    return r.bottom > -150 && r.top < window.innerHeight + 150;
+});
+var ok = !!expected && views.every(function (v, i) { return !onScreen[i] || shown[i] === expected[v]; });
+return {expected: expected ? JSON.stringify(expected) : null, ok: ok, onScreen: onScreen, shown: shown};
 """
 
 
@@ -50,8 +57,16 @@ def view_state(dash_duo) -> dict:
     return dash_duo.driver.execute_script(_STATE_JS, list(ids.FIGURES), list(ids.VIEWS))
 
 
+def show(dash_duo, figure_id: str) -> str:
+    """Scroll a view into sight and wait until it (and every view on screen) is up to date."""
+    dash_duo.driver.execute_script(
+        "document.getElementById(arguments[0]).scrollIntoView({block: 'center'});", figure_id
+    )
+    return wait_views(dash_duo)
+
+
 def wait_views(dash_duo, other_than: str | None = None) -> str:
-    """Wait until every view shows the current parameters (and they are not ``other_than``).
+    """Wait until every view on screen shows the current parameters (and they are not ``other_than``).
 
     The page publishes the token each view will carry once up to date; a view
     whose inputs did not change keeps its figure and its token.
@@ -103,7 +118,8 @@ def test_page_loads_with_every_view_drawn_and_no_console_errors(dash_duo, tmp_pa
     dash_duo.start_server(app)
     token = wait_views(dash_duo)
     assert token
-    for graph in ids.FIGURES:
+    for graph in ids.FIGURES:  # each view is drawn once it comes into view
+        show(dash_duo, graph)
         title = dash_duo.find_element(f"#{graph} .gtitle").text
         assert title, f"{graph} has no title"
         assert dash_duo.find_elements(f"#{graph} .main-svg")
@@ -242,6 +258,7 @@ def test_invalid_input_is_reported_not_crashed(dash_duo):
     box.send_keys(Keys.CONTROL, "a")
     box.send_keys("-5", Keys.ENTER)
     wait_status(dash_duo, r"Invalid input: `Ix` must be > 0")
+    show(dash_duo, ids.FIG_FREQ)
     WebDriverWait(dash_duo.driver, TIMEOUT).until(
         lambda _d: "Invalid input" in dash_duo.find_element(f"#{ids.FIG_FREQ} .annotation-text").text
     )

@@ -42,6 +42,7 @@ from .state import (
     restore,
     split,
     view_tokens,
+    visibility,
 )
 
 #: Every control whose value the URL carries, in a fixed order.
@@ -423,6 +424,25 @@ def _point_only() -> bool:
     return set(ctx.triggered_prop_ids) == {f"{ids.STORE_POINT}.data"}
 
 
+_VISIBLE = f"{ids.VISIBLE}.data"
+
+
+def _draws(visible: Any, *views: str) -> list[bool]:
+    """Per view, whether to draw it now: views off screen wait until they come into view.
+
+    When only the visibility fired, only the views that came into view out of
+    date are drawn (in full: a view drawn after a pause never gets a patch).
+    """
+    vis = visibility(visible)
+    only = set(ctx.triggered_prop_ids) == {_VISIBLE}
+    return [vis.draws(v, only) for v in views]
+
+
+def _no_patch() -> bool:
+    """A patch is valid only if the view was drawn in the previous step, i.e. not on a visibility change."""
+    return _VISIBLE in set(ctx.triggered_prop_ids)
+
+
 @callback(
     Output(ids.FIG_TIME, "figure"),
     Output(ids.STATUS_TIME, "children"),
@@ -430,13 +450,27 @@ def _point_only() -> bool:
     Input(ids.STORE_TIME, "data"),
     Input(ids.PHASE_PAIR, "value"),
     Input(ids.PRESENT, "value"),
+    Input(ids.VISIBLE, "data"),
 )
-def on_time(sub, pair, present):
-    """Time response and phase portraits in one request: they share the simulation."""
-    if set(ctx.triggered_prop_ids) == {f"{ids.PHASE_PAIR}.value"}:  # only the pair changed
-        return no_update, no_update, phase_view(sub, pair, present)
+def on_time(sub, pair, present, visible):
+    """Time response and phase portraits in one request: they share the simulation.
+
+    The status line is always up to date (it is always on screen); the figures only when on screen.
+    """
+    draw_time, draw_phase = _draws(visible, "time", "phase")
+    triggered = set(ctx.triggered_prop_ids)
+    if triggered == {f"{ids.PHASE_PAIR}.value"}:  # only the pair changed
+        return no_update, no_update, phase_view(sub, pair, present) if draw_phase else no_update
+    if triggered == {_VISIBLE} and not (draw_time or draw_phase):
+        return no_update, no_update, no_update
     fig, status = time_view(sub, present)
-    return fig, status, phase_view(sub, pair, present)
+    if triggered == {_VISIBLE}:
+        status = no_update
+    return (
+        fig if draw_time else no_update,
+        status,
+        phase_view(sub, pair, present) if draw_phase else no_update,
+    )
 
 
 @callback(
@@ -445,9 +479,16 @@ def on_time(sub, pair, present):
     Input(ids.STORE_SWEEP, "data"),
     Input(ids.STORE_POINT, "data"),
     Input(ids.PRESENT, "value"),
+    Input(ids.VISIBLE, "data"),
 )
-def on_freq(sweep_sub, point, present):
-    return freq_view(sweep_sub, point, present, point_only=_point_only())
+def on_freq(sweep_sub, point, present, visible):
+    (draw,) = _draws(visible, "freq")
+    if not draw:
+        if set(ctx.triggered_prop_ids) == {_VISIBLE} or _point_only():
+            return no_update, no_update
+        _fig, status = freq_view(sweep_sub, point, present)  # the status line is always on screen
+        return no_update, status
+    return freq_view(sweep_sub, point, present, point_only=_point_only() and not _no_patch())
 
 
 @callback(
@@ -456,9 +497,11 @@ def on_freq(sweep_sub, point, present):
     Input(ids.STORE_VEHICLE, "data"),
     Input(ids.THRESHOLD, "value"),
     Input(ids.PRESENT, "value"),
+    Input(ids.VISIBLE, "data"),
 )
-def on_speed(sub, threshold, present):
-    return speed_view(sub, threshold, present)
+def on_speed(sub, threshold, present, visible):
+    (draw,) = _draws(visible, "speed")
+    return speed_view(sub, threshold, present) if draw else (no_update, no_update)
 
 
 @callback(
@@ -467,8 +510,12 @@ def on_speed(sub, threshold, present):
     Input(ids.STORE_POINT, "data"),
     Input(ids.WAVELENGTH, "value"),
     Input(ids.PRESENT, "value"),
+    Input(ids.VISIBLE, "data"),
 )
-def on_liftoff(sub, point, wavelength, present):
+def on_liftoff(sub, point, wavelength, present, visible):
+    (draw,) = _draws(visible, "liftoff")
+    if not draw:
+        return no_update
     return liftoff_view(sub, point, wavelength, present, point_only=_point_only())
 
 

@@ -42,6 +42,8 @@ STORE_SWEEP = "store-sweep"
 STORE_VEHICLE = "store-vehicle"
 STORE_POINT = "store-point"
 VIEW_TOKENS = "view-tokens"  # hidden: JSON of the token each view will carry once up to date
+#: Written by assets/visibility.js: {"visible": [views on screen], "stale": [of those, not up to date]}.
+VISIBLE = "visible-views"
 PRESET = "preset"  # pattern-matching id type: {"type": PRESET, "index": name}
 RESET = "reset"
 MORE_DETAILS = "more-details"

@@ -288,6 +288,7 @@ def build_layout() -> html.Div:
             dcc.Store(id=ids.STORE),
             *[dcc.Store(id=i) for i in (ids.STORE_TIME, ids.STORE_SWEEP, ids.STORE_VEHICLE, ids.STORE_POINT)],
             html.Div(id=ids.VIEW_TOKENS, hidden=True),
+            dcc.Store(id=ids.VISIBLE),
             dcc.Download(id=ids.DOWNLOAD_TIME),
             dcc.Download(id=ids.DOWNLOAD_SWEEP),
             header,

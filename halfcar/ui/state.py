@@ -573,3 +573,35 @@ def previous_subs(current: Any) -> dict[str, dict[str, Any]]:
         if not exc.invalid or exc.token == "malformed":
             return {}
     return split(current)
+
+
+@dataclass(frozen=True)
+class Visibility:
+    """Which views are on screen (from assets/visibility.js, so possibly forged).
+
+    ``visible`` is None until the page has measured it (then every view is
+    drawn); ``stale`` are the visible views whose figure is not up to date.
+    """
+
+    visible: frozenset[str] | None
+    stale: frozenset[str]
+
+    def draws(self, view: str, only_visibility: bool) -> bool:
+        """Whether ``view`` is to be drawn now: on screen, and stale if only the visibility changed."""
+        if only_visibility:
+            return view in self.stale
+        return self.visible is None or view in self.visible
+
+
+def visibility(value: Any) -> Visibility:
+    """The :class:`Visibility` of the store's value; anything but the expected shape means "all"."""
+    if not isinstance(value, dict):
+        return Visibility(None, frozenset())
+
+    def views(key: str) -> frozenset[str] | None:
+        got = value.get(key)
+        if not isinstance(got, list):
+            return None
+        return frozenset(v for v in got[: len(ids.VIEWS) * 4] if isinstance(v, str) and v in ids.VIEWS)
+
+    return Visibility(views("visible"), views("stale") or frozenset())

@@ -1,0 +1,53 @@
+/* Which views are on screen, for the server: a view off screen (scrolled away, or hidden in
+   presentation mode) is not recomputed or redrawn until it comes into view.  Publishes
+   {"visible": [...], "stale": [...]} to the store #visible-views (dash_clientside.set_props);
+   "stale" are the visible views whose figure does not carry the token the page expects
+   (#view-tokens), i.e. the ones to draw now. */
+(function () {
+  var FIGS = {time: 'fig-time', phase: 'fig-phase', freq: 'fig-freq', speed: 'fig-speed',
+              liftoff: 'fig-liftoff'};
+  var VIEWS = Object.keys(FIGS);
+  var onScreen = {};
+  var last = null;
+  var t0 = performance.now();
+
+  function drawnToken(view) {
+    var gd = document.querySelector('#' + FIGS[view] + ' .js-plotly-plot');
+    return gd && gd.layout && gd.layout.meta ? gd.layout.meta.token : null;
+  }
+
+  function expected() {
+    var el = document.getElementById('view-tokens');
+    try { return el && el.textContent ? JSON.parse(el.textContent) : {}; } catch (e) { return {}; }
+  }
+
+  function publish() {
+    var exp = expected();
+    var visible = VIEWS.filter(function (v) { return onScreen[v]; });
+    var stale = visible.filter(function (v) { return !exp[v] || drawnToken(v) !== exp[v]; });
+    var text = visible.join(',') + '|' + stale.join(',');
+    if (text === last) { return; }
+    last = text;
+    window.dash_clientside.set_props('visible-views', {data: {visible: visible, stale: stale}});
+  }
+
+  function start() {
+    var els = VIEWS.map(function (v) { return document.getElementById(FIGS[v]); });
+    // Start once the page load has drawn every view (the store is unset until then: all are drawn).
+    var ready = window.dash_clientside && window.dash_clientside.set_props &&
+        els.every(function (el) { return el; }) &&
+        (VIEWS.every(function (v) { return drawnToken(v); }) || performance.now() - t0 > 20000);
+    if (!ready) { setTimeout(start, 50); return; }
+    var io = new IntersectionObserver(function (entries) {
+      entries.forEach(function (e) { onScreen[e.target.getAttribute('data-view')] = e.isIntersecting; });
+      publish();
+    }, {rootMargin: '150px 0px'});
+    VIEWS.forEach(function (v, i) { els[i].setAttribute('data-view', v); io.observe(els[i]); });
+  }
+
+  if (document.readyState === 'loading') {
+    document.addEventListener('DOMContentLoaded', start);
+  } else {
+    start();
+  }
+})();
