@@ -1276,6 +1276,9 @@ def peak_roll_figure(study: ParameterStudy, theme: Theme = NORMAL, title: str | 
     lay.update(hovermode="closest",
                legend={"orientation": "h", "x": 1.0, "xanchor": "right", "y": 1.02, "yanchor": "bottom"})
     head = title or f"Peak roll against the {label}"
+    diff = study.relative_difference(ROLL_INDEX)
+    head += (f"<br><sup>the linear model misses at most {100 * float(np.max(np.abs(diff))):.3g} % "
+             "of the peak with separation (curves on top of each other where they agree)</sup>")
     return _figure(data, lay, head, theme, 420, top=80)
 
 
