@@ -26,7 +26,7 @@ from collections.abc import Callable
 from typing import Any
 
 import numpy as np
-from dash import ALL, Input, Output, State, callback, dcc, html
+from dash import ALL, Input, Output, State, callback, ctx, dcc, html
 
 from .. import figures, studies
 from ..cache import ResultCache
@@ -316,11 +316,15 @@ def studies_panel() -> html.Section:
 @callback(
     Output({"type": ids.STUDY_ROW, "index": ALL}, "style"),
     Input(ids.STUDY_KIND, "value"),
-    State({"type": ids.STUDY_ROW, "index": ALL}, "id"),
 )
-def on_study_kind(kind: Any, row_ids: list[dict]) -> list[dict]:
-    """Show the input row of the chosen study only."""
-    return [{} if r["index"] == kind else {"display": "none"} for r in row_ids]
+def on_study_kind(kind: Any) -> list[dict]:
+    """Show the input row of the chosen study only (an unknown kind hides them all).
+
+    The rows come from the request's own output list, not from a State the
+    client could forge to another length.
+    """
+    return [{} if isinstance(out.get("id"), dict) and out["id"].get("index") == kind else {"display": "none"}
+            for out in ctx.outputs_list]
 
 
 @callback(
