@@ -252,22 +252,6 @@ def message_figure(message: str, title: str = "", theme: Theme = NORMAL, height:
     return _figure([], layout, title or "Nothing to show", theme, height)
 
 
-def _airborne_intervals(resp: TimeResponse, wheel: int) -> list[tuple[float, float]]:
-    """[lift-off, touch-down] intervals of ``wheel`` from the located events [s]."""
-    out, since = [], None
-    for ev in resp.events:
-        if ev.wheel != wheel:
-            continue
-        if ev.kind == "lift-off":
-            since = ev.t
-        elif since is not None:
-            out.append((since, ev.t))
-            since = None
-    if since is not None:
-        out.append((since, float(resp.t[-1])))
-    return out
-
-
 def _shade_trace(
     intervals: Sequence[tuple[float, float]],
     lo: float,
@@ -338,7 +322,7 @@ def time_response_figure(
         lo = float(min(q.min(), xr.min(), i_sig.min()))
         hi = float(max(q.max(), xr.max(), i_sig.max()))
         pad = 0.05 * (hi - lo or 1.0)
-        intervals = _airborne_intervals(resp, w + 1)
+        intervals = resp.airborne_intervals(w + 1)
         if intervals:
             data.append(
                 _shade_trace(intervals, lo - pad, hi + pad, f"{side} wheel airborne", xref, yref, legend)
@@ -1302,7 +1286,7 @@ def roll_time_series_figure(
     for r, resp in enumerate(responses):
         xref, yref = g.xy[(r + 1, 1)]
         phi = resp.q[:, 1]
-        intervals = sorted(_airborne_intervals(resp, 1) + _airborne_intervals(resp, 2))
+        intervals = sorted(resp.airborne_intervals(1) + resp.airborne_intervals(2))
         if intervals:
             shade = _shade_trace(intervals, -1.1 * span, 1.1 * span, "a wheel in the air",
                                  xref, yref, "legend")
