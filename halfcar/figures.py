@@ -393,7 +393,10 @@ def time_response_figure(
         )
     )
     lay[_ax(yref)]["title"] = _title("body x [m]")
-    lay[_ax(y2)].update(title=_title("roll φ [rad]"), showgrid=False)
+    # An overlaying axis syncs its ticks to the left axis by default, which
+    # puts unreadable values like -0.000879 on the roll axis.
+    lay[_ax(y2)].update(title=_title("roll φ [rad]"), showgrid=False, tickmode="auto", nticks=5,
+                        exponentformat="e", automargin=True)
     lay[_ax(xref)]["title"] = _title("time t [s]")
     for key, r in (("legend", 1), ("legend2", 2), ("legend3", 3)):
         lay[key] = {
