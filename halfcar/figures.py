@@ -424,7 +424,11 @@ _PAIRS = {
 
 
 def phase_portrait_figure(
-    resp: TimeResponse, pair: str = "wheels", theme: Theme = NORMAL, max_points: int = MAX_POINTS
+    resp: TimeResponse,
+    pair: str = "wheels",
+    theme: Theme = NORMAL,
+    max_points: int = MAX_POINTS,
+    max_points_3d: int = MAX_POINTS_3D,
 ) -> go.Figure:
     """Figs. 5-6: (a, b) 2-D phase portraits over the steady window, (c, d) 3-D helices from the start.
 
@@ -446,7 +450,7 @@ def phase_portrait_figure(
     t = resp.t
     t_half = 0.5 * float(t[-1])
     steady = t >= t_half
-    stride = max(1, math.ceil(len(t) / min(max_points, MAX_POINTS_3D)))
+    stride = max(1, math.ceil(len(t) / max_points_3d))
     for j, (i, name, unit, label) in enumerate(coords):
         q, v = resp.q[:, i], resp.q_dot[:, i]
         qs, vs = q[steady], v[steady]
@@ -488,8 +492,8 @@ def phase_portrait_figure(
             yaxis={"title": {"text": f"{name} [{unit}]"}},
             zaxis={"title": {"text": f"d{name}/dt [{unit}/s]"}},
             aspectmode="manual",
-            aspectratio={"x": 2.0, "y": 1.0, "z": 1.0},
-            camera={"eye": {"x": 0.5, "y": -2.1, "z": 0.9}},
+            aspectratio={"x": 1.6, "y": 1.0, "z": 1.0},
+            camera={"eye": {"x": 0.9, "y": -2.9, "z": 1.3}},  # far enough to keep the axes in view
         )
         for row, text in (
             (1, f"({'ab'[j]}) {label}: d{name}/dt vs {name}, t ≥ {t_half:g} s"),

@@ -121,11 +121,14 @@ def _fig4():
 
 
 def _fig5():
-    return figures.phase_portrait_figure(_time(0.1, 0.1, 30.0, 10.0, 4001), "wheels")
+    # an export keeps full resolution: no decimation for the browser
+    return figures.phase_portrait_figure(_time(0.1, 0.1, 30.0, 10.0, 4001), "wheels",
+                                         max_points=4001, max_points_3d=4001)
 
 
 def _fig6():
-    return figures.phase_portrait_figure(_time(0.1, 0.1, 30.0, 10.0, 4001), "body")
+    return figures.phase_portrait_figure(_time(0.1, 0.1, 30.0, 10.0, 4001), "body",
+                                         max_points=4001, max_points_3d=4001)
 
 
 def _fig7():
