@@ -228,6 +228,10 @@ def _figure(
     }
     for ann in layout.get("annotations", ()):
         ann.setdefault("font", {"size": theme.font})
+    for key, ax in layout.items():
+        # every axis here is numeric: saying so spares plotly.js guessing the type from the data on each draw
+        if key[:5] in ("xaxis", "yaxis") and isinstance(ax, dict):
+            ax.setdefault("type", "linear")
     base.update(layout)
     return go.Figure({"data": data, "layout": base})
 
@@ -716,7 +720,8 @@ def resonance_speed_figure(
     bands : SpeedBands
         frequency bands above the threshold, shaded.
     speed_max : float
-        top of the speed axis [km/h]; labels above it are left out (the table has them).
+        top of the speed axis [km/h]; the figure names the resonance speeds above it (the
+        legend gives every line's speeds at both resonances, the table too).
     """
     g = _grid(1, 1, secondary=[(1, 1)], right=1.0)
     lay = g.layout
@@ -764,65 +769,66 @@ def resonance_speed_figure(
             "font": {"size": theme.font, "color": _COLORS[1]},
         }
     )
+    # Each speed line is labelled once: in the legend with its speed at both resonances (also the
+    # ones above the axis), and with its wavelength where it leaves the plot; markers at the resonances.
+    x_end = float(lin.omega[-1])
     for j, T in enumerate(res.wavelengths):
         color = _COLORS[(j + 1) % len(_COLORS)]
+        speeds = " | ".join(f"{v:.0f}" for v in res.speeds[:, j])  # km/h, in the legend title
         data.append(
             _line(
                 lin.omega,
                 speed_lines[:, j],
                 xref,
                 y2,
-                name=f"T = {T:g} m (right axis)",
+                name=f"T = {T:g} m: {speeds}",
                 legendgroup=f"T{j}",
                 line={"color": color, "width": theme.line * 0.8},
             )
         )
-    # Each resonance's speed on each wavelength: a marker on the line and a label in a column to
-    # its right, pushed apart so that no two labels overlap (leader lines show where they belong).
-    gap = speed_max / 15.0
-    x_span = float(lin.omega[-1])
+        v_end = float(speed_lines[-1, j])
+        top = v_end > speed_max
+        annotations.append(
+            {
+                "text": f"{T:g} m",
+                "x": x_end * speed_max / v_end if top else x_end,
+                "y": speed_max if top else v_end,
+                "xref": xref,
+                "yref": y2,
+                "showarrow": False,
+                "xanchor": "left" if top else "right",
+                "yanchor": "top" if top else "bottom",
+                "xshift": 3 if top else -2,
+                "bgcolor": "rgba(255,255,255,0.8)",
+                "font": {"size": theme.font - 1, "color": color},
+            }
+        )
     for k, wp in enumerate(res.body_peaks):
-        pts = sorted((float(v), j) for j, v in enumerate(res.speeds[k]) if v <= speed_max)
+        on = [j for j, v in enumerate(res.speeds[k]) if v <= speed_max]
         data.append(
             {
                 "type": "scatter",
                 "mode": "markers",
-                "x": [float(wp)] * len(pts),
-                "y": [p[0] for p in pts],
+                "x": [float(wp)] * len(on),
+                "y": [float(res.speeds[k, j]) for j in on],
                 "xaxis": xref,
                 "yaxis": y2,
                 "showlegend": False,
-                "marker": {"color": [_COLORS[(j + 1) % len(_COLORS)] for _, j in pts], "size": theme.marker},
+                "marker": {"color": [_COLORS[(j + 1) % len(_COLORS)] for j in on], "size": theme.marker},
                 "name": f"resonance ω0{k + 1}",
-                "hovertemplate": "ω = %{x:.2f} rad/s<br>v = %{y:.1f} km/h",
+                "text": [f"T = {res.wavelengths[j]:g} m" for j in on],
+                "hovertemplate": "%{text}<br>ω = %{x:.2f} rad/s<br>v = %{y:.1f} km/h",
             }
         )
-        placed = -np.inf
-        for v, j in pts:
-            y_label = max(v, placed + gap)
-            placed = y_label
-            annotations.append(
-                {
-                    "x": float(wp),
-                    "y": v,
-                    "xref": xref,
-                    "yref": y2,
-                    "ax": float(wp) + 0.05 * x_span,
-                    "ay": y_label,
-                    "axref": xref,
-                    "ayref": y2,
-                    "text": f"T={res.wavelengths[j]:g} m: {v:.0f} km/h",
-                    "showarrow": True,
-                    "arrowhead": 0,
-                    "arrowwidth": 1,
-                    "arrowcolor": _COLORS[(j + 1) % len(_COLORS)],
-                    "xanchor": "left",
-                    "bgcolor": "rgba(255,255,255,0.85)",
-                    "font": {"size": theme.font - 1, "color": _COLORS[(j + 1) % len(_COLORS)]},
-                }
-            )
+    above = [
+        f"T = {res.wavelengths[j]:g} m at ω0{k + 1}: {v:.0f}"
+        for k in range(len(res.body_peaks))
+        for j, v in enumerate(res.speeds[k])
+        if v > speed_max
+    ]
     for k, (wp, ratio) in enumerate(zip(res.body_peaks, res.body_peak_ratio, strict=True)):
         shapes.append(_vline(float(wp), xref, yref, color="#666", width=1, dash="dot"))
+        right = float(wp) > 0.6 * x_end
         annotations.append(
             {
                 "text": f"ω0{k + 1} = {wp:.2f} rad/s, x/y0 = {ratio:.2f}",
@@ -831,9 +837,9 @@ def resonance_speed_figure(
                 "y": 1.0,
                 "yref": "paper",
                 "showarrow": False,
-                "xanchor": "left",
+                "xanchor": "right" if right else "left",
                 "yanchor": "bottom",
-                "xshift": 4,
+                "xshift": -4 if right else 4,
             }
         )
     lay[_ax(xref)].update(title=_title("road frequency ω [rad/s]"), range=[0, float(lin.omega[-1])])
@@ -845,17 +851,30 @@ def resonance_speed_figure(
         tickmode="linear",
         tick0=0,
         dtick=50,
+        automargin=True,
     )
+    scale_h, bottom = int(560 * theme.scale), int(160 * theme.scale)
     lay.update(
         shapes=shapes,
         annotations=annotations,
         hovermode="closest",
-        legend={"orientation": "v", "x": 1.09, "xanchor": "left", "y": 1.0},
+        legend={
+            "orientation": "h",
+            "x": 0.0,
+            "xanchor": "left",
+            # below the x-axis title: its height in paper units of the plot area
+            "y": -(3.6 * theme.font + 12) / (scale_h - (125 if above else 100) - 2 * theme.font - bottom),
+            "yanchor": "top",
+            "title": {"text": "speed lines (right axis): wavelength T, v [km/h] at ω01 | ω02", "side": "top"},
+        },
     )
-    title = (
-        "Resonance speeds (Fig. 8) — labels: speed that meets each resonance; shaded: x/y0 above threshold"
-    )
-    return _figure(data, lay, title, theme, 480, top=80, right=150)
+    sub = "markers: the speed meeting each resonance; shaded: x/y0 above the threshold"
+    if above:
+        sub += f"<br>speed axis ends at {speed_max:g} km/h; above it: " + ", ".join(above) + " km/h"
+    fig = _figure(data, lay, "Resonance speeds (Fig. 8)", theme, 560, top=125 if above else 100, right=20)
+    fig.layout.title.subtitle.text = sub
+    fig.layout.margin.b = bottom
+    return fig
 
 
 def liftoff_map_figure(

@@ -262,8 +262,10 @@ def test_invalid_input_is_reported_not_crashed(dash_duo):
     WebDriverWait(dash_duo.driver, TIMEOUT).until(
         lambda _d: "Invalid input" in dash_duo.find_element(f"#{ids.FIG_FREQ} .annotation-text").text
     )
-    assert view_state(dash_duo)["expected"] != token
+    invalid = view_state(dash_duo)["expected"]
+    assert invalid != token
     box.send_keys(Keys.CONTROL, "a")
     box.send_keys("820", Keys.ENTER)
-    assert wait_views(dash_duo) == token  # back to Table 1
+    # the state answer carries the views too, so wait for it (not for the invalid state still on screen)
+    assert wait_views(dash_duo, other_than=invalid) == token  # back to Table 1
     assert dash_duo.get_logs() == []

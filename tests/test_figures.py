@@ -183,7 +183,7 @@ def test_frequency_response_reports_an_off_scale_rollover_band_and_no_separation
     assert "no wheel leaves the road" in fig.layout.title.text
 
 
-def test_resonance_speed_figure_labels_every_resonance_speed_on_scale():
+def test_resonance_speed_figure_labels_every_line_once_with_both_resonance_speeds():
     v = halfcar.TABLE1
     lin = halfcar.linear_response(v, GRID)
     res = halfcar.resonances(v)
@@ -194,11 +194,21 @@ def test_resonance_speed_figure_labels_every_resonance_speed_on_scale():
     speed_traces = [tr for tr in fig.data if (tr.name or "").startswith("T = ")]
     assert len(speed_traces) == len(halfcar.WAVELENGTHS)
     assert all(tr.yaxis != "y" for tr in speed_traces)  # twin axis
-    labels = [a.text for a in fig.layout.annotations if "km/h" in a.text]
-    # eq. 13 by hand: v = 3.6 T omega / (2 pi), every one at most 300 km/h gets a label
+    # eq. 13 by hand: v = 3.6 T omega / (2 pi); the legend gives each line's speed at both resonances
+    for tr, T in zip(speed_traces, halfcar.WAVELENGTHS, strict=True):
+        speeds = " | ".join(f"{3.6 * T * w / (2 * math.pi):.0f}" for w in res.body_peaks)
+        assert tr.name == f"T = {T:g} m: {speeds}"
+    assert "km/h" in fig.layout.legend.title.text
+    # each line is labelled once with its wavelength, where it leaves the plot
+    ends = [a.text for a in fig.layout.annotations if a.text.endswith(" m") and not a.showarrow]
+    assert sorted(ends) == sorted(f"{T:g} m" for T in halfcar.WAVELENGTHS)
+    # a marker per resonance speed on the axis; the ones above it are named on the figure
     expected = [3.6 * T * w / (2 * math.pi) for w in res.body_peaks for T in halfcar.WAVELENGTHS]
-    assert len(labels) == sum(1 for e in expected if e <= 300.0)
-    assert f"T=8 m: {3.6 * 8 * res.body_peaks[0] / (2 * math.pi):.0f} km/h" in labels
+    markers = [tr for tr in fig.data if (tr.name or "").startswith("resonance")]
+    assert sum(len(tr.y) for tr in markers) == sum(1 for e in expected if e <= 300.0)
+    above = [e for e in expected if e > 300.0]
+    assert above and "speed axis ends at 300 km/h" in fig.layout.title.subtitle.text
+    assert all(f"{e:.0f}" in fig.layout.title.subtitle.text for e in above)
     assert sum(1 for s in fig.layout.shapes if s.type == "rect") == len(bands.omega)
 
 

@@ -7,10 +7,14 @@ compute through the cache (:mod:`.compute`) -> figure builders.
 
 Flow: one callback (:func:`sync_state`) owns the URL, the presets and every
 control; it writes the params store and its sub-stores by dependency
-(:func:`halfcar.ui.state.split`), each only when it changes.  The views read
-the sub-stores, so moving omega does not recompute the sweep; when only the
-current point moves, the frequency response and the lift-off map get a
-:class:`dash.Patch` that moves their markers instead of a new figure.
+(:func:`halfcar.ui.state.split`), each only when it changes, and in the same
+answer draws the views on screen whose sub-store changed (:func:`state_views`:
+one round trip per control change), so moving omega does not recompute the
+sweep; when only the current point moves, the frequency response and the
+lift-off map get a :class:`dash.Patch` that moves their markers instead of a
+new figure.  The view callbacks read the sub-stores as State and redraw only
+on a theme, phase-pair, threshold or wavelength change, or when a view comes
+into view out of date.
 """
 
 from __future__ import annotations
@@ -58,6 +62,8 @@ CONTROL_IDS = (
 )
 _CHECKS = (ids.UNEQUAL, ids.PRESENT)
 DASH = "\u2013"
+#: Most points of one on-screen time trace (min/max buckets keep the peaks; the CSV has every sample).
+SCREEN_POINTS = 600
 
 
 def _on(v: Any) -> bool:
@@ -133,6 +139,13 @@ def sync_state(
         if not values[ids.UNEQUAL] and values[ids.Y02] != values[ids.Y0]:
             values[ids.Y02] = values[ids.Y0]
             out_controls[ids.Y02] = values[ids.Y0]
+    return _state_out(values, out_controls, warnings, search, current)
+
+
+def _state_out(
+    values: dict[str, Any], out_controls: dict, warnings: list[str], search: str | None, current: Any
+) -> dict[str, Any]:
+    """The outputs of :func:`sync_state`; ``_values``, ``_subs`` and ``_old`` (private) say what changed."""
     store = assemble(values)
     subs = split(store)
     old = previous_subs(current)  # `current` went through JSON (ints for whole floats), or is forged
@@ -145,6 +158,9 @@ def sync_state(
         "tokens": json.dumps(view_tokens(subs), sort_keys=True),
         "search": no_update if new_search == (search or "") else new_search,
         "message": _messages(warnings, store["error"]),
+        "_values": values,
+        "_subs": subs,
+        "_old": old,
     }
 
 
@@ -156,6 +172,58 @@ _SUB_IDS = {
 }
 
 
+_VIEW_OUTPUTS = {
+    "time": (ids.FIG_TIME, "figure"),
+    "status_time": (ids.STATUS_TIME, "children"),
+    "phase": (ids.FIG_PHASE, "figure"),
+    "freq": (ids.FIG_FREQ, "figure"),
+    "status_sweep": (ids.STATUS_SWEEP, "children"),
+    "speed": (ids.FIG_SPEED, "figure"),
+    "bands": (ids.BANDS_TABLE, "children"),
+    "liftoff": (ids.FIG_LIFTOFF, "figure"),
+}
+
+
+def state_views(
+    values: dict[str, Any], subs: dict[str, dict], old: dict[str, dict], visible: Any
+) -> dict[str, Any]:
+    """The views whose inputs changed with the state, drawn in the same answer (one round trip).
+
+    A view off screen (``visible``, from assets/visibility.js) is left as it is
+    and drawn when it comes into view; the status lines are always current.
+    When only the current point moved, the frequency response and the lift-off
+    map on screen (and up to date) get a :class:`dash.Patch` moving their markers.
+    Every sub-store is validated again by the views (:func:`.state.restore`).
+    """
+    out: dict[str, Any] = {k: no_update for k in _VIEW_OUTPUTS}
+    changed = {k for k, sub in subs.items() if old.get(k) != sub}
+    if not changed:
+        return out
+    vis = visibility(visible)
+    draw = {v: vis.draws(v, False) for v in ids.VIEWS}
+    fresh = {v: draw[v] and v not in vis.stale for v in ids.VIEWS}  # drawn at the previous step
+    present = values.get(ids.PRESENT)
+    if "time" in changed:
+        out["time"], out["status_time"] = time_view(subs["time"], present, draw=draw["time"])
+        if draw["phase"]:
+            out["phase"] = phase_view(subs["time"], values.get(ids.PHASE_PAIR), present)
+    if "sweep" in changed:
+        out["freq"], out["status_sweep"] = freq_view(subs["sweep"], subs["point"], present, draw=draw["freq"])
+    elif "point" in changed and draw["freq"]:
+        out["freq"] = freq_view(subs["sweep"], subs["point"], present, point_only=fresh["freq"])[0]
+    if "vehicle" in changed and draw["speed"]:
+        out["speed"], out["bands"] = speed_view(subs["vehicle"], values.get(ids.THRESHOLD), present)
+    if ("vehicle" in changed or "point" in changed) and draw["liftoff"]:
+        out["liftoff"] = liftoff_view(
+            subs["vehicle"],
+            subs["point"],
+            values.get(ids.WAVELENGTH),
+            present,
+            point_only="vehicle" not in changed and fresh["liftoff"],
+        )
+    return out
+
+
 @callback(
     output={
         "controls": {k: Output(k, "value") for k in CONTROL_IDS},
@@ -165,6 +233,7 @@ _SUB_IDS = {
         "tokens": Output(ids.VIEW_TOKENS, "children"),
         "search": Output(ids.URL, "search"),
         "message": Output(ids.STATUS_PARAMS, "children"),
+        "views": {k: Output(i, p, allow_duplicate=True) for k, (i, p) in _VIEW_OUTPUTS.items()},
     },
     inputs={
         "search": Input(ids.URL, "search"),
@@ -172,10 +241,16 @@ _SUB_IDS = {
         "presets": Input({"type": ids.PRESET, "index": ALL}, "n_clicks"),
         "reset": Input(ids.RESET, "n_clicks"),
         "current": State(ids.STORE, "data"),
+        "visible": State(ids.VISIBLE, "data"),
     },
+    prevent_initial_call="initial_duplicate",
 )
-def on_state(search, widgets, presets, reset, current):
-    return sync_state(ctx.triggered_id, search, widgets, current)
+def on_state(search, widgets, presets, reset, current, visible):
+    """The state and, in the same answer, the views on screen whose inputs changed."""
+    out = sync_state(ctx.triggered_id, search, widgets, current)
+    values, subs, old = out.pop("_values"), out.pop("_subs"), out.pop("_old")
+    out["views"] = state_views(values, subs, old, visible)
+    return out
 
 
 def layout_mode(present: Any, view: str, order: list[str]) -> tuple[str, list[str]]:
@@ -245,10 +320,11 @@ def _cache_text(hit: bool) -> str:
     return "cache hit" if hit else "cache miss, computed"
 
 
-def time_view(sub: dict | None, present: Any = False) -> tuple[Any, list]:
+def time_view(sub: dict | None, present: Any = False, draw: bool = True) -> tuple[Any, list]:
     """The time-response figure (Fig. 4 planes) and the time part of the status line.
 
-    ``sub`` is the ``time`` sub-store (vehicle, road, t_end).
+    ``sub`` is the ``time`` sub-store (vehicle, road, t_end); with ``draw``
+    False the figure is not built (``no_update``), only the status.
     """
     theme = _theme(present)
     pairs = ((sub, "time"),)
@@ -276,7 +352,9 @@ def time_view(sub: dict | None, present: Any = False) -> tuple[Any, list]:
     ]
     if n1 + n2 == 0:
         parts.append(html.Span("both wheels stay on the road", className="item ok"))
-    return _tag(figures.time_response_figure(resp, theme), tok), parts
+    if not draw:
+        return no_update, parts
+    return _tag(figures.time_response_figure(resp, theme, max_points=SCREEN_POINTS), tok), parts
 
 
 def phase_view(sub: dict | None, pair: str = "wheels", present: Any = False):
@@ -297,12 +375,17 @@ def phase_view(sub: dict | None, pair: str = "wheels", present: Any = False):
 
 
 def freq_view(
-    sweep_sub: dict | None, point: dict | None, present: Any = False, point_only: bool = False
+    sweep_sub: dict | None,
+    point: dict | None,
+    present: Any = False,
+    point_only: bool = False,
+    draw: bool = True,
 ) -> tuple[Any, Any]:
     """The frequency-response figure (Figs. 9-13) and the sweep part of the status line.
 
     With ``point_only`` (only the current point moved) the answer is a
-    :class:`dash.Patch` moving the current-omega lines, and no status change.
+    :class:`dash.Patch` moving the current-omega lines, and no status change;
+    with ``draw`` False only the status (the figure is ``no_update``).
     """
     theme = _theme(present)
     pairs = ((sweep_sub, "sweep"), (point, "point"))
@@ -340,6 +423,8 @@ def freq_view(
             className="item",
         ),
     ]
+    if not draw:
+        return no_update, parts
     fig = figures.frequency_response_figure(sw, sw_in.vehicle, omega, theme, ROLLOVER_DEG)
     return _tag(fig, tok), parts
 
@@ -364,8 +449,14 @@ def speed_view(sub: dict | None, threshold: Any = None, present: Any = False) ->
             className="warning",
         )
     vehicle = r.vehicle
-    lin = compute.linear(vehicle).result
-    res = compute.resonances(vehicle).result
+    try:
+        lin = compute.linear(vehicle).result
+        res = compute.resonances(vehicle).result
+    except ValueError as exc:  # numpy's LinAlgError too: e.g. a denormal inertia passes the field checks
+        msg = f"Resonance speeds not computed: {str(exc)[:200]}"
+        return _tag(figures.message_figure(msg, "Resonance speed", theme), tok), [
+            html.P(msg, className="error")
+        ]
     body = lin.amplitude[:, 0] / lin.y01
     bands = speed_bands(lin.omega, body, thr, res.wavelengths)
     lines = vehicle_speed(lin.omega[:, None], res.wavelengths[None, :])
@@ -419,11 +510,6 @@ def liftoff_view(
     return _tag(fig, tok)
 
 
-def _point_only() -> bool:
-    """Whether only the current point (y0, omega) fired this callback."""
-    return set(ctx.triggered_prop_ids) == {f"{ids.STORE_POINT}.data"}
-
-
 _VISIBLE = f"{ids.VISIBLE}.data"
 
 
@@ -438,21 +524,17 @@ def _draws(visible: Any, *views: str) -> list[bool]:
     return [vis.draws(v, only) for v in views]
 
 
-def _no_patch() -> bool:
-    """A patch is valid only if the view was drawn in the previous step, i.e. not on a visibility change."""
-    return _VISIBLE in set(ctx.triggered_prop_ids)
-
-
 @callback(
     Output(ids.FIG_TIME, "figure"),
     Output(ids.STATUS_TIME, "children"),
     Output(ids.FIG_PHASE, "figure"),
-    Input(ids.STORE_TIME, "data"),
     Input(ids.PHASE_PAIR, "value"),
     Input(ids.PRESENT, "value"),
     Input(ids.VISIBLE, "data"),
+    State(ids.STORE_TIME, "data"),
+    prevent_initial_call=True,
 )
-def on_time(sub, pair, present, visible):
+def on_time(pair, present, visible, sub):
     """Time response and phase portraits in one request: they share the simulation.
 
     The status line is always up to date (it is always on screen); the figures only when on screen.
@@ -476,47 +558,48 @@ def on_time(sub, pair, present, visible):
 @callback(
     Output(ids.FIG_FREQ, "figure"),
     Output(ids.STATUS_SWEEP, "children"),
-    Input(ids.STORE_SWEEP, "data"),
-    Input(ids.STORE_POINT, "data"),
     Input(ids.PRESENT, "value"),
     Input(ids.VISIBLE, "data"),
+    State(ids.STORE_SWEEP, "data"),
+    State(ids.STORE_POINT, "data"),
+    prevent_initial_call=True,
 )
-def on_freq(sweep_sub, point, present, visible):
+def on_freq(present, visible, sweep_sub, point):
+    """Redraw on a theme change or when the view comes into view out of date (the state draws the rest)."""
     (draw,) = _draws(visible, "freq")
     if not draw:
-        if set(ctx.triggered_prop_ids) == {_VISIBLE} or _point_only():
-            return no_update, no_update
-        _fig, status = freq_view(sweep_sub, point, present)  # the status line is always on screen
-        return no_update, status
-    return freq_view(sweep_sub, point, present, point_only=_point_only() and not _no_patch())
+        return no_update, no_update
+    return freq_view(sweep_sub, point, present)
 
 
 @callback(
     Output(ids.FIG_SPEED, "figure"),
     Output(ids.BANDS_TABLE, "children"),
-    Input(ids.STORE_VEHICLE, "data"),
     Input(ids.THRESHOLD, "value"),
     Input(ids.PRESENT, "value"),
     Input(ids.VISIBLE, "data"),
+    State(ids.STORE_VEHICLE, "data"),
+    prevent_initial_call=True,
 )
-def on_speed(sub, threshold, present, visible):
+def on_speed(threshold, present, visible, sub):
     (draw,) = _draws(visible, "speed")
     return speed_view(sub, threshold, present) if draw else (no_update, no_update)
 
 
 @callback(
     Output(ids.FIG_LIFTOFF, "figure"),
-    Input(ids.STORE_VEHICLE, "data"),
-    Input(ids.STORE_POINT, "data"),
     Input(ids.WAVELENGTH, "value"),
     Input(ids.PRESENT, "value"),
     Input(ids.VISIBLE, "data"),
+    State(ids.STORE_VEHICLE, "data"),
+    State(ids.STORE_POINT, "data"),
+    prevent_initial_call=True,
 )
-def on_liftoff(sub, point, wavelength, present, visible):
+def on_liftoff(wavelength, present, visible, sub, point):
     (draw,) = _draws(visible, "liftoff")
     if not draw:
         return no_update
-    return liftoff_view(sub, point, wavelength, present, point_only=_point_only())
+    return liftoff_view(sub, point, wavelength, present)
 
 
 # --- export ----------------------------------------------------------------------------------
