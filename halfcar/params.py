@@ -30,20 +30,21 @@ __all__ = [
 TRACK_WIDTH = 1.45
 
 #: Physical box of every validated field: (lower, lower_inclusive, upper, upper_inclusive, unit).
-#: The upper bounds are far beyond any road vehicle; they exist so that no
-#: accepted input can overflow the numerics or the step budget silently.
+#: The bounds are far beyond any road vehicle; they exist so that no accepted
+#: input can overflow the numerics (a mass of 5e-324 kg did) or the step
+#: budget silently.
 FIELD_LIMITS: dict[str, tuple[float, bool, float, bool, str]] = {
-    "m": (0.0, False, 1e5, True, "kg"),
-    "Ix": (0.0, False, 1e5, True, "kg m^2"),
-    "m1": (0.0, False, 1e4, True, "kg"),
-    "m2": (0.0, False, 1e4, True, "kg"),
-    "b1": (0.0, False, 10.0, True, "m"),
-    "b2": (0.0, False, 10.0, True, "m"),
+    "m": (1e-3, True, 1e5, True, "kg"),
+    "Ix": (1e-3, True, 1e5, True, "kg m^2"),
+    "m1": (1e-3, True, 1e4, True, "kg"),
+    "m2": (1e-3, True, 1e4, True, "kg"),
+    "b1": (1e-3, True, 10.0, True, "m"),
+    "b2": (1e-3, True, 10.0, True, "m"),
     "k": (0.0, False, 1e8, True, "N/m"),
     "c": (0.0, True, 1e7, True, "N s/m"),
-    "kt": (0.0, False, 1e9, True, "N/m"),
+    "kt": (1.0, True, 1e9, True, "N/m"),
     "kR": (0.0, True, 1e8, True, "N m/rad"),
-    "g": (0.0, False, 100.0, True, "m/s^2"),
+    "g": (1e-3, True, 100.0, True, "m/s^2"),
     "y0": (0.0, True, 1.0, True, "m"),
     "y01": (0.0, True, 1.0, True, "m"),
     "y02": (0.0, True, 1.0, True, "m"),

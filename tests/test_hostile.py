@@ -155,7 +155,7 @@ def _good(kind):
         ("point", {"y0": 0.01, "omega": "8"}, "`omega` must be a real number"),
         ("point", {"y0": 0.0, "omega": 8.0}, "`y0` must be > 0"),
         ("time", "t_end=1e9", "`t_end` must be <= 20"),
-        ("vehicle", "m=-1", "`m` must be > 0"),
+        ("vehicle", "m=-1", "`m` must be >= 0.001"),
     ],
 )
 def test_restore_refuses_forged_stores(kind, forged, match):

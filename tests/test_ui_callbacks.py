@@ -173,8 +173,8 @@ def test_unequal_road_keeps_its_own_right_amplitude():
 @pytest.mark.parametrize(
     ("key", "value", "match"),
     [
-        (ids.IX, -1.0, "`Ix` must be > 0"),
-        (ids.M1, 0.0, "`m1` must be > 0"),
+        (ids.IX, -1.0, "`Ix` must be >= 0.001"),
+        (ids.M1, 0.0, "`m1` must be >= 0.001"),
         (ids.KT, None, "`kt`"),
         (ids.B, float("inf"), "`b`"),
         (ids.Y0, 0.0, "`y0` must be > 0"),
