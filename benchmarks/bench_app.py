@@ -34,25 +34,15 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "tests"))
 
+from conftest import CHROME_ARGS  # noqa: E402  (the browser tests' Chromium flags)
 from selenium import webdriver  # noqa: E402
 from selenium.webdriver.chrome.options import Options  # noqa: E402
 from selenium.webdriver.chrome.service import Service  # noqa: E402
 
 from halfcar.ui import ids  # noqa: E402
 
-CHROME_ARGS = (
-    "--headless=new",
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-dev-shm-usage",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--no-first-run",
-    "--enable-unsafe-swiftshader",
-    "--window-size=1280,800",
-)
 CONTROLS = (ids.Y0, ids.OMEGA, ids.K, ids.M, ids.KR, ids.C)
 
 # The page publishes (hidden #view-tokens) the token every view will carry once it shows the current
