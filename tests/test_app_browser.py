@@ -257,7 +257,7 @@ def test_invalid_input_is_reported_not_crashed(dash_duo):
     box = dash_duo.find_element(f"#{ids.IX}")
     box.send_keys(Keys.CONTROL, "a")
     box.send_keys("-5", Keys.ENTER)
-    wait_status(dash_duo, r"Invalid input: `Ix` must be > 0")
+    wait_status(dash_duo, r"Invalid input: `Ix` must be >= 0\.001")
     show(dash_duo, ids.FIG_FREQ)
     WebDriverWait(dash_duo.driver, TIMEOUT).until(
         lambda _d: "Invalid input" in dash_duo.find_element(f"#{ids.FIG_FREQ} .annotation-text").text
