@@ -372,30 +372,11 @@ def time_response_figure(
         lay[_ax(yref)]["range"] = [lo - pad, hi + pad]
     xref, yref = g.xy[(3, 1)]
     y2 = g.xy[(3, 1, 2)]
-    idx = decimate_indices(resp.q[:, 0], max_points)
-    data.append(
-        _line(
-            t[idx],
-            resp.q[idx, 0],
-            xref,
-            yref,
-            name="body x [m] (left axis)",
-            legend="legend3",
-            line={"color": _COLORS[2], "width": lw},
-        )
-    )
-    idx = decimate_indices(resp.q[:, 1], max_points)
-    data.append(
-        _line(
-            t[idx],
-            resp.q[idx, 1],
-            xref,
-            y2,
-            name="roll φ [rad] (right axis)",
-            legend="legend3",
-            line={"color": _COLORS[4], "width": lw},
-        )
-    )
+    for i, axis, name, color in ((0, yref, "body x [m] (left axis)", _COLORS[2]),
+                                 (1, y2, "roll φ [rad] (right axis)", _COLORS[4])):
+        idx = decimate_indices(resp.q[:, i], max_points)
+        data.append(_line(t[idx], resp.q[idx, i], xref, axis, name=name, legend="legend3",
+                          line={"color": color, "width": lw}))
     lay[_ax(yref)]["title"] = _title("body x [m]")
     # An overlaying axis syncs its ticks to the left axis by default, which
     # puts unreadable values like -0.000879 on the roll axis.

@@ -277,7 +277,6 @@ class _Flow:
     """Frequency-independent pieces of the exact flow for one vehicle and road amplitude."""
 
     systems: ModeSystems
-    rate: float  # fastest eigenvalue modulus of any mode [rad/s]
     y0: NDArray[np.float64]
     x_T: NDArray[np.float64]
     nt: int  # Taylor order of partial steps
@@ -299,7 +298,7 @@ def _flow(vehicle: VehicleParams, systems: ModeSystems, rate: float, y01: float,
         for n in range(nt):
             apow[mode, n] = power / math.factorial(n + 1)
             power = power @ systems.A[mode]
-    return _Flow(systems=systems, rate=rate, y0=np.array([y01, y02]),
+    return _Flow(systems=systems, y0=np.array([y01, y02]),
                  x_T=np.array(vehicle.static_compressions), nt=nt, apow=apow)
 
 
