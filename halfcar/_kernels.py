@@ -1,25 +1,39 @@
 """Compiled hot loops of the piecewise-linear solver (numba), and nothing else.
 
-State inside a contact mode.  With ``w = [q, q']`` and the mode's system
-``w' = A w + b_sin sin(wt) + b_const``, the harmonic particular solution
-``w_h(t) = XR sin(wt) + XI cos(wt)``, ``XR + i XI = (i w I - A)^-1 b_sin``, is
-known in closed form, so the deviation ``e = w - w_h`` obeys the autonomous
-affine system ``e' = A e + b_const`` and is propagated *exactly* by
+State inside a contact mode.  With ``w = [q, q']``, the forcing phase
+``u = [sin wt, cos wt]`` and the mode's system
 
-    e(t + h) = E(h) e(t) + cE(h),   [E cE; 0 1] = expm([A b_const; 0 0] h).
+    w' = A w + B u + b_const,      u' = W u,   W = [[0, w], [-w, 0]],
 
-The exponentials depend on the mode and the step only -- not on the
-frequency -- so a whole sweep needs a handful of them.  Partial steps (up to
-a lift-off, or up to an output time) use the Taylor series of the same flow,
-which converges to machine precision because every step is shorter than
-``2 pi / (N rho)`` with ``rho`` the fastest eigenvalue modulus of any mode.
+the augmented state ``z = [w, u]`` obeys an autonomous affine system, so over a
+step ``h`` it is propagated *exactly* by its matrix exponential:
 
-Events.  The tyre gap ``g_i = x_i - y0i sin(wt) - x_Ti`` is a linear
-functional of the state, so inside a step it is a polynomial (the Taylor
-series of ``e``) plus a sinusoid, with exact derivatives.  A sign change at
-the step ends, or a local extremum of the gap that crosses zero between them
-(found as the root of ``g'``), is located by a safeguarded Newton iteration
-on that function to ``ROOT_TOL`` seconds, and the state is moved there.
+    w(t + h) = E(h) w(t) + G(h) u(t) + cE(h).
+
+``E`` and ``cE`` (``[E cE; 0 1] = expm([A b_const; 0 0] h)``) depend on the
+mode and the step only and come from scipy.  The forcing block ``G(h)`` (8 x 2)
+depends on the frequency; it is summed here from its Taylor series
+``G = sum_k T_k h^k / k!``, ``T_1 = B``, ``T_k = A T_(k-1) + B W^(k-1)``,
+which converges to machine precision because ``h max(rho, w) <= 2 pi / 6``
+(``rho`` the fastest eigenvalue modulus).  Nothing is divided by
+``(i w I - A)``: the flow stays exact next to an undamped or lightly damped
+resonance, where a harmonic particular solution would lose digits.
+
+Partial steps (up to a lift-off, or up to an output time) use the Taylor
+series of the same flow.
+
+Events.  The tyre gap ``g_i = x_i - x_ri(t) - x_Ti`` is a linear functional of
+the state, so inside a step it is a polynomial (the Taylor series of ``w``)
+minus the road sinusoid, with exact derivatives.  A sign change at the step
+ends, or a local extremum of the gap that crosses zero between them (found as
+the root of ``g'``), is located by a safeguarded Newton iteration on that
+function to ``ROOT_TOL`` seconds, and the state is moved there.
+
+Tangent dynamics.  The tyre force is continuous at a switch (``kt x_Ti = W_i``),
+so the variational equation has no jump there (saltation matrix = identity)
+and ``d w(t + h) / d w(t) = E(h)`` of the mode in force: the kernel can carry
+a tangent matrix (the monodromy of a periodic orbit) or a tangent vector
+renormalised at each output time (Benettin's largest Lyapunov exponent).
 
 Peaks.  Per coordinate the segment holding the largest extremum (ranked by a
 quintic Hermite estimate from ``q, q', q''`` at the segment ends) is kept and,
@@ -42,52 +56,168 @@ RESYNC = 32
 STATUS_OK = 0
 STATUS_EVENT_BUDGET = 1
 
+#: Tangent propagation: none, a matrix (monodromy), a renormalised vector (Lyapunov).
+TANGENT_NONE = 0
+TANGENT_MATRIX = 1
+TANGENT_VECTOR = 2
+
+
+@njit(cache=True)
+def forcing_series(A, B, omega, nt, h, R, G):
+    """Taylor data of the forcing block for one frequency.
+
+    ``R[m, k] = T_k / (k + 1)!`` for ``k < nt`` (``T_0 = 0``): the weights of
+    ``u`` in the Taylor coefficients of ``w``; ``G[m] = G(h)``, the forcing
+    block of the exact step ``h``.  Shapes (4, nt, 8, 2) and (4, 8, 2).
+    """
+    T = np.empty((8, 2))
+    S = np.empty((8, 2))
+    Tn = np.empty((8, 2))
+    for m in range(4):
+        for i in range(8):
+            S[i, 0] = B[m, i, 0]
+            S[i, 1] = B[m, i, 1]
+            T[i, 0] = 0.0
+            T[i, 1] = 0.0
+            R[m, 0, i, 0] = 0.0
+            R[m, 0, i, 1] = 0.0
+            G[m, i, 0] = 0.0
+            G[m, i, 1] = 0.0
+        hk = 1.0
+        # R_k = (A R_(k-1) + S_(k-1)) / (k + 1),  S_k = S_(k-1) W / (k + 1),  S_0 = B
+        for k in range(1, nt + 1):
+            hk *= h
+            for i in range(8):
+                a0 = S[i, 0]
+                a1 = S[i, 1]
+                for j in range(8):
+                    a0 += A[m, i, j] * T[j, 0]
+                    a1 += A[m, i, j] * T[j, 1]
+                Tn[i, 0] = a0 / (k + 1)
+                Tn[i, 1] = a1 / (k + 1)
+            for i in range(8):
+                T[i, 0] = Tn[i, 0]
+                T[i, 1] = Tn[i, 1]
+                G[m, i, 0] += (k + 1) * hk * T[i, 0]
+                G[m, i, 1] += (k + 1) * hk * T[i, 1]
+                if k < nt:
+                    R[m, k, i, 0] = T[i, 0]
+                    R[m, k, i, 1] = T[i, 1]
+                s0 = S[i, 0]
+                S[i, 0] = -omega * S[i, 1] / (k + 1)
+                S[i, 1] = omega * s0 / (k + 1)
+
 
 @njit(cache=True, inline="always")
-def _step(E, cE, mode, level, vec, out):
-    """out = E[mode, level] @ vec + cE[mode, level].
+def _load_step(E, cE, G, mode, level, S):
+    """S = [E | G | cE] of the mode in force, (8, 11): one small contiguous matrix per full step.
 
-    Helpers index the stacked arrays directly: a view (``E[mode]``) in a hot
-    loop costs an atomic reference count, which threads contend for.
+    Copied when the mode changes, so the hot loop reads 88 contiguous numbers
+    instead of indexing the stacked arrays (a view, ``E[mode]``, would cost an
+    atomic reference count, which threads contend for).
     """
     for i in range(8):
-        s = cE[mode, level, i]
         for j in range(8):
-            s += E[mode, level, i, j] * vec[j]
+            S[i, j] = E[mode, level, i, j]
+        S[i, 8] = G[mode, i, 0]
+        S[i, 9] = G[mode, i, 1]
+        S[i, 10] = cE[mode, level, i]
+
+
+@njit(cache=True, inline="always")
+def _step(S, w, sn, cs, out):
+    """out = E w + G u + cE for the full step (S from :func:`_load_step`)."""
+    for i in range(8):
+        s = S[i, 10] + S[i, 8] * sn + S[i, 9] * cs
+        for j in range(8):
+            s += S[i, j] * w[j]
         out[i] = s
 
 
 @njit(cache=True, inline="always")
-def _flow_rate(A, bc, mode, vec, out):
-    """out = A[mode] @ vec + bc[mode], the rate of the constant-input flow."""
+def _matrix_step(S, M, tmp):
+    """M <- E M (the tangent matrix over a full step; E is S[:, :8])."""
     for i in range(8):
-        s = bc[mode, i]
+        for c in range(8):
+            s = 0.0
+            for j in range(8):
+                s += S[i, j] * M[j, c]
+            tmp[i, c] = s
+    for i in range(8):
+        for c in range(8):
+            M[i, c] = tmp[i, c]
+
+
+@njit(cache=True, inline="always")
+def _vector_step(S, tan, tmp):
+    """Column 0 of ``tan`` <- E times it (a tangent vector over a full step)."""
+    for i in range(8):
+        s = 0.0
         for j in range(8):
-            s += A[mode, i, j] * vec[j]
-        out[i] = s
-
-
-@njit(cache=True, inline="always")
-def _harmonic_into(XR, XI, mode, sn, cs, out):
+            s += S[i, j] * tan[j, 0]
+        tmp[i] = s
     for i in range(8):
-        out[i] = XR[mode, i] * sn + XI[mode, i] * cs
+        tan[i, 0] = tmp[i]
 
 
 @njit(cache=True, inline="always")
-def _acceleration(A, bs, bc, mode, w, sn, row):
-    """Row ``row`` of w' = A w + b_sin sin(wt) + b_const in ``mode``."""
-    s = bs[mode, row] * sn + bc[mode, row]
+def _rate(A, B, bc, omega, mode, w, sn, cs, fw):
+    """fw = A w + B u + b_const: the rate of the state; ``(w cs, -w sn)`` is that of u."""
+    for i in range(8):
+        s = bc[mode, i] + B[mode, i, 0] * sn + B[mode, i, 1] * cs
+        for j in range(8):
+            s += A[mode, i, j] * w[j]
+        fw[i] = s
+
+
+@njit(cache=True, inline="always")
+def _rate_row(A, B, bc, mode, row, w, sn, cs):
+    """Row ``row`` of the state rate A w + B u + b_const."""
+    s = bc[mode, row] + B[mode, row, 0] * sn + B[mode, row, 1] * cs
     for j in range(8):
         s += A[mode, row, j] * w[j]
     return s
 
 
 @njit(cache=True, inline="always")
-def _taylor_advance(A, bc, mode, nt, e0, tau, out, f0, y, tmp):
-    """out = e(tau) for e' = A e + b_const: e0 + tau * phi1(tau A) (A e0 + b_const)."""
-    _flow_rate(A, bc, mode, e0, f0)
+def _taylor_advance(A, B, bc, omega, mode, nt, w0, sn, cs, tau, out, fw, y, tmp):
+    """out = w(tau) from (w0, u0) on the exact flow: z0 + tau phi1(tau Z) (Z z0 + b).
+
+    ``y`` and ``tmp`` are scratch of length 10: the state rate and the phase rate.
+    """
+    _rate(A, B, bc, omega, mode, w0, sn, cs, fw)
+    fu0 = omega * cs
+    fu1 = -omega * sn
     for i in range(8):
-        y[i] = f0[i]
+        y[i] = fw[i]
+    y[8] = fu0
+    y[9] = fu1
+    for n in range(nt, 1, -1):
+        for i in range(8):
+            s = B[mode, i, 0] * y[8] + B[mode, i, 1] * y[9]
+            for j in range(8):
+                s += A[mode, i, j] * y[j]
+            tmp[i] = s
+        tmp[8] = omega * y[9]
+        tmp[9] = -omega * y[8]
+        r = tau / n
+        for i in range(8):
+            y[i] = fw[i] + r * tmp[i]
+        y[8] = fu0 + r * tmp[8]
+        y[9] = fu1 + r * tmp[9]
+    for i in range(8):
+        out[i] = w0[i] + tau * y[i]
+
+
+@njit(cache=True, inline="always")
+def _taylor_linear(A, mode, nt, v, tau, out, f, y, tmp):
+    """out = expm(A tau) v by the Taylor series (tangent vectors over a partial step)."""
+    for i in range(8):
+        s = 0.0
+        for j in range(8):
+            s += A[mode, i, j] * v[j]
+        f[i] = s
+        y[i] = s
     for n in range(nt, 1, -1):
         for i in range(8):
             s = 0.0
@@ -96,19 +226,21 @@ def _taylor_advance(A, bc, mode, nt, e0, tau, out, f0, y, tmp):
             tmp[i] = s
         r = tau / n
         for i in range(8):
-            y[i] = f0[i] + r * tmp[i]
+            y[i] = f[i] + r * tmp[i]
     for i in range(8):
-        out[i] = e0[i] + tau * y[i]
+        out[i] = v[i] + tau * y[i]
 
 
 @njit(cache=True, inline="always")
-def _coefficients(Apow, mode, nt, row, e0, f0, coef):
-    """Taylor coefficients in s of e_row(s) given f0 = A e0 + b_const."""
-    coef[0] = e0[row]
+def _coefficients(Apow, R, mode, nt, row, w0, fw, sn, cs, omega, coef):
+    """Taylor coefficients in s of ``w_row(t0 + s)``, given ``fw`` = the rate at t0."""
+    fu0 = omega * cs
+    fu1 = -omega * sn
+    coef[0] = w0[row]
     for n in range(nt):
-        s = 0.0
+        s = R[mode, n, row, 0] * fu0 + R[mode, n, row, 1] * fu1
         for j in range(8):
-            s += Apow[mode, n, row, j] * f0[j]
+            s += Apow[mode, n, row, j] * fw[j]
         coef[n + 1] = s
 
 
@@ -235,8 +367,8 @@ def _may_switch(airborne, g1, gd0, gd1, tol):
 
 
 @njit(cache=True, inline="always")
-def _locate_switch(wheel, mode, crossed, A, bc, Apow, nt, XR, XI, y0, xT, omega, t0, tau, e0, f0, coef,
-                   g0, g1, gd0, gd1, tol):
+def _locate_switch(wheel, mode, crossed, A, B, bc, Apow, R, nt, road, xT, omega, t0, tau, w0, sn, cs,
+                   fw, coef, g0, g1, gd0, gd1, tol):
     """Time after t0 of the first contact switch of ``wheel`` in [0, tau], or -1.
 
     Called only when :func:`_may_switch` flagged the step; ``g0, g1, gd0, gd1``
@@ -244,11 +376,11 @@ def _locate_switch(wheel, mode, crossed, A, bc, Apow, nt, XR, XI, y0, xT, omega,
     """
     row = 2 + wheel
     airborne = (mode >> wheel) & 1
-    alpha = XR[mode, row] - y0[wheel]
-    beta = XI[mode, row]
+    alpha = -road[wheel, 0]
+    beta = -road[wheel, 1]
     const = -xT[wheel]
-    _flow_rate(A, bc, mode, e0, f0)
-    _coefficients(Apow, mode, nt, row, e0, f0, coef)
+    _rate(A, B, bc, omega, mode, w0, sn, cs, fw)
+    _coefficients(Apow, R, mode, nt, row, w0, fw, sn, cs, omega, coef)
     # In contact the gap starts negative; in the air it starts non-negative.
     start_negative = airborne == 0
     end = tau
@@ -281,45 +413,75 @@ def _locate_switch(wheel, mode, crossed, A, bc, Apow, nt, XR, XI, y0, xT, omega,
                          start, end, start_negative, guess)
 
 
+@njit(cache=True, inline="always")
+def _advance_tangent(tangent, A, mode, nt, tan, tau, vec, v1, f, y, tmp):
+    """Carry the tangent matrix (column by column) or vector over a partial step ``tau``."""
+    if tangent == TANGENT_MATRIX:
+        for c in range(8):
+            for i in range(8):
+                vec[i] = tan[i, c]
+            _taylor_linear(A, mode, nt, vec, tau, v1, f, y, tmp)
+            for i in range(8):
+                tan[i, c] = v1[i]
+    elif tangent == TANGENT_VECTOR:
+        for i in range(8):
+            vec[i] = tan[i, 0]
+        _taylor_linear(A, mode, nt, vec, tau, v1, f, y, tmp)
+        for i in range(8):
+            tan[i, 0] = v1[i]
+
+
 @njit(cache=True)
-def run(omega, A, bs, bc, E, cE, level, h, nt, Apow, XR, XI, y0, xT, w_init,
-        t_end, t_window, stops, record, rec_w, rec_mode, ev_t, ev_wheel, ev_kind, ev_w,
-        max_events, peaks, air, info):
+def run(omega, A, B, bc, E, cE, level, h, nt, Apow, road, xT, w_init, mode0,
+        t_window, stops, record, rec_w, rec_mode, ev_t, ev_wheel, ev_kind, ev_w,
+        max_events, tangent, tan, lyap_from, lyap, peaks, air, info):
     """Simulate one road frequency from ``w_init`` at t = 0 to ``stops[-1]``.
 
     Parameters
     ----------
     omega : road frequency [rad/s].
-    A, bs, bc : (4, 8, 8), (4, 8), (4, 8) mode systems (b_sin includes y0).
-    E, cE : (4, L, 8, 8), (4, L, 8) exact propagators of the constant-input flow;
+    A, B, bc : (4, 8, 8), (4, 8, 2), (4, 8) mode systems ``w' = A w + B u + bc``,
+        ``u = [sin wt, cos wt]``.
+    E, cE : (4, L, 8, 8), (4, L, 8) exact propagators of ``w' = A w + bc``;
         ``level`` selects the one for step ``h`` [s].
     nt, Apow : Taylor order and ``Apow[m, n] = A_m^n / (n + 1)!``, (4, nt, 8, 8).
-    XR, XI : (4, 8) harmonic particular solution of each mode at ``omega``.
-    y0, xT : (2,) road amplitudes and static tyre compressions [m].
-    w_init : (8,) initial [q, q'], taken to be in mode 0 (both wheels down).
-    t_end, t_window : end of the run, start of the statistics window [s].
-    stops : increasing times at which the state is recorded; last = t_end.
+    road : (2, 2) road under wheel i: ``road[i, 0] sin wt + road[i, 1] cos wt`` [m].
+    xT : (2,) static tyre compressions [m].
+    w_init, mode0 : (8,) initial [q, q'] and the contact mode it is in.
+    t_window : start of the statistics window [s].
+    stops : increasing times at which the state is recorded; last = end of the run.
     record : whether to fill ``rec_w`` (len(stops)+1, 8) and ``rec_mode``.
     ev_t, ev_wheel, ev_kind, ev_w : event log (time, 0/1, +1 lift-off / -1
         touch-down, state [q, q'] at the switch), filled up to its length.
     max_events : event budget; exceeding it stops the run with a status.
+    tangent, tan : TANGENT_NONE, TANGENT_MATRIX (``tan`` (8, 8) is carried:
+        ``tan <- dw(t)/dw(0) tan``) or TANGENT_VECTOR (column 0 of ``tan``
+        is carried and renormalised at every stop).
+    lyap_from, lyap : stops with index >= ``lyap_from`` add ``log |v|`` to
+        ``lyap[0]`` and their elapsed time to ``lyap[1]`` (vector mode).
     peaks, air : (4,), (2,) outputs: max |q_j| and airborne time in the window.
     info : (3,) int outputs: status, steps taken, events.
     """
     n_stops = stops.shape[0]
+    t_end = stops[n_stops - 1]
     tol_t = 1e-13 * max(1.0, t_end)
-    gap_tol = 1e-13 * max(max(xT[0], xT[1]), max(y0[0], y0[1]))
-    e = np.empty(8)
-    e1 = np.empty(8)
+    scale = max(max(xT[0], xT[1]), max(abs(road[0, 0]) + abs(road[0, 1]), abs(road[1, 0]) + abs(road[1, 1])))
+    gap_tol = 1e-13 * scale
+    R = np.empty((4, nt, 8, 2))
+    G = np.empty((4, 8, 2))
+    forcing_series(A, B, omega, nt, h, R, G)
     w0 = np.empty(8)
     w1 = np.empty(8)
-    hw = np.empty(8)
-    f0 = np.empty(8)
-    ybuf = np.empty(8)
-    tmp = np.empty(8)
+    fw = np.empty(8)
+    ybuf = np.empty(10)
+    tmp = np.empty(10)
     coef = np.empty(nt + 1)
+    vec = np.empty(8)
+    v1 = np.empty(8)
+    tmat = np.empty((8, 8))
+    S = np.empty((8, 11))
     best = np.full(4, -1.0)
-    cand_e = np.zeros((4, 8))
+    cand_w = np.zeros((4, 8))
     cand_t0 = np.zeros(4)
     cand_tau = np.zeros(4)
     cand_mode = np.zeros(4, np.int64)
@@ -327,16 +489,17 @@ def run(omega, A, bs, bc, E, cE, level, h, nt, Apow, XR, XI, y0, xT, w_init,
         peaks[j] = 0.0
     air[0] = 0.0
     air[1] = 0.0
+    lyap[0] = 0.0
+    lyap[1] = 0.0
+    t_lyap = 0.0
 
-    mode = 0
+    mode = mode0
+    _load_step(E, cE, G, mode, level, S)
     t = 0.0
     sn0 = 0.0
     cs0 = 1.0
     for i in range(8):
         w0[i] = w_init[i]
-    _harmonic_into(XR, XI, mode, sn0, cs0, hw)
-    for i in range(8):
-        e[i] = w0[i] - hw[i]
     if record:
         for i in range(8):
             rec_w[0, i] = w0[i]
@@ -359,47 +522,51 @@ def run(omega, A, bs, bc, E, cE, level, h, nt, Apow, XR, XI, y0, xT, w_init,
         if full and k % RESYNC != RESYNC - 1:
             # Advance the forcing phase by the rotation through omega h; an
             # exact sin/cos every RESYNC steps bounds the drift to ~1e-15.
-            _step(E, cE, mode, level, e, e1)
+            _step(S, w0, sn0, cs0, w1)
             sn1 = sn0 * cos_h + cs0 * sin_h
             cs1 = cs0 * cos_h - sn0 * sin_h
         else:
             if full:
-                _step(E, cE, mode, level, e, e1)
+                _step(S, w0, sn0, cs0, w1)
             else:
-                _taylor_advance(A, bc, mode, nt, e, tau, e1, f0, ybuf, tmp)
+                _taylor_advance(A, B, bc, omega, mode, nt, w0, sn0, cs0, tau, w1, fw, ybuf, tmp)
             sn1 = math.sin(omega * target)
             cs1 = math.cos(omega * target)
-        _harmonic_into(XR, XI, mode, sn1, cs1, hw)
-        for i in range(8):
-            w1[i] = e1[i] + hw[i]
 
         s_first = np.inf
         wheel_first = -1
         for wheel in range(2):
             row = 2 + wheel
-            g1 = w1[row] - y0[wheel] * sn1 - xT[wheel]
-            gd0 = w0[row + 4] - y0[wheel] * omega * cs0
-            gd1 = w1[row + 4] - y0[wheel] * omega * cs1
+            ys = road[wheel, 0]
+            yc = road[wheel, 1]
+            g1 = w1[row] - ys * sn1 - yc * cs1 - xT[wheel]
+            gd0 = w0[row + 4] - omega * (ys * cs0 - yc * sn0)
+            gd1 = w1[row + 4] - omega * (ys * cs1 - yc * sn1)
             flag = _may_switch((mode >> wheel) & 1, g1, gd0, gd1, gap_tol)
             if flag == 0 or tau <= 0.0:
                 continue
-            g0 = w0[row] - y0[wheel] * sn0 - xT[wheel]
-            s = _locate_switch(wheel, mode, flag == 1, A, bc, Apow, nt, XR, XI, y0, xT, omega,
-                               t, tau, e, f0, coef, g0, g1, gd0, gd1, gap_tol)
+            g0 = w0[row] - ys * sn0 - yc * cs0 - xT[wheel]
+            s = _locate_switch(wheel, mode, flag == 1, A, B, bc, Apow, R, nt, road, xT, omega,
+                               t, tau, w0, sn0, cs0, fw, coef, g0, g1, gd0, gd1, gap_tol)
             if s >= 0.0 and s < s_first:
                 s_first = s
                 wheel_first = wheel
         if wheel_first >= 0:
-            _taylor_advance(A, bc, mode, nt, e, s_first, e1, f0, ybuf, tmp)
+            _taylor_advance(A, B, bc, omega, mode, nt, w0, sn0, cs0, s_first, w1, fw, ybuf, tmp)
             target = t + s_first
             sn1 = math.sin(omega * target)
             cs1 = math.cos(omega * target)
-            _harmonic_into(XR, XI, mode, sn1, cs1, hw)
-            for i in range(8):
-                w1[i] = e1[i] + hw[i]
+        dt = target - t
+        if tangent != TANGENT_NONE:
+            if wheel_first < 0 and full:
+                if tangent == TANGENT_MATRIX:
+                    _matrix_step(S, tan, tmat)
+                else:
+                    _vector_step(S, tan, v1)
+            else:
+                _advance_tangent(tangent, A, mode, nt, tan, dt, vec, v1, fw, ybuf, tmp)
 
         if t >= t_window - tol_t:
-            dt = target - t
             for wheel in range(2):
                 if (mode >> wheel) & 1:
                     air[wheel] += dt
@@ -407,16 +574,16 @@ def run(omega, A, bs, bc, E, cE, level, h, nt, Apow, XR, XI, y0, xT, w_init,
                 p = max(abs(w0[j]), abs(w1[j]))
                 if p > peaks[j]:
                     peaks[j] = p
-                v0 = w0[4 + j]
-                v1 = w1[4 + j]
-                if v0 * v1 < 0.0:
-                    a0 = _acceleration(A, bs, bc, mode, w0, sn0, 4 + j)
-                    a1 = _acceleration(A, bs, bc, mode, w1, sn1, 4 + j)
-                    est = _quintic_extremum(w0[j], v0, a0, w1[j], v1, a1, dt)
+                va = w0[4 + j]
+                vb = w1[4 + j]
+                if va * vb < 0.0:
+                    a0 = _rate_row(A, B, bc, mode, 4 + j, w0, sn0, cs0)
+                    a1 = _rate_row(A, B, bc, mode, 4 + j, w1, sn1, cs1)
+                    est = _quintic_extremum(w0[j], va, a0, w1[j], vb, a1, dt)
                     if est > best[j]:
                         best[j] = est
                         for i in range(8):
-                            cand_e[j, i] = e[i]
+                            cand_w[j, i] = w0[i]
                         cand_t0[j] = t
                         cand_tau[j] = dt
                         cand_mode[j] = mode
@@ -435,19 +602,14 @@ def run(omega, A, bs, bc, E, cE, level, h, nt, Apow, XR, XI, y0, xT, w_init,
                 status = STATUS_EVENT_BUDGET
                 break
             mode ^= 1 << wheel_first
-            _harmonic_into(XR, XI, mode, sn1, cs1, hw)
-            for i in range(8):
-                e[i] = w1[i] - hw[i]
+            _load_step(E, cE, G, mode, level, S)
             anchor = target
             k = 0
+        elif full and not at_stop:
+            k += 1
         else:
-            for i in range(8):
-                e[i] = e1[i]
-            if full and not at_stop:
-                k += 1
-            else:
-                anchor = target
-                k = 0
+            anchor = target
+            k = 0
         t = target
         sn0 = sn1
         cs0 = cs1
@@ -459,6 +621,17 @@ def run(omega, A, bs, bc, E, cE, level, h, nt, Apow, XR, XI, y0, xT, w_init,
                 for i in range(8):
                     rec_w[istop, i] = w1[i]
                 rec_mode[istop] = mode
+            if tangent == TANGENT_VECTOR:
+                norm = 0.0
+                for i in range(8):
+                    norm += tan[i, 0] * tan[i, 0]
+                norm = math.sqrt(norm)
+                if istop - 1 >= lyap_from:
+                    lyap[0] += math.log(norm)
+                    lyap[1] += t - t_lyap
+                for i in range(8):
+                    tan[i, 0] /= norm
+                t_lyap = t
 
     # Exact extremum of each coordinate in its best segment.
     for j in range(4):
@@ -466,15 +639,17 @@ def run(omega, A, bs, bc, E, cE, level, h, nt, Apow, XR, XI, y0, xT, w_init,
             continue
         m = cand_mode[j]
         for i in range(8):
-            e1[i] = cand_e[j, i]
+            w1[i] = cand_w[j, i]
         t0 = cand_t0[j]
-        _flow_rate(A, bc, m, e1, f0)
-        _coefficients(Apow, m, nt, 4 + j, e1, f0, coef)
-        v_start, _, _ = _evaluate(coef, nt, 0.0, XR[m, 4 + j], XI[m, 4 + j], omega, t0, 0.0)
-        s_star = _bracket_root(coef, nt, XR[m, 4 + j], XI[m, 4 + j], omega, t0, 0.0, 0,
+        sn = math.sin(omega * t0)
+        cs = math.cos(omega * t0)
+        _rate(A, B, bc, omega, m, w1, sn, cs, fw)
+        _coefficients(Apow, R, m, nt, 4 + j, w1, fw, sn, cs, omega, coef)
+        v_start = coef[0]
+        s_star = _bracket_root(coef, nt, 0.0, 0.0, omega, t0, 0.0, 0,
                                0.0, cand_tau[j], v_start < 0.0, 0.5 * cand_tau[j])
-        _coefficients(Apow, m, nt, j, e1, f0, coef)
-        q_star, _, _ = _evaluate(coef, nt, s_star, XR[m, j], XI[m, j], omega, t0, 0.0)
+        _coefficients(Apow, R, m, nt, j, w1, fw, sn, cs, omega, coef)
+        q_star, _, _ = _evaluate(coef, nt, s_star, 0.0, 0.0, omega, t0, 0.0)
         if abs(q_star) > peaks[j]:
             peaks[j] = abs(q_star)
 
@@ -484,8 +659,8 @@ def run(omega, A, bs, bc, E, cE, level, h, nt, Apow, XR, XI, y0, xT, w_init,
 
 
 @njit(cache=True)
-def _sweep_one(i, omegas, A, bs, bc, E, cE, levels, hs, nt, Apow, XR, XI, y0, xT,
-               w_init, t_ends, max_events, peaks, air, info):
+def _sweep_one(i, omegas, A, B, bc, E, cE, levels, hs, nt, Apow, road, xT,
+               w_init, modes, t_ends, max_events, peaks, air, info):
     stops = np.empty(2)
     stops[0] = 0.5 * t_ends[i]
     stops[1] = t_ends[i]
@@ -495,27 +670,31 @@ def _sweep_one(i, omegas, A, bs, bc, E, cE, levels, hs, nt, Apow, XR, XI, y0, xT
     ev_wheel = np.empty(0, np.int64)
     ev_kind = np.empty(0, np.int64)
     ev_w = np.empty((0, 8))
-    run(omegas[i], A, bs, bc, E, cE, levels[i], hs[i], nt, Apow, XR[i], XI[i], y0, xT,
-        w_init[i], t_ends[i], stops[0], stops, False, rec_w, rec_mode,
-        ev_t, ev_wheel, ev_kind, ev_w, max_events, peaks[i], air[i], info[i])
+    tan = np.empty((8, 8))
+    lyap = np.empty(2)
+    run(omegas[i], A, B, bc, E, cE, levels[i], hs[i], nt, Apow, road, xT,
+        w_init[i], modes[i], stops[0], stops, False, rec_w, rec_mode,
+        ev_t, ev_wheel, ev_kind, ev_w, max_events, TANGENT_NONE, tan, 0, lyap, peaks[i], air[i], info[i])
 
 
 @njit(cache=True, parallel=True)
-def sweep(omegas, order, A, bs, bc, E, cE, levels, hs, nt, Apow, XR, XI, y0, xT,
-          w_init, t_ends, max_events, peaks, air, info):
+def sweep(omegas, order, A, B, bc, E, cE, levels, hs, nt, Apow, road, xT,
+          w_init, modes, t_ends, max_events, peaks, air, info):
     """Run :func:`run` for every frequency in parallel; statistics over [t_end/2, t_end].
 
+    ``w_init`` and ``modes`` (the initial state and its contact mode) are per
+    frequency (leading axis).
     ``order`` permutes the frequencies so that the threads share long and
     short runs evenly.  Outputs are written at each frequency's own index.
     """
     for idx in prange(omegas.shape[0]):
-        _sweep_one(order[idx], omegas, A, bs, bc, E, cE, levels, hs, nt, Apow, XR, XI, y0, xT,
-                   w_init, t_ends, max_events, peaks, air, info)
+        _sweep_one(order[idx], omegas, A, B, bc, E, cE, levels, hs, nt, Apow, road, xT,
+                   w_init, modes, t_ends, max_events, peaks, air, info)
 
 
 @njit(cache=True)
-def sweep_serial(omegas, order, A, bs, bc, E, cE, levels, hs, nt, Apow, XR, XI, y0, xT,
-                 w_init, t_ends, max_events, peaks, air, info):
+def sweep_serial(omegas, order, A, B, bc, E, cE, levels, hs, nt, Apow, road, xT,
+                 w_init, modes, t_ends, max_events, peaks, air, info):
     """:func:`sweep` on one thread, for processes forked after the parallel pool started.
 
     The OpenMP runtime that numba's parallel layer uses is not fork-safe: a
@@ -523,5 +702,5 @@ def sweep_serial(omegas, order, A, bs, bc, E, cE, levels, hs, nt, Apow, XR, XI, 
     Celery's prefork pool fork such children.
     """
     for idx in range(omegas.shape[0]):
-        _sweep_one(order[idx], omegas, A, bs, bc, E, cE, levels, hs, nt, Apow, XR, XI, y0, xT,
-                   w_init, t_ends, max_events, peaks, air, info)
+        _sweep_one(order[idx], omegas, A, B, bc, E, cE, levels, hs, nt, Apow, road, xT,
+                   w_init, modes, t_ends, max_events, peaks, air, info)

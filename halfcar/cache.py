@@ -32,7 +32,8 @@ __all__ = ["DEFAULT_SIZE_LIMIT", "ResultCache", "cache_directory", "default_cach
 #: Size limit of the cache directory [bytes]; least recently used entries are evicted.
 DEFAULT_SIZE_LIMIT = 512 * 2**20
 
-_NUMERIC_MODULES = ("params.py", "model.py", "solver.py", "_kernels.py", "analysis.py", "studies.py")
+#: Sources of every number the cache can hold (files, or folders of modules), relative to the package.
+_NUMERIC_SOURCES = ("params.py", "model.py", "flow.py", "solver.py", "_kernels.py", "analysis", "studies.py")
 _log = logging.getLogger(__name__)
 T = TypeVar("T")
 
@@ -47,11 +48,12 @@ def fingerprint() -> str:
     """Package version plus a hash of the numerical modules' source."""
     digest = hashlib.sha256(__version__.encode())
     here = Path(__file__).parent
-    for name in _NUMERIC_MODULES:
-        path = here / name
-        if path.exists():
-            digest.update(name.encode())
-            digest.update(path.read_bytes())
+    for name in _NUMERIC_SOURCES:
+        source = here / name
+        for path in sorted(source.glob("*.py")) if source.is_dir() else [source]:
+            if path.exists():
+                digest.update(str(path.relative_to(here)).encode())
+                digest.update(path.read_bytes())
     return f"{__version__}+{digest.hexdigest()[:16]}"
 
 

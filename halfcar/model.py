@@ -11,10 +11,12 @@ eqs. 1-4 read ``M q'' + C q' + K q = kt [0, 0, x_r1, x_r2]`` with
 
 A tyre in the air (eqs. 5-6) loses its spring ``kt`` and its road input and
 instead carries the constant ``-W_i``: the tyre force ``min(kt (x_i - x_ri), W_i)``
-is continuous, only its slope jumps at lift-off.  Each of the four contact
-modes is therefore a linear time-invariant system in ``w = [q, q']``::
+is continuous, only its slope jumps at lift-off.  With the harmonic road
+written per wheel as ``x_ri = s_i sin(omega t) + c_i cos(omega t)``
+(:func:`road_coefficients`), each of the four contact modes is a linear
+time-invariant system in ``w = [q, q']``::
 
-    w' = A w + b_sin sin(omega t) + b_const
+    w' = A w + b_sin sin(omega t) + b_cos cos(omega t) + b_const
 """
 
 from __future__ import annotations
@@ -38,6 +40,7 @@ __all__ = [
     "mode_index",
     "mode_systems",
     "natural_frequencies",
+    "road_coefficients",
     "wheel_airborne",
 ]
 
@@ -101,39 +104,83 @@ def matrices(vehicle: VehicleParams) -> Matrices:
     return Matrices(M=M, C=v.c * JtJ, K_s=K_s, K=K, F=F)
 
 
+def road_coefficients(
+    y01: float, y02: float, phase_left: float = 0.0, phase_right: float = 0.0
+) -> NDArray[np.float64]:
+    """The harmonic road per wheel as ``x_ri = s_i sin(omega t) + c_i cos(omega t)``.
+
+    Parameters
+    ----------
+    y01, y02 : float
+        road amplitudes under the left and right wheel [m].
+    phase_left, phase_right : float
+        phases at t = 0 [rad]: ``x_ri = y0i sin(omega t + phase_i)``.
+
+    Returns
+    -------
+    ndarray, shape (2, 2)
+        row ``i`` is ``(s_i, c_i)`` [m].
+    """
+    return np.array([
+        [y01 * np.cos(phase_left), y01 * np.sin(phase_left)],
+        [y02 * np.cos(phase_right), y02 * np.sin(phase_right)],
+    ])
+
+
 @dataclass(frozen=True)
 class ModeSystems:
-    """First-order systems ``w' = A w + b_sin sin(omega t) + b_const`` per contact mode.
+    """First-order systems ``w' = A w + b_sin sin(wt) + b_cos cos(wt) + b_const`` per contact mode.
 
     Attributes
     ----------
     A : ndarray, shape (4, 8, 8)
         state matrix of each mode [1/s, 1/s^2].
-    b_sin : ndarray, shape (4, 8)
-        amplitude of the harmonic road forcing [m/s^2, rad/s^2]; zero for a
-        wheel in the air.
+    b_sin, b_cos : ndarray, shape (4, 8)
+        the harmonic road forcing [m/s^2, rad/s^2]; zero for a wheel in the air.
     b_const : ndarray, shape (4, 8)
         constant forcing: ``-W_i / m_i`` on the acceleration of an airborne
         wheel, else zero [m/s^2].
+    road : ndarray, shape (2, 2)
+        the road the forcing is for, as :func:`road_coefficients` [m].
     """
 
     A: NDArray[np.float64]
     b_sin: NDArray[np.float64]
+    b_cos: NDArray[np.float64]
     b_const: NDArray[np.float64]
+    road: NDArray[np.float64]
+
+    @property
+    def forcing(self) -> NDArray[np.float64]:
+        """``[b_sin, b_cos]`` stacked as the columns of ``B``, shape (4, 8, 2)."""
+        return np.ascontiguousarray(np.stack((self.b_sin, self.b_cos), axis=-1))
 
 
-def mode_systems(vehicle: VehicleParams, y01: float, y02: float) -> ModeSystems:
-    """The four contact modes' linear systems for road amplitudes ``y01, y02`` [m]."""
+def mode_systems(
+    vehicle: VehicleParams, y01: float, y02: float, phase_left: float = 0.0, phase_right: float = 0.0
+) -> ModeSystems:
+    """The four contact modes' linear systems for the road ``x_ri = y0i sin(omega t + phase_i)``.
+
+    Parameters
+    ----------
+    vehicle : VehicleParams
+    y01, y02 : float
+        road amplitudes [m].
+    phase_left, phase_right : float
+        road phases at t = 0 [rad].
+    """
     mats = matrices(vehicle)
     Minv = np.diag(1.0 / np.diag(mats.M))
     loads = vehicle.static_loads
-    amplitudes = (y01, y02)
+    road = road_coefficients(y01, y02, phase_left, phase_right)
     A = np.zeros((4, 8, 8))
     b_sin = np.zeros((4, 8))
+    b_cos = np.zeros((4, 8))
     b_const = np.zeros((4, 8))
     for mode in range(4):
         K = mats.K_s.copy()
         f_sin = np.zeros(N_DOF)
+        f_cos = np.zeros(N_DOF)
         f_const = np.zeros(N_DOF)
         for wheel in range(2):
             dof = 2 + wheel
@@ -141,13 +188,15 @@ def mode_systems(vehicle: VehicleParams, y01: float, y02: float) -> ModeSystems:
                 f_const[dof] = -loads[wheel]
             else:
                 K[dof, dof] += vehicle.kt
-                f_sin[dof] = vehicle.kt * amplitudes[wheel]
+                f_sin[dof] = vehicle.kt * road[wheel, 0]
+                f_cos[dof] = vehicle.kt * road[wheel, 1]
         A[mode, :4, 4:] = np.eye(4)
         A[mode, 4:, :4] = -Minv @ K
         A[mode, 4:, 4:] = -Minv @ mats.C
         b_sin[mode, 4:] = Minv @ f_sin
+        b_cos[mode, 4:] = Minv @ f_cos
         b_const[mode, 4:] = Minv @ f_const
-    return ModeSystems(A=A, b_sin=b_sin, b_const=b_const)
+    return ModeSystems(A=A, b_sin=b_sin, b_cos=b_cos, b_const=b_const, road=road)
 
 
 def natural_frequencies(vehicle: VehicleParams) -> NDArray[np.float64]:

@@ -49,6 +49,7 @@ FIELD_LIMITS: dict[str, tuple[float, bool, float, bool, str]] = {
     "y01": (0.0, True, 1.0, True, "m"),
     "y02": (0.0, True, 1.0, True, "m"),
     "omega": (0.0, False, 1e4, True, "rad/s"),
+    "phase": (-2.0 * math.pi, True, 2.0 * math.pi, True, "rad"),
     "p": (0.0, False, 1.0, False, "-"),
     "b": (0.0, False, 20.0, True, "m"),
 }
@@ -218,7 +219,7 @@ class VehicleParams:
 
 @dataclass(frozen=True)
 class Road:
-    """Harmonic road under each wheel: ``x_ri = y0i sin(omega t)``.
+    """Harmonic road under each wheel: ``x_r1 = y01 sin(omega t)``, ``x_r2 = y02 sin(omega t - phase)``.
 
     Parameters
     ----------
@@ -226,20 +227,29 @@ class Road:
         road amplitudes under the left and right wheel [m]; may be 0.
     omega : float
         excitation (angular) frequency [rad/s], > 0.
+    phase : float
+        how far the right track lags the left [rad], in [-2 pi, 2 pi]: 0 is
+        the paper's in-phase road (pure bounce input for equal amplitudes),
+        pi a pure roll input.
     """
 
     y01: float = 0.01
     y02: float = 0.01
     omega: float = 8.0
+    phase: float = 0.0
 
     def __post_init__(self) -> None:
         _validate_all(self)
 
     @classmethod
-    def equal(cls, y0: float, omega: float) -> Road:
+    def equal(cls, y0: float, omega: float, phase: float = 0.0) -> Road:
         """The paper's default road: the same amplitude ``y0`` [m] under both wheels."""
         y0 = check_real("y0", y0)
-        return cls(y01=y0, y02=y0, omega=omega)
+        return cls(y01=y0, y02=y0, omega=omega, phase=phase)
+
+    def wheel_phases(self, start: float = 0.0) -> tuple[float, float]:
+        """Phases ``(start, start - phase)`` of the left and right road at t = 0 [rad]."""
+        return (start, start - self.phase)
 
     @property
     def period(self) -> float:

@@ -12,18 +12,16 @@ Public entry points: :func:`simulate` (one road, one time response) and
 
 from __future__ import annotations
 
-import functools
 import math
 import os
 from dataclasses import dataclass
 
 import numba
 import numpy as np
-import scipy.linalg
-from numpy.typing import NDArray
-from threadpoolctl import ThreadpoolController
+from numpy.typing import ArrayLike, NDArray
 
 from . import _kernels
+from .flow import ExactFlow, build_flow, check_state, dyadic_levels, single_threaded_blas
 from .model import ModeSystems, fastest_rate, mode_systems
 from .params import Road, VehicleParams, check_int, check_real
 
@@ -38,8 +36,10 @@ __all__ = [
     "PeakResponse",
     "SolverOptions",
     "TimeResponse",
+    "linear_steady_state",
     "simulate",
     "steady_peaks",
+    "sweep_flow",
 ]
 
 #: Indicator values of eqs. 11-12 while a wheel is in the air.
@@ -67,29 +67,6 @@ def _sweep_kernel():
     if _parallel_owner is None:
         _parallel_owner = pid
     return _kernels.sweep if _parallel_owner == pid else _kernels.sweep_serial
-
-
-@functools.cache
-def _blas_controller() -> ThreadpoolController:
-    return ThreadpoolController()
-
-
-def _single_threaded_blas(func):
-    """Run ``func`` with BLAS limited to one thread.
-
-    After a call, OpenBLAS worker threads busy-wait for more work; on a
-    2-core machine they take the core that the compiled sweep runs its
-    second thread on (measured: the parallel sweep ran no faster than serial,
-    41 ms instead of 69 ms once limited).  Our matrices are 8 x 8: threaded
-    BLAS gains nothing on them.
-    """
-
-    @functools.wraps(func)
-    def wrapper(*args, **kwargs):
-        with _blas_controller().limit(limits=1, user_api="blas"):
-            return func(*args, **kwargs)
-
-    return wrapper
 
 
 class BudgetError(ValueError):
@@ -175,6 +152,11 @@ class TimeResponse:
         exact propagation steps taken (including partial steps at events).
     vehicle : VehicleParams
     road : Road
+    initial : str
+        how the run started: ``"rest"``, ``"steady"`` (linear steady orbit) or
+        ``"state"`` (a given state, ``q[0], q_dot[0]``).
+    road_phase : float
+        road phase at t = 0 [rad].
     """
 
     t: NDArray[np.float64]
@@ -188,6 +170,7 @@ class TimeResponse:
     vehicle: VehicleParams
     road: Road
     initial: str = "rest"
+    road_phase: float = 0.0
 
     @property
     def n_events(self) -> int:
@@ -272,79 +255,54 @@ class PeakResponse:
     n_steps: NDArray[np.int64]
 
 
-@dataclass(frozen=True)
-class _Flow:
-    """Frequency-independent pieces of the exact flow for one vehicle and road amplitude."""
+def linear_steady_state(systems: ModeSystems, omega: float) -> NDArray[np.float64]:
+    """State at t = 0 of the steady orbit with both wheels on the road (no lift-off assumed).
 
-    systems: ModeSystems
-    y0: NDArray[np.float64]
-    x_T: NDArray[np.float64]
-    nt: int  # Taylor order of partial steps
-    apow: NDArray[np.float64]  # (4, nt, 8, 8): A^n / (n + 1)!
+    ``w(t) = Im(X exp(i omega t))`` with ``(i omega I - A) X = b_sin + i b_cos``.
 
-
-def _flow(vehicle: VehicleParams, systems: ModeSystems, rate: float, y01: float, y02: float,
-          longest_step: float) -> _Flow:
-    # Taylor order for partial steps: (r h)^n / n! below 1e-18 with margin r = 1.5 rho.
-    x = 1.5 * rate * longest_step
-    nt, term = 1, x
-    while term > 1e-18 and nt < 60:
-        nt += 1
-        term *= x / nt
-    nt = max(nt, 8)
-    apow = np.empty((4, nt, 8, 8))
-    for mode in range(4):
-        power = np.eye(8)
-        for n in range(nt):
-            apow[mode, n] = power / math.factorial(n + 1)
-            power = power @ systems.A[mode]
-    return _Flow(systems=systems, y0=np.array([y01, y02]),
-                 x_T=np.array(vehicle.static_compressions), nt=nt, apow=apow)
-
-
-def _propagators(systems: ModeSystems, steps: NDArray[np.float64]) -> tuple[NDArray, NDArray]:
-    """``E(h), cE(h)`` of ``e' = A e + b_const`` for every mode and step, shapes (4, L, 8, 8), (4, L, 8)."""
-    aug = np.zeros((4, len(steps), 9, 9))
-    aug[:, :, :8, :8] = systems.A[:, None] * steps[None, :, None, None]
-    aug[:, :, :8, 8] = systems.b_const[:, None] * steps[None, :, None]
-    expo = scipy.linalg.expm(aug)
-    return np.ascontiguousarray(expo[:, :, :8, :8]), np.ascontiguousarray(expo[:, :, :8, 8])
-
-
-def _harmonic(systems: ModeSystems, omegas: NDArray[np.float64]) -> tuple[NDArray, NDArray]:
-    """Particular solution ``XR + i XI = (i w I - A)^-1 b_sin`` per frequency and mode, (n, 4, 8) each."""
-    lhs = 1j * omegas[:, None, None, None] * np.eye(8) - systems.A[None]
-    rhs = np.broadcast_to(systems.b_sin[None, :, :, None], (len(omegas), 4, 8, 1))
-    with np.errstate(all="ignore"):
-        x = np.linalg.solve(lhs, rhs.astype(complex))[..., 0]
-    # With c > 0 the amplification stays far below this; only an undamped
-    # resonance (c = 0, omega on a natural frequency) gets near it.
-    bound = 1e6 * max(float(np.abs(systems.b_sin).max()), 1e-300)
-    if not np.all(np.isfinite(x)) or np.abs(x[..., 4:]).max() > bound:
+    Raises
+    ------
+    ValueError
+        if ``omega`` is on an undamped natural frequency (no bounded steady state).
+    """
+    lhs = 1j * omega * np.eye(8) - systems.A[0]
+    rhs = systems.b_sin[0] + 1j * systems.b_cos[0]
+    if np.linalg.cond(lhs) > 1e13:
         raise ValueError(
-            "`omega` is on an undamped natural frequency (`c` = 0): "
-            "the response has no bounded harmonic part"
+            f"`omega` = {omega:.12g} rad/s is on an undamped natural frequency (`c` = 0): "
+            "there is no bounded steady state to start on"
         )
-    return np.ascontiguousarray(x.real), np.ascontiguousarray(x.imag)
+    return np.linalg.solve(lhs, rhs).imag
 
 
-def _check_initial(initial: str) -> str:
-    if initial not in ("rest", "steady"):
-        raise ValueError(f"`initial` must be 'rest' or 'steady', got {initial!r}")
-    return initial
+def _initial_state(initial: str | ArrayLike, systems: ModeSystems, omega: float) -> tuple[str, NDArray]:
+    """The label and the state at t = 0 of a run's ``initial`` argument."""
+    if isinstance(initial, str):
+        if initial == "rest":
+            return "rest", np.zeros(8)
+        if initial == "steady":
+            return "steady", linear_steady_state(systems, omega)
+        raise ValueError(f"`initial` must be 'rest', 'steady' or 8 numbers, got {initial!r}")
+    return "state", check_state(initial)
 
 
-@_single_threaded_blas
+def _check_initial(initial: object) -> None:
+    if isinstance(initial, str) and initial not in ("rest", "steady"):
+        raise ValueError(f"`initial` must be 'rest', 'steady' or 8 numbers, got {initial!r}")
+
+
+@single_threaded_blas
 def simulate(
     vehicle: VehicleParams,
     road: Road,
     t_end: float = 5.0,
     samples: int = 2001,
     *,
-    initial: str = "rest",
+    initial: str | ArrayLike = "rest",
+    road_phase: float = 0.0,
     options: SolverOptions = DEFAULT_OPTIONS,
 ) -> TimeResponse:
-    """Time response on the road ``x_ri = y0i sin(omega t)`` over [0, t_end].
+    """Time response on the road ``x_r1 = y01 sin(omega t + psi)``, ``x_r2 = y02 sin(omega t + psi - phase)``.
 
     Parameters
     ----------
@@ -354,9 +312,14 @@ def simulate(
         simulated duration [s], in (0, 10000].
     samples : int
         number of output samples, equally spaced on [0, t_end], 2 or more.
-    initial : {"rest", "steady"}
-        start from static equilibrium at rest (the paper), or on the linear
-        steady-state orbit (all wheels down), which removes the transient.
+    initial : {"rest", "steady"} or array_like, shape (8,)
+        start from static equilibrium at rest (the paper), on the linear
+        steady-state orbit (all wheels down), or from the given state
+        ``[x, phi, x1, x2, x_dot, phi_dot, x1_dot, x2_dot]`` [m, rad, m/s, rad/s]
+        -- e.g. ``PeriodicOrbit.state`` to run on a computed orbit.  The
+        contact mode at t = 0 follows from the tyre gaps.
+    road_phase : float
+        the road phase ``psi`` at t = 0 [rad].
     options : SolverOptions
         step and event budgets.
 
@@ -367,18 +330,19 @@ def simulate(
     Raises
     ------
     ValueError
-        bad ``t_end`` or ``samples``.
+        bad ``t_end``, ``samples``, ``initial`` or ``road_phase``.
     BudgetError
         the run would exceed ``options.max_steps`` or ``options.max_events``.
     """
     t_end = check_real("t_end", t_end, (0.0, False, MAX_T_END, True, "s"))
     samples = check_int("samples", samples, 2, MAX_SAMPLES)
+    road_phase = check_real("road_phase", road_phase, (-1e6, True, 1e6, True, "rad"))
     _check_initial(initial)
 
     omega = road.omega
     spacing = t_end / (samples - 1)
-    systems = mode_systems(vehicle, road.y01, road.y02)
-    rate = fastest_rate(systems)
+    phases = road.wheel_phases(road_phase)
+    rate = fastest_rate(mode_systems(vehicle, road.y01, road.y02))
     h_max = 2.0 * math.pi / (options.steps_per_period * max(rate, omega))
     substeps = max(1, math.ceil(spacing / h_max * (1.0 - 1e-12)))
     h = spacing / substeps
@@ -388,44 +352,43 @@ def simulate(
             f"`t_end` = {t_end:g} s needs {n_steps} steps at omega = {omega:g} rad/s, "
             f"over the budget of {options.max_steps}"
         )
-    flow = _flow(vehicle, systems, rate, road.y01, road.y02, h)
-    E, cE = _propagators(flow.systems, np.array([h]))
-    XR, XI = _harmonic(flow.systems, np.array([omega]))
-    w_init = XI[0, 0].copy() if initial == "steady" else np.zeros(8)
+    flow = build_flow(vehicle, road.y01, road.y02, np.array([h]), phases=phases, omega_max=omega)
+    label, w_init = _initial_state(initial, flow.systems, omega)
     stops = spacing * np.arange(1, samples)
     stops[-1] = t_end
-    rec_w = np.empty((samples, 8))
-    rec_mode = np.empty(samples, np.int64)
     cap = min(options.max_events, 10 * n_steps + 16)
-    ev_t = np.empty(cap)
-    ev_wheel = np.empty(cap, np.int64)
-    ev_kind = np.empty(cap, np.int64)
-    ev_w = np.empty((cap, 8))
-    peaks = np.zeros(4)
-    air = np.zeros(2)
-    info = np.zeros(3, np.int64)
-    _kernels.run(omega, flow.systems.A, flow.systems.b_sin, flow.systems.b_const, E, cE, 0, h,
-                 flow.nt, flow.apow, XR[0], XI[0], flow.y0, flow.x_T, w_init, t_end, np.inf,
-                 stops, True, rec_w, rec_mode, ev_t, ev_wheel, ev_kind, ev_w, options.max_events,
-                 peaks, air, info)
-    if info[0] == _kernels.STATUS_EVENT_BUDGET:
+    out = flow.run(omega, 0, w_init, stops, record=True, events=cap, max_events=options.max_events)
+    if out.status == _kernels.STATUS_EVENT_BUDGET:
         raise BudgetError(f"more than {options.max_events} lift-off/touch-down events: budget exceeded")
-    n_events = int(info[2])
     t = np.concatenate(([0.0], stops))
     events = tuple(
-        Event(float(ev_t[i]), int(ev_wheel[i]) + 1, "lift-off" if ev_kind[i] > 0 else "touch-down")
-        for i in range(n_events)
+        Event(float(te), int(wheel) + 1, "lift-off" if kind > 0 else "touch-down")
+        for te, wheel, kind in zip(out.event_t, out.event_wheel, out.event_kind, strict=True)
     )
-    sin_wt = np.sin(omega * t)
-    xr = np.column_stack((road.y01 * sin_wt, road.y02 * sin_wt))
-    airborne = np.column_stack(((rec_mode & 1) != 0, (rec_mode & 2) != 0))
-    return TimeResponse(t=t, q=rec_w[:, :4].copy(), q_dot=rec_w[:, 4:].copy(), xr=xr,
-                        airborne=airborne, events=events, event_states=ev_w[:n_events].copy(),
-                        n_steps=int(info[1]),
-                        vehicle=vehicle, road=road, initial=initial)
+    road_sc = flow.road
+    xr = np.outer(np.sin(omega * t), road_sc[:, 0]) + np.outer(np.cos(omega * t), road_sc[:, 1])
+    airborne = np.column_stack(((out.modes & 1) != 0, (out.modes & 2) != 0))
+    return TimeResponse(t=t, q=out.states[:, :4].copy(), q_dot=out.states[:, 4:].copy(), xr=xr,
+                        airborne=airborne, events=events, event_states=out.event_states.copy(),
+                        n_steps=out.n_steps, vehicle=vehicle, road=road, initial=label,
+                        road_phase=road_phase)
 
 
-@_single_threaded_blas
+def sweep_flow(vehicle: VehicleParams, y01: float, y02: float, omegas: NDArray[np.float64],
+               phases: tuple[float, float] = (0.0, 0.0), options: SolverOptions = DEFAULT_OPTIONS
+               ) -> tuple[ExactFlow, NDArray[np.int64]]:
+    """One exact flow for every frequency of a sweep, and the step level of each.
+
+    Steps are ``h_base / 2^level`` (:func:`halfcar.flow.dyadic_levels`), so
+    the sweep needs a handful of exponentials whatever its length.
+    """
+    rate = fastest_rate(mode_systems(vehicle, y01, y02))
+    steps, levels = dyadic_levels(rate, omegas, options.steps_per_period)
+    flow = build_flow(vehicle, y01, y02, steps, phases=phases, omega_max=float(np.max(omegas)))
+    return flow, levels
+
+
+@single_threaded_blas
 def steady_peaks(
     vehicle: VehicleParams,
     y01: float,
@@ -434,6 +397,7 @@ def steady_peaks(
     t_end: NDArray[np.float64],
     *,
     initial: str = "rest",
+    phase: float = 0.0,
     options: SolverOptions = DEFAULT_OPTIONS,
 ) -> PeakResponse:
     """Peak |q| and airborne fractions over [t_end/2, t_end] for many road frequencies.
@@ -452,6 +416,8 @@ def steady_peaks(
         duration per frequency [s].
     initial : {"rest", "steady"}
         see :func:`simulate`.
+    phase : float
+        lag of the right road behind the left [rad] (:attr:`Road.phase`).
     options : SolverOptions
 
     Raises
@@ -459,27 +425,24 @@ def steady_peaks(
     BudgetError
         if the whole sweep would exceed ``options.max_sweep_steps``.
     """
-    _check_initial(initial)
+    if initial not in ("rest", "steady"):
+        raise ValueError(f"`initial` must be 'rest' or 'steady', got {initial!r}")
     omegas = np.ascontiguousarray(omegas, dtype=float)
     t_end = np.ascontiguousarray(t_end, dtype=float)
-    systems = mode_systems(vehicle, y01, y02)
-    rate = fastest_rate(systems)
-    h_base = 2.0 * math.pi / (options.steps_per_period * rate)
-    # Steps are h_base / 2^level, so a sweep needs only a few exponentials.
-    levels = np.maximum(0, np.ceil(np.log2(np.maximum(omegas / rate, 1e-300)) - 1e-12)).astype(np.int64)
-    steps = h_base / 2.0 ** np.arange(levels.max() + 1)
-    hs = steps[levels]
+    flow, levels = sweep_flow(vehicle, y01, y02, omegas, (0.0, -phase), options)
+    hs = flow.steps[levels]
     total = float(np.sum(np.ceil(t_end / hs)))
     if total > options.max_sweep_steps:
         raise BudgetError(
             f"the sweep needs about {total:.3g} steps, over the budget of {options.max_sweep_steps}; "
             "use fewer `points`, a smaller `t_min` or fewer `periods`"
         )
-    flow = _flow(vehicle, systems, rate, y01, y02, h_base)
-    E, cE = _propagators(flow.systems, steps)
-    XR, XI = _harmonic(flow.systems, omegas)
     n = len(omegas)
-    w_init = XI[:, 0].copy() if initial == "steady" else np.zeros((n, 8))
+    if initial == "steady":
+        w_init = np.array([linear_steady_state(flow.systems, w) for w in omegas])
+    else:
+        w_init = np.zeros((n, 8))
+    modes = np.array([flow.mode_of(w, om) for w, om in zip(w_init, omegas, strict=True)], np.int64)
     # numba splits the prange into one contiguous block per thread: deal the
     # runs out round-robin by cost so that every block gets an equal share.
     kernel = _sweep_kernel()
@@ -489,9 +452,9 @@ def steady_peaks(
     peaks = np.zeros((n, 4))
     air = np.zeros((n, 2))
     info = np.zeros((n, 3), np.int64)
-    kernel(omegas, order, flow.systems.A, flow.systems.b_sin, flow.systems.b_const, E, cE,
-                   levels, hs, flow.nt, flow.apow, XR, XI, flow.y0, flow.x_T, w_init, t_end,
-                   options.max_events, peaks, air, info)
+    kernel(omegas, order, flow.systems.A, flow.forcing, flow.systems.b_const, flow.E, flow.cE,
+           levels, hs, flow.nt, flow.apow, flow.road, flow.x_T, w_init, modes, t_end,
+           options.max_events, peaks, air, info)
     if np.any(info[:, 0] == _kernels.STATUS_EVENT_BUDGET):
         bad = omegas[info[:, 0] == _kernels.STATUS_EVENT_BUDGET][0]
         raise BudgetError(f"more than {options.max_events} events at omega = {bad:g} rad/s: budget exceeded")

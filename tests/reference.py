@@ -67,8 +67,12 @@ def reference(v, y01, y02, omega, t_end, samples, y_init=None, method="DOP853",
         hop = np.sqrt((v.k + v.kt) / min(v.m1, v.m2))  # fastest rate, bounded from above
         max_step = min(MAX_STEP, 2 * np.pi / (64 * max(hop, omega)))
     t_eval = np.linspace(0.0, t_end, samples)
-    airborne = [False, False]
     state = np.zeros(8) if y_init is None else np.asarray(y_init, float)
+    # A start on an orbit starts in the mode its gaps say (eqs. 7-10 at t = 0).
+    _, x_T = rhs_factory(v, y01, y02, omega, (False, False))
+    airborne = [bool(state[2 + i] - x_T[i] > 0.0 or (state[2 + i] - x_T[i] == 0.0 and
+                                                      state[6 + i] - (y01, y02)[i] * omega > 0.0))
+                for i in range(2)]
     t0 = 0.0
     ts, ys, events = [], [], []
     while True:

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from reference import reference, rhs_factory
 
-from halfcar import TABLE1, BudgetError, Road, SolverOptions, VehicleParams, simulate
+from halfcar import TABLE1, BudgetError, Road, SolverOptions, VehicleParams, natural_frequencies, simulate
 from halfcar.solver import MAX_T_END
 
 CASES = {
@@ -158,11 +158,22 @@ def test_bad_simulate_arguments(kwargs, name):
         simulate(TABLE1, Road(), **kwargs)
 
 
-def test_undamped_resonance_is_refused():
-    """c = 0 and omega on a natural frequency: no bounded steady state -> a clear error."""
-    from halfcar import natural_frequencies
+def test_undamped_resonance_from_rest_is_exact():
+    """c = 0 and omega on a natural frequency: the response from rest grows without bound, exactly.
 
+    No harmonic particular solution exists there; the flow is summed without one.
+    """
+    v = VehicleParams(c=0.0)
+    w = float(natural_frequencies(v)[2])
+    ours = simulate(v, Road.equal(0.0005, w), 1.0, 201)
+    ref = reference(v, 0.0005, 0.0005, w, 1.0, 201)
+    assert ours.n_events == len(ref.events)
+    assert np.abs(ours.q - ref.y[:, :4]).max() <= 1e-12
+
+
+def test_steady_start_at_undamped_resonance_is_refused():
+    """There is no bounded steady state to start on: a clear error, not a huge number."""
     v = VehicleParams(c=0.0)
     w = float(natural_frequencies(v)[0])
     with pytest.raises(ValueError, match="undamped"):
-        simulate(v, Road.equal(0.001, w), 1.0, 11)
+        simulate(v, Road.equal(0.001, w), 1.0, 11, initial="steady")

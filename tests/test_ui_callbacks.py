@@ -71,7 +71,7 @@ def test_page_load_parses_the_query_into_controls_and_store():
     assert out["y02_disabled"] is True
     store = out["store"]
     assert store["error"] is None
-    assert store["road"] == {"y01": 0.1, "y02": 0.1, "omega": 20.0}
+    assert store["road"] == {"y01": 0.1, "y02": 0.1, "omega": 20.0, "phase": 0.0}
     assert store["vehicle"]["kR"] == 1000.0
     assert store["vehicle"]["b1"] + store["vehicle"]["b2"] == pytest.approx(halfcar.TRACK_WIDTH)
     assert out["search"] == "?kR=1000&y0=0.1&omega=20"  # canonical order
@@ -163,7 +163,7 @@ def test_unequal_road_keeps_its_own_right_amplitude():
     values = state.preset_controls("fig3")
     widgets = cb.to_widgets(values)
     out = cb.sync_state(ids.Y02, "", widgets, None)
-    assert out["store"]["road"] == {"y01": 0.01, "y02": 0.02, "omega": 8.0}
+    assert out["store"]["road"] == {"y01": 0.01, "y02": 0.02, "omega": 8.0, "phase": 0.0}
     assert out["y02_disabled"] is False
 
 

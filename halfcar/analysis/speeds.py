@@ -1,0 +1,178 @@
+"""Eq. 13: the vehicle speed at which a road of wavelength ``T`` excites ``omega``.
+
+Resonances of the body and the speeds that meet them (Fig. 8), and the
+speed bands in which a response ratio exceeds a threshold.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.optimize
+from numpy.typing import ArrayLike, NDArray
+
+from ..model import natural_frequencies
+from ..params import VehicleParams, check_real
+from .linear import OMEGA_BOX, as_omegas, linear_response
+
+__all__ = ["WAVELENGTHS", "Resonances", "SpeedBands", "exceedance_bands", "resonances", "speed_bands",
+           "vehicle_speed"]
+
+#: Road wavelengths of eq. 14 [m].
+WAVELENGTHS = (1.0, 2.0, 4.0, 6.0, 8.0, 16.0, 20.0)
+
+
+def vehicle_speed(omega: ArrayLike, wavelength: ArrayLike) -> NDArray[np.float64]:
+    """Eq. 13: speed ``v = 3.6 T omega / (2 pi)`` [km/h] at which wavelength ``T`` [m] excites ``omega``.
+
+    Broadcasts ``omega`` against ``wavelength``.
+    """
+    w = np.asarray(omega, dtype=float)
+    T = np.asarray(wavelength, dtype=float)
+    if not (np.all(np.isfinite(w)) and np.all(w > 0)):
+        raise ValueError("`omega` must be finite and > 0 [rad/s]")
+    if not (np.all(np.isfinite(T)) and np.all(T > 0)):
+        raise ValueError("`wavelength` must be finite and > 0 [m]")
+    return 3.6 * T * w / (2.0 * math.pi)
+
+
+@dataclass(frozen=True)
+class Resonances:
+    """Resonances of the body and the speeds that meet them (Fig. 8).
+
+    Attributes
+    ----------
+    natural : ndarray, shape (4,)
+        undamped natural frequencies, tyres on the road [rad/s].
+    body_peaks : ndarray, shape (r,)
+        frequencies of the local maxima of the linear body response ``|x/y0|`` [rad/s].
+    body_peak_ratio : ndarray, shape (r,)
+        ``|x/y0|`` at each of them [-].
+    wavelengths : ndarray, shape (w,)
+        road wavelengths [m].
+    speeds : ndarray, shape (r, w)
+        eq. 13 speed of each body peak on each wavelength [km/h].
+    """
+
+    natural: NDArray[np.float64]
+    body_peaks: NDArray[np.float64]
+    body_peak_ratio: NDArray[np.float64]
+    wavelengths: NDArray[np.float64]
+    speeds: NDArray[np.float64]
+
+
+def resonances(
+    vehicle: VehicleParams,
+    wavelengths: ArrayLike = WAVELENGTHS,
+    omega_max: float = 200.0,
+) -> Resonances:
+    """Body-response peaks (equal road under both wheels) and their speeds on each wavelength.
+
+    The peaks are bracketed on a fine grid and polished with a bounded
+    scalar maximisation of the exact ``|x/y0|``.
+    """
+    omega_max = check_real("omega_max", omega_max, OMEGA_BOX)
+    grid = np.geomspace(0.05, omega_max, 4000)
+    body = linear_response(vehicle, grid).amplitude[:, 0]
+    idx = np.flatnonzero((body[1:-1] > body[:-2]) & (body[1:-1] >= body[2:])) + 1
+    peaks, ratios = [], []
+    for i in idx:
+        res = scipy.optimize.minimize_scalar(
+            lambda w: -linear_response(vehicle, [w]).amplitude[0, 0],
+            bounds=(grid[i - 1], grid[i + 1]), method="bounded", options={"xatol": 1e-10},
+        )
+        peaks.append(res.x)
+        ratios.append(-res.fun)
+    T = np.atleast_1d(np.asarray(wavelengths, dtype=float))
+    body_peaks = np.array(peaks)
+    speeds = vehicle_speed(body_peaks[:, None], T[None, :]) if body_peaks.size else np.zeros((0, T.size))
+    return Resonances(natural=natural_frequencies(vehicle), body_peaks=body_peaks,
+                      body_peak_ratio=np.array(ratios), wavelengths=T, speeds=speeds)
+
+
+@dataclass(frozen=True)
+class SpeedBands:
+    """Frequency bands where a response ratio exceeds a threshold, and their speeds.
+
+    Attributes
+    ----------
+    threshold : float
+        the response ratio that must not be exceeded [-].
+    omega : ndarray, shape (k, 2)
+        [start, end] of each band [rad/s]; crossings interpolated linearly.
+    wavelengths : ndarray, shape (w,)
+        road wavelengths [m].
+    speeds : ndarray, shape (w, k, 2)
+        eq. 13 speed range of each band on each wavelength [km/h].
+    """
+
+    threshold: float
+    omega: NDArray[np.float64]
+    wavelengths: NDArray[np.float64]
+    speeds: NDArray[np.float64]
+
+    def rows(self) -> list[tuple[float, float, float]]:
+        """``(wavelength [m], v_from [km/h], v_to [km/h])`` for every band, by wavelength."""
+        return [(float(T), float(lo), float(hi))
+                for T, bands in zip(self.wavelengths, self.speeds, strict=True) for lo, hi in bands]
+
+
+def exceedance_bands(omega: NDArray[np.float64], values: NDArray[np.float64], threshold: float) -> NDArray:
+    """``[start, end]`` of every run of ``values > threshold`` on the grid ``omega``, shape (k, 2).
+
+    Band edges are interpolated linearly between grid points; a band touching
+    an end of the grid ends there.
+    """
+    above = values > threshold
+    bands = []
+    i, n = 0, len(omega)
+    while i < n:
+        if not above[i]:
+            i += 1
+            continue
+        j = i
+        while j + 1 < n and above[j + 1]:
+            j += 1
+        lo = omega[i]
+        if i > 0:
+            lo = np.interp(threshold, [values[i - 1], values[i]], [omega[i - 1], omega[i]])
+        hi = omega[j]
+        if j < n - 1:
+            hi = np.interp(threshold, [values[j + 1], values[j]], [omega[j + 1], omega[j]])
+        bands.append((lo, hi))
+        i = j + 1
+    return np.array(bands, dtype=float).reshape(-1, 2)
+
+
+def speed_bands(
+    omega: ArrayLike,
+    ratio: ArrayLike,
+    threshold: float,
+    wavelengths: ArrayLike = WAVELENGTHS,
+) -> SpeedBands:
+    """Bands of ``omega`` where ``ratio(omega) > threshold``, as speeds on each wavelength.
+
+    Parameters
+    ----------
+    omega : array_like, shape (n,)
+        increasing road frequencies [rad/s].
+    ratio : array_like, shape (n,)
+        a response ratio on that grid, e.g. ``|x| / y0`` [-].
+    threshold : float
+        the ratio not to exceed [-], > 0.
+    wavelengths : array_like
+        road wavelengths [m].
+    """
+    w = as_omegas(omega)
+    r = np.asarray(ratio, dtype=float)
+    if r.shape != w.shape or not np.all(np.isfinite(r)):
+        raise ValueError("`ratio` must be finite and have the shape of `omega`")
+    if np.any(np.diff(w) <= 0):
+        raise ValueError("`omega` must be strictly increasing")
+    threshold = check_real("threshold", threshold, (0.0, False, 1e6, True, "-"))
+    band_arr = exceedance_bands(w, r, threshold)
+    T = np.atleast_1d(np.asarray(wavelengths, dtype=float))
+    speeds = 3.6 * T[:, None, None] * band_arr[None] / (2.0 * math.pi)
+    return SpeedBands(threshold=threshold, omega=band_arr, wavelengths=T, speeds=speeds)
