@@ -8,9 +8,17 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = ROOT / "halfcar"
 # Each layer may import only layers to its left.
-ORDER = ["params", "model", "_kernels", "solver", "analysis", "studies", "tables", "cache",
+ORDER = ["params", "model", "_kernels", "flow", "solver", "analysis", "studies", "tables", "cache",
          "figures", "reproduce", "ui"]
-CORE = ["params", "model", "_kernels", "solver", "analysis", "studies", "tables", "cache", "__main__"]
+CORE = ["params", "model", "_kernels", "flow", "solver", "analysis", "studies", "tables", "cache", "__main__"]
+
+
+def _package(path):
+    """The package a module's relative imports start from: halfcar/ui/views/time.py -> halfcar.ui.views.
+
+    (For an ``__init__.py`` that is its own folder, the same rule.)
+    """
+    return list(path.relative_to(ROOT).parts[:-1])
 
 
 def _imports(path):
@@ -20,8 +28,10 @@ def _imports(path):
         if isinstance(node, ast.Import):
             found.update(alias.name for alias in node.names)
         elif isinstance(node, ast.ImportFrom):
-            if node.level:  # relative: .solver -> halfcar.solver
-                found.add("halfcar." + (node.module or ""))
+            if node.level:  # relative: ..solver in halfcar/figures/time.py -> halfcar.solver
+                package = _package(path)
+                base = package[: len(package) - (node.level - 1)]
+                found.add(".".join(base + ([node.module] if node.module else [])))
             else:
                 found.add(node.module or "")
     return found
@@ -32,13 +42,18 @@ def _layer(module):
     return name if name in ORDER else None
 
 
+def _files(name):
+    """The source files of layer ``name``: ``name.py``, or every module of the package ``name/``."""
+    module = PACKAGE / f"{name}.py"
+    return [module] if module.exists() else sorted((PACKAGE / name).rglob("*.py"))
+
+
 def test_core_modules_import_neither_plotly_nor_dash():
     for name in CORE:
-        path = PACKAGE / f"{name}.py"
-        if not path.exists():
-            continue
-        roots = {imp.split(".")[0] for imp in _imports(path)}
-        assert not roots & {"plotly", "dash"}, f"{name}.py imports {roots & {'plotly', 'dash'}}"
+        for path in _files(name):
+            roots = {imp.split(".")[0] for imp in _imports(path)}
+            rel = path.relative_to(PACKAGE).as_posix()
+            assert not roots & {"plotly", "dash"}, f"{rel} imports {roots & {'plotly', 'dash'}}"
 
 
 def test_importing_the_package_loads_no_plotly_or_dash():
@@ -53,9 +68,24 @@ def test_only_figures_imports_plotly_and_only_ui_imports_dash():
         roots = {imp.split(".")[0] for imp in _imports(path)}
         rel = path.relative_to(PACKAGE).as_posix()
         if "plotly" in roots:
-            assert rel == "figures.py", f"{rel} imports plotly"
+            assert rel.startswith("figures/"), f"{rel} imports plotly"
         if "dash" in roots:
             assert rel.startswith("ui/"), f"{rel} imports dash"
+
+
+def test_the_packages_are_where_the_checks_look():
+    """The figures are a package (a stray figures.py would be shadowed), and scanned."""
+    scanned = {p.relative_to(PACKAGE).as_posix() for p in PACKAGE.rglob("*.py")}
+    assert not (PACKAGE / "figures.py").exists()
+    assert {"figures/__init__.py", "figures/theme.py"} <= scanned
+    plotly_users = {rel for rel in scanned if "plotly" in {i.split(".")[0] for i in _imports(PACKAGE / rel)}}
+    assert any(rel.startswith("figures/") for rel in plotly_users)
+
+
+def test_relative_imports_are_resolved_from_their_package():
+    assert "halfcar.solver" in _imports(PACKAGE / "figures" / "time.py")
+    assert "halfcar.figures.theme" in _imports(PACKAGE / "figures" / "__init__.py")
+    assert "halfcar.ui.state" in _imports(PACKAGE / "ui" / "callbacks.py")
 
 
 def test_one_way_flow():

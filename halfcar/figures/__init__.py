@@ -1,0 +1,63 @@
+"""Plotly figures of the half-car results (the only package that imports plotly).
+
+Every builder takes result objects from :mod:`halfcar.solver` /
+:mod:`halfcar.analysis` / :mod:`halfcar.studies` and returns a ``go.Figure``;
+none computes physics.  What they do compute is presentation: ratios to the
+road amplitude for display, unit conversions (deg -> rad), and decimation of
+dense traces for the browser (min/max per bucket, so peaks survive).  Exports
+keep the full resolution; they never go through these figures.
+
+One module per view: :mod:`.time` (Figs. 2-4), :mod:`.phase` (Figs. 5-6),
+:mod:`.frequency` (Figs. 7, 9-12), :mod:`.speed` (Fig. 8), :mod:`.liftoff`
+(the lift-off map), :mod:`.studies` (Figs. 13-15, design studies).  They share
+:mod:`.theme` (sizes, colours, template, the final assembly), :mod:`.grid`
+(subplot grids), :mod:`.traces` (lines, shaded intervals, reference lines)
+and :mod:`.decimate`.  The builders are re-exported here:
+``figures.time_response_figure(resp)``.
+"""
+
+from __future__ import annotations
+
+from .decimate import MAX_POINTS, MAX_POINTS_3D, decimate_indices
+from .frequency import (
+    FREQ_OMEGA_SHAPES,
+    frequency_response_figure,
+    frequency_response_panel_figure,
+    linear_response_figure,
+)
+from .liftoff import LIFTOFF_MARKER_TRACES, liftoff_map_figure
+from .phase import phase_portrait_figure
+from .speed import resonance_speed_figure
+from .studies import (
+    STUDY_PARAMETERS,
+    amplitude_study_figure,
+    peak_roll_figure,
+    roll_study_figure,
+    roll_time_series_figure,
+)
+from .theme import NORMAL, PRESENTATION, Theme, message_figure
+from .time import time_response_figure
+
+__all__ = [
+    "FREQ_OMEGA_SHAPES",
+    "LIFTOFF_MARKER_TRACES",
+    "MAX_POINTS",
+    "MAX_POINTS_3D",
+    "NORMAL",
+    "PRESENTATION",
+    "STUDY_PARAMETERS",
+    "Theme",
+    "amplitude_study_figure",
+    "decimate_indices",
+    "frequency_response_figure",
+    "frequency_response_panel_figure",
+    "liftoff_map_figure",
+    "linear_response_figure",
+    "message_figure",
+    "peak_roll_figure",
+    "phase_portrait_figure",
+    "resonance_speed_figure",
+    "roll_study_figure",
+    "roll_time_series_figure",
+    "time_response_figure",
+]

@@ -1,0 +1,140 @@
+"""The lift-off map: the onset amplitude y0*(omega) per wheel, against frequency and against speed."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import plotly.graph_objects as go
+from numpy.typing import NDArray
+
+from ..analysis import OnsetResult
+from .grid import axis_key, axis_title, grid
+from .theme import COLORS, LIFT, NORMAL, Theme, figure
+from .traces import line
+
+__all__ = ["LIFTOFF_MARKER_TRACES", "liftoff_map_figure"]
+
+#: Indices of the current-point markers in the lift-off map's traces (for partial updates).
+LIFTOFF_MARKER_TRACES = (4, 9)
+
+
+def liftoff_map_figure(
+    onset: OnsetResult,
+    y0: float,
+    omega_now: float,
+    speeds: NDArray[np.float64],
+    speed_now: float,
+    wavelength: float,
+    theme: Theme = NORMAL,
+    y_range: tuple[float, float] = (1e-3, 1.0),
+) -> go.Figure:
+    """Lift-off map: onset amplitude ``y0*(omega)`` per wheel, and against speed on one wavelength.
+
+    Parameters
+    ----------
+    onset : OnsetResult
+    y0, omega_now : float
+        the current road amplitude [m] and frequency [rad/s], marked.
+    speeds : ndarray, shape (n,)
+        eq. 13 speed [km/h] of each ``onset.omega`` on ``wavelength``.
+    speed_now : float
+        speed of ``omega_now`` on ``wavelength`` [km/h].
+    wavelength : float
+        road wavelength [m].
+    y_range : (float, float)
+        displayed amplitude range [m] (log axis); curves are clipped to it.
+    """
+    g = grid(1, 2, hspace=0.1)
+    lay = g.layout
+    data: list[dict] = []
+    annotations: list[dict] = []
+    top = y_range[1]
+    floor = np.minimum(onset.y0_onset, top)
+    subtitles = (
+        "onset amplitude vs road frequency",
+        f"onset amplitude vs speed on a {wavelength:g} m wavelength",
+    )
+    for col, x, x_now, xlabel in (
+        (1, onset.omega, omega_now, "road frequency ω [rad/s]"),
+        (2, speeds, speed_now, "vehicle speed v [km/h]"),
+    ):
+        first = col == 1
+        xref, yref = g.xy[(1, col)]
+        data.append(line(x, floor, xref, yref, line={"width": 0}, showlegend=False, hoverinfo="skip"))
+        data.append(
+            line(
+                x,
+                np.full_like(floor, top),
+                xref,
+                yref,
+                line={"width": 0},
+                fill="tonexty",
+                fillcolor=LIFT,
+                name="a wheel leaves the road",
+                legendgroup="region",
+                showlegend=first,
+                hoverinfo="skip",
+            )
+        )
+        for wheel in (0, 1):
+            data.append(
+                line(
+                    x,
+                    np.minimum(onset.per_wheel[:, wheel], top),
+                    xref,
+                    yref,
+                    legendgroup=f"w{wheel}",
+                    showlegend=first,
+                    name=f"y0* {'left' if wheel == 0 else 'right'} wheel",
+                    line={
+                        "color": COLORS[wheel],
+                        "width": theme.line,
+                        "dash": "solid" if wheel == 0 else "dash",
+                    },
+                    hovertemplate="y0* = %{y:.4g} m<extra></extra>",
+                )
+            )
+        data.append(
+            {
+                "type": "scatter",
+                "mode": "markers",
+                "x": [float(x_now)],
+                "y": [float(y0)],
+                "xaxis": xref,
+                "yaxis": yref,
+                "name": "current (ω, y0)",
+                "legendgroup": "now",
+                "showlegend": first,
+                "marker": {"color": "black", "size": theme.marker + 5, "symbol": "x"},
+                "hovertemplate": f"{xlabel.split(' [')[0]} = %{{x:.3g}}<br>y0 = %{{y:.3g}} m<extra></extra>",
+            }
+        )
+        lay[axis_key(xref)]["title"] = axis_title(xlabel)
+        lay[axis_key(yref)].update(
+            title=axis_title("road amplitude y0 [m]"),
+            type="log",
+            range=[math.log10(y_range[0]), math.log10(y_range[1])],
+        )
+        x_dom, y_dom = g.domains[(1, col)]
+        annotations.append(
+            {
+                "text": f"<b>{subtitles[col - 1]}</b>",
+                "x": x_dom[0],
+                "y": y_dom[1],
+                "xref": "paper",
+                "yref": "paper",
+                "xanchor": "left",
+                "yanchor": "bottom",
+                "showarrow": False,
+            }
+        )
+    lay.update(
+        annotations=annotations,
+        hovermode="closest",
+        legend={"orientation": "h", "x": 1.0, "xanchor": "right", "y": 1.08, "yanchor": "bottom"},
+    )
+    title = (
+        "Lift-off map — linear steady state: above y0* a wheel leaves the road (from rest a little earlier)"
+    )
+    return figure(data, lay, title, theme, 460, top=95)
