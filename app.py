@@ -2,9 +2,11 @@
 
 ``server = app.server`` is the WSGI application (``gunicorn app:server``,
 settings in gunicorn.conf.py).  Callbacks are registered by importing
-:mod:`halfcar.ui.callbacks`.  Background jobs run through Dash's
-DiskcacheManager, or through its CeleryManager when ``HALFCAR_REDIS_URL``
-is set; ``celery_app`` is then the Celery application for the workers::
+:mod:`halfcar.ui.callbacks` (the state callback and, through the view
+registry, every view's own) and :mod:`halfcar.ui.studies`.  Background jobs
+run through Dash's DiskcacheManager, or through its CeleryManager when
+``HALFCAR_REDIS_URL`` is set; ``celery_app`` is then the Celery application
+for the workers::
 
     celery -A app:celery_app worker --concurrency 2
 """
@@ -15,7 +17,7 @@ import argparse
 
 import dash
 
-import halfcar.ui.callbacks  # (registers the callbacks)
+import halfcar.ui.callbacks  # (registers the state and view callbacks)
 import halfcar.ui.studies  # noqa: F401  (registers the design-study callbacks)
 from halfcar.ui.background import make_manager
 from halfcar.ui.health import register_health

@@ -2,11 +2,11 @@
    presentation mode) is not recomputed or redrawn until it comes into view.  Publishes
    {"visible": [...], "stale": [...]} to the store #visible-views (dash_clientside.set_props);
    "stale" are the visible views whose figure does not carry the token the page expects
-   (#view-tokens), i.e. the ones to draw now. */
+   (#view-tokens), i.e. the ones to draw now.  The views and their graphs are the registered
+   ones, read from #view-figures ({view: graph id}, written by the layout). */
 (function () {
-  var FIGS = {time: 'fig-time', phase: 'fig-phase', freq: 'fig-freq', speed: 'fig-speed',
-              liftoff: 'fig-liftoff'};
-  var VIEWS = Object.keys(FIGS);
+  var FIGS = null;
+  var VIEWS = [];
   var onScreen = {};
   var last = null;
   var t0 = performance.now();
@@ -31,7 +31,15 @@
     window.dash_clientside.set_props('visible-views', {data: {visible: visible, stale: stale}});
   }
 
+  function registered() {
+    var el = document.getElementById('view-figures');
+    try { return el && el.textContent ? JSON.parse(el.textContent) : null; } catch (e) { return null; }
+  }
+
   function start() {
+    FIGS = FIGS || registered();
+    if (!FIGS) { setTimeout(start, 50); return; }
+    VIEWS = Object.keys(FIGS);
     var els = VIEWS.map(function (v) { return document.getElementById(FIGS[v]); });
     // Start once the page load has drawn every view (the store is unset until then: all are drawn).
     var ready = window.dash_clientside && window.dash_clientside.set_props &&

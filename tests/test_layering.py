@@ -74,18 +74,25 @@ def test_only_figures_imports_plotly_and_only_ui_imports_dash():
 
 
 def test_the_packages_are_where_the_checks_look():
-    """The figures are a package (a stray figures.py would be shadowed), and scanned."""
+    """The figures and the views are packages (a stray figures.py would be shadowed), and scanned."""
     scanned = {p.relative_to(PACKAGE).as_posix() for p in PACKAGE.rglob("*.py")}
     assert not (PACKAGE / "figures.py").exists()
-    assert {"figures/__init__.py", "figures/theme.py"} <= scanned
+    assert {"figures/__init__.py", "figures/theme.py", "ui/views/__init__.py", "ui/views/base.py"} <= scanned
     plotly_users = {rel for rel in scanned if "plotly" in {i.split(".")[0] for i in _imports(PACKAGE / rel)}}
     assert any(rel.startswith("figures/") for rel in plotly_users)
+
+
+def test_views_do_not_import_the_page():
+    """Inside ui: state -> views -> layout -> callbacks; a view never imports the page built from it."""
+    page = {"halfcar.ui.layout", "halfcar.ui.callbacks", "halfcar.ui.studies"}
+    for path in (PACKAGE / "ui" / "views").glob("*.py"):
+        assert not _imports(path) & page, f"ui/views/{path.name} imports {_imports(path) & page}"
 
 
 def test_relative_imports_are_resolved_from_their_package():
     assert "halfcar.solver" in _imports(PACKAGE / "figures" / "time.py")
     assert "halfcar.figures.theme" in _imports(PACKAGE / "figures" / "__init__.py")
-    assert "halfcar.ui.state" in _imports(PACKAGE / "ui" / "callbacks.py")
+    assert "halfcar.ui.state" in _imports(PACKAGE / "ui" / "views" / "base.py")
 
 
 def test_one_way_flow():

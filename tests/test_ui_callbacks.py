@@ -1,4 +1,4 @@
-"""Dashboard callbacks as plain functions (no browser): state, views, invalid input, export."""
+"""Dashboard callbacks and views as plain functions (no browser): state, views, invalid input, export."""
 
 from __future__ import annotations
 
@@ -14,7 +14,12 @@ import halfcar
 from halfcar import figures
 from halfcar.cache import ResultCache
 from halfcar.ui import callbacks as cb
-from halfcar.ui import compute, ids, state
+from halfcar.ui import compute, ids, state, views
+from halfcar.ui.views.freq import freq_view, sweep_csv
+from halfcar.ui.views.liftoff import liftoff_view
+from halfcar.ui.views.phase import phase_view
+from halfcar.ui.views.speed import speed_view
+from halfcar.ui.views.time import time_csv, time_view
 
 TIME_COLUMNS = ["t", "x", "phi", "x1", "x2", "x_dot", "phi_dot", "x1_dot", "x2_dot", "xr1", "xr2", "I1", "I2"]
 SWEEP_COLUMNS = [
@@ -188,22 +193,22 @@ def test_invalid_input_gives_a_message_in_status_and_every_view(key, value, matc
     store = out["store"]
     assert store["error"] is not None and re.search(re.escape(match), store["error"])
     assert "Invalid input" in _text(out["message"])
-    fig, status = cb.time_view(_sub(store, "time"))
+    fig, status = time_view(_sub(store, "time"))
     assert "Invalid input" in fig.layout.annotations[0].text and status == []
-    assert "Invalid input" in cb.phase_view(_sub(store, "time")).layout.annotations[0].text
-    fig, status = cb.freq_view(_sub(store, "sweep"), _sub(store, "point"))
+    assert "Invalid input" in phase_view(_sub(store, "time")).layout.annotations[0].text
+    fig, status = freq_view(_sub(store, "sweep"), _sub(store, "point"))
     assert "Invalid input" in fig.layout.annotations[0].text
-    fig, _table = cb.speed_view(_sub(store, "vehicle"), 1.2)
+    fig, _table = speed_view(_sub(store, "vehicle"), 1.2)
     assert "Invalid input" in fig.layout.annotations[0].text
     assert (
         "Invalid input"
-        in cb.liftoff_view(_sub(store, "vehicle"), _sub(store, "point"), 8.0).layout.annotations[0].text
+        in liftoff_view(_sub(store, "vehicle"), _sub(store, "point"), 8.0).layout.annotations[0].text
     )
-    assert cb.time_csv(store) is None and cb.sweep_csv(store) is None
+    assert time_csv(store) is None and sweep_csv(store) is None
 
 
 def test_a_store_not_yet_written_shows_a_waiting_message():
-    fig, _ = cb.time_view(_sub(None, "time"))
+    fig, _ = time_view(_sub(None, "time"))
     assert "Waiting" in fig.layout.annotations[0].text
 
 
@@ -220,58 +225,58 @@ def test_time_view_reports_lift_off_for_fig4_inputs():
     # Fig. 4: y0 = 0.1 m is far above the static compression x_T ~ 0.013 m, both wheels fly
     store = _store("?y0=0.1&omega=20")
     assert store["y0"] > max(halfcar.TABLE1.static_compressions)
-    fig, status = cb.time_view(_sub(store, "time"))
+    fig, status = time_view(_sub(store, "time"))
     left, right = _lift_offs(status)
     assert left > 0 and right > 0
     assert "airborne: left" in _text(status)
     assert re.search(r"cache (hit|miss)", _text(status))
-    assert fig.layout.meta["token"] == state.view_tokens(state.split(store))["time"]
+    assert fig.layout.meta["token"] == views.view_tokens(state.split(store))["time"]
     assert any("airborne" in (tr.name or "") for tr in fig.data)
 
 
 def test_time_view_reports_no_lift_off_for_fig2_inputs():
     store = _store("?y0=0.01&omega=8")
-    _fig, status = cb.time_view(_sub(store, "time"))
+    _fig, status = time_view(_sub(store, "time"))
     assert _lift_offs(status) == (0, 0)
     assert "stay on the road" in _text(status)
 
 
 def test_second_identical_request_is_a_cache_hit():
     store = _store("?y0=0.07&omega=17")
-    _, first = cb.time_view(_sub(store, "time"))
-    _, second = cb.time_view(_sub(store, "time"))
+    _, first = time_view(_sub(store, "time"))
+    _, second = time_view(_sub(store, "time"))
     assert "cache miss" in _text(first) and "cache hit" in _text(second)
-    _, s1 = cb.freq_view(_sub(store, "sweep"), _sub(store, "point"))
-    _, s2 = cb.freq_view(_sub(store, "sweep"), _sub(store, "point"))
+    _, s1 = freq_view(_sub(store, "sweep"), _sub(store, "point"))
+    _, s2 = freq_view(_sub(store, "sweep"), _sub(store, "point"))
     assert "cache miss" in _text(s1) and "cache hit" in _text(s2)
 
 
 def test_phase_view_switches_between_fig5_and_fig6():
     store = _store("?y0=0.1&omega=30")
-    wheels = cb.phase_view(_sub(store, "time"), "wheels")
-    body = cb.phase_view(_sub(store, "time"), "body")
+    wheels = phase_view(_sub(store, "time"), "wheels")
+    body = phase_view(_sub(store, "time"), "body")
     assert "Fig. 5" in wheels.layout.title.text and "Fig. 6" in body.layout.title.text
     assert "x1 [m]" == wheels.layout.xaxis.title.text and "φ [rad]" == body.layout.xaxis2.title.text
-    assert "Fig. 5" in cb.phase_view(_sub(store, "time"), "nonsense").layout.title.text
+    assert "Fig. 5" in phase_view(_sub(store, "time"), "nonsense").layout.title.text
 
 
 def test_freq_view_marks_the_separation_point_of_the_sweep():
     store = _store("?y0=0.1&omega=20")
-    fig, status = cb.freq_view(_sub(store, "sweep"), _sub(store, "point"))
+    fig, status = freq_view(_sub(store, "sweep"), _sub(store, "point"))
     sw = compute.sweep(state.vehicle_of(store), store["road"]["y01"], store["road"]["y02"]).result
     S = sw.separation_omega
     assert S is not None and f"ω = {S:.1f} rad/s" in _text(status)
     assert any(s.type == "line" and s.x0 == pytest.approx(S) for s in fig.layout.shapes)
     assert any(s.type == "line" and s.x0 == 20.0 for s in fig.layout.shapes)  # current omega
     # at y0 = 0.01 m the wheels stay down well past Fig. 2's 8 rad/s
-    _, low = cb.freq_view(_sub(_store("?y0=0.01"), "sweep"), _sub(_store("?y0=0.01"), "point"))
+    _, low = freq_view(_sub(_store("?y0=0.01"), "sweep"), _sub(_store("?y0=0.01"), "point"))
     m = re.search(r"S: ω = ([\d.]+)", _text(low))
     assert m is None or float(m.group(1)) > 8.0
 
 
 def test_speed_view_table_gives_eq13_speeds_per_wavelength():
     store = _store("")
-    _fig, children = cb.speed_view(_sub(store, "vehicle"), 1.2)
+    _fig, children = speed_view(_sub(store, "vehicle"), 1.2)
     table = next(c for c in children if isinstance(c, html.Table))
     rows = table.children[1].children
     assert len(rows) == len(halfcar.WAVELENGTHS)
@@ -286,13 +291,13 @@ def test_speed_view_table_gives_eq13_speeds_per_wavelength():
 
 
 def test_speed_view_falls_back_on_a_bad_threshold():
-    _fig, children = cb.speed_view(_sub(_store(""), "vehicle"), -3)
+    _fig, children = speed_view(_sub(_store(""), "vehicle"), -3)
     assert "must be a number > 0" in _text(children)
 
 
 def test_liftoff_view_marks_the_current_point():
     store = _store("?y0=0.05&omega=25")
-    fig = cb.liftoff_view(_sub(store, "vehicle"), _sub(store, "point"), 16.0)
+    fig = liftoff_view(_sub(store, "vehicle"), _sub(store, "point"), 16.0)
     marks = [tr for tr in fig.data if tr.name == "current (ω, y0)"]
     assert float(marks[0].x[0]) == 25.0 and float(marks[0].y[0]) == 0.05
     assert float(marks[1].x[0]) == pytest.approx(3.6 * 16 * 25 / (2 * math.pi))
@@ -300,8 +305,8 @@ def test_liftoff_view_marks_the_current_point():
 
 def test_presentation_mode_enlarges_figures_and_shows_one_view():
     store = _store("")
-    small, _ = cb.time_view(_sub(store, "time"), [])
-    big, _ = cb.time_view(_sub(store, "time"), ["on"])
+    small, _ = time_view(_sub(store, "time"), [])
+    big, _ = time_view(_sub(store, "time"), ["on"])
     assert big.layout.font.size > small.layout.font.size
     root, cards = cb.layout_mode(["on"], "freq", list(ids.VIEWS))
     assert root == "app present"
@@ -321,7 +326,7 @@ def _csv(download: dict) -> tuple[list[str], np.ndarray]:
 
 def test_time_csv_has_the_cli_columns_at_full_resolution():
     store = _store("?y0=0.1&omega=20")
-    header, data = _csv(cb.time_csv(store))
+    header, data = _csv(time_csv(store))
     assert header == TIME_COLUMNS
     resp = compute.time_response(state.vehicle_of(store), state.road_of(store), store["t_end"]).result
     assert data.shape == (len(resp.t), len(TIME_COLUMNS))  # not decimated
@@ -331,7 +336,7 @@ def test_time_csv_has_the_cli_columns_at_full_resolution():
 
 def test_sweep_csv_has_the_cli_columns():
     store = _store("?y0=0.1")
-    download = cb.sweep_csv(store)
+    download = sweep_csv(store)
     header, data = _csv(download)
     assert header == SWEEP_COLUMNS
     assert data.shape == (compute.OMEGA_POINTS, len(SWEEP_COLUMNS))
@@ -358,9 +363,9 @@ def test_moving_omega_rewrites_only_the_time_and_point_substores():
 def test_point_only_updates_are_patches_that_move_the_markers():
     store = _store("?y0=0.05&omega=25")
     sweep, point, vehicle = _sub(store, "sweep"), _sub(store, "point"), _sub(store, "vehicle")
-    full, _ = cb.freq_view(sweep, point)
+    full, _ = freq_view(sweep, point)
     moved = state.split(_store("?y0=0.05&omega=30"))["point"]
-    patch, status = cb.freq_view(sweep, moved, point_only=True)
+    patch, status = freq_view(sweep, moved, point_only=True)
     assert status is no_update
     ops = patch.to_plotly_json()["operations"]
     targets = {tuple(op["location"]): op["params"]["value"] for op in ops}
@@ -368,10 +373,10 @@ def test_point_only_updates_are_patches_that_move_the_markers():
         assert full.layout.shapes[i].x0 == 25.0  # the current-omega lines come first
         assert targets[("layout", "shapes", i, "x0")] == 30.0
     assert targets[("layout", "meta")]["token"] == f"{sweep['token']}:{moved['token']}"
-    full_map = cb.liftoff_view(vehicle, point, 8.0)
+    full_map = liftoff_view(vehicle, point, 8.0)
     for i in figures.LIFTOFF_MARKER_TRACES:
         assert full_map.data[i].name == "current (ω, y0)"
-    patch = cb.liftoff_view(vehicle, moved, 8.0, point_only=True)
+    patch = liftoff_view(vehicle, moved, 8.0, point_only=True)
     targets = {tuple(op["location"]): op["params"]["value"] for op in patch.to_plotly_json()["operations"]}
     assert targets[("data", figures.LIFTOFF_MARKER_TRACES[0], "x")] == [30.0]
     assert targets[("data", figures.LIFTOFF_MARKER_TRACES[1], "x")] == [

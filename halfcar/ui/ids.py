@@ -50,12 +50,24 @@ MORE_DETAILS = "more-details"
 ROOT = "root"
 
 # --- views -----------------------------------------------------------------------
+#: The registry of the views, in display order: the keys are the card indices, the values of
+#: the presentation-mode selector and of the URL's ``view=``; each names its module
+#: ``halfcar/ui/views/<key>.py``.  Adding a view is adding its key here (and its modules).
+VIEWS = ("time", "phase", "freq", "speed", "liftoff")
+
+
+def figure_id(view: str) -> str:
+    """The id of a view's graph: ``fig-<view>``."""
+    return f"fig-{view}"
+
+
 FIG_TIME = "fig-time"
 FIG_PHASE = "fig-phase"
 FIG_FREQ = "fig-freq"
 FIG_SPEED = "fig-speed"
 FIG_LIFTOFF = "fig-liftoff"
-FIGURES = (FIG_TIME, FIG_PHASE, FIG_FREQ, FIG_SPEED, FIG_LIFTOFF)
+FIGURES = tuple(figure_id(v) for v in VIEWS)
+VIEW_FIGURES = "view-figures"  # hidden: JSON {view: graph id} of the views, for assets/visibility.js
 BANDS_TABLE = "bands-table"
 CARD = "card"  # pattern-matching id type of the view cards: {"type": CARD, "index": view}
 
@@ -68,9 +80,6 @@ DOWNLOAD_TIME_BTN = "download-time-btn"
 DOWNLOAD_SWEEP_BTN = "download-sweep-btn"
 DOWNLOAD_TIME = "download-time"
 DOWNLOAD_SWEEP = "download-sweep"
-
-#: View keys (presentation mode selector values and card indices).
-VIEWS = ("time", "phase", "freq", "speed", "liftoff")
 
 # --- design studies panel (halfcar/ui/studies.py) ------------------------------------
 STUDY_PANEL = "study-panel"

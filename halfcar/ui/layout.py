@@ -1,28 +1,20 @@
-"""The dashboard's component tree: controls on the left, views on the right."""
+"""The dashboard's component tree: controls on the left, views on the right.
+
+The view cards come from the registered views (:mod:`.views`), the "Design
+studies" card from :mod:`.studies`.
+"""
 
 from __future__ import annotations
 
+import json
 from collections.abc import Sequence
 
 from dash import dcc, html
 
-from .. import WAVELENGTHS
 from . import ids
 from .state import DEFAULTS, MORE_SPECS, PRESETS, SLIDER_SPECS, Control
-
-GRAPH_CONFIG = {
-    "displaylogo": False,
-    "toImageButtonOptions": {"format": "png", "scale": 2},
-    "modeBarButtonsToRemove": ["lasso2d", "select2d"],
-}
-
-_VIEW_LABELS = {
-    "time": "Time response",
-    "phase": "Phase portraits",
-    "freq": "Frequency response",
-    "speed": "Resonance speed",
-    "liftoff": "Lift-off map",
-}
+from .studies import studies_panel
+from .views import VIEWS, figure_ids
 
 
 def _marks(spec: Control) -> dict:
@@ -139,41 +131,15 @@ def controls_panel() -> html.Aside:
     )
 
 
-def _card(view: str, tools: Sequence, graph_id: str, extra: Sequence = ()) -> html.Section:
-    return html.Section(
-        id={"type": ids.CARD, "index": view},
-        className="card",
-        children=[
-            html.Div(
-                className="card-head",
-                children=[html.H2(_VIEW_LABELS[view]), html.Div(tools, className="tools")],
-            ),
-            dcc.Graph(
-                id=graph_id,
-                config={
-                    **GRAPH_CONFIG,
-                    "toImageButtonOptions": {
-                        **GRAPH_CONFIG["toImageButtonOptions"],
-                        "filename": f"halfcar-{view}",
-                    },
-                },
-                className="graph",
-            ),
-            *extra,
-        ],
-    )
-
-
 def views_panel() -> html.Main:
-    """Right panel: status line, presentation view selector, the view cards."""
+    """Right panel: status line, presentation view selector, the view cards, the design studies."""
     status = html.Div(
         id=ids.STATUS,
         className="status",
         role="status",
         children=[
             html.Div(id=ids.STATUS_PARAMS, className="status-params"),
-            html.Div(id=ids.STATUS_TIME, className="status-time"),
-            html.Div(id=ids.STATUS_SWEEP, className="status-sweep"),
+            *[html.Div(id=v.status, className=v.status) for v in VIEWS if v.status],
         ],
     )
     selector = dcc.RadioItems(
@@ -181,84 +147,9 @@ def views_panel() -> html.Main:
         value=DEFAULTS[ids.VIEW],
         inline=True,
         className="view-selector",
-        options=[{"label": v, "value": k} for k, v in _VIEW_LABELS.items()],
+        options=[{"label": v.label, "value": v.key} for v in VIEWS],
     )
-    cards = [
-        _card(
-            "time",
-            [
-                html.Button(
-                    "Download time response (CSV)", id=ids.DOWNLOAD_TIME_BTN, n_clicks=0, className="download"
-                )
-            ],
-            ids.FIG_TIME,
-        ),
-        _card(
-            "phase",
-            [
-                dcc.RadioItems(
-                    id=ids.PHASE_PAIR,
-                    value=DEFAULTS[ids.PHASE_PAIR],
-                    inline=True,
-                    options=[
-                        {"label": " wheels x1, x2 (Fig. 5)", "value": "wheels"},
-                        {"label": " body x, roll φ (Fig. 6)", "value": "body"},
-                    ],
-                )
-            ],
-            ids.FIG_PHASE,
-        ),
-        _card(
-            "freq",
-            [
-                html.Button(
-                    "Download sweep (CSV)", id=ids.DOWNLOAD_SWEEP_BTN, n_clicks=0, className="download"
-                )
-            ],
-            ids.FIG_FREQ,
-        ),
-        _card(
-            "speed",
-            [
-                html.Label(
-                    [
-                        "avoid x/y0 above ",
-                        dcc.Input(
-                            id=ids.THRESHOLD,
-                            type="number",
-                            value=DEFAULTS[ids.THRESHOLD],
-                            min=0.01,
-                            step=0.05,
-                            debounce=True,
-                            className="number-input short",
-                        ),
-                    ]
-                )
-            ],
-            ids.FIG_SPEED,
-            extra=[html.Div(id=ids.BANDS_TABLE, className="bands")],
-        ),
-        _card(
-            "liftoff",
-            [
-                html.Label(
-                    [
-                        "speed axis for wavelength T ",
-                        dcc.Dropdown(
-                            id=ids.WAVELENGTH,
-                            value=DEFAULTS[ids.WAVELENGTH],
-                            clearable=False,
-                            options=[{"label": f"{w:g} m", "value": w} for w in WAVELENGTHS],
-                            className="dropdown",
-                        ),
-                    ]
-                )
-            ],
-            ids.FIG_LIFTOFF,
-        ),
-    ]
-    from .studies import studies_panel  # the "Design studies" card, below the views
-
+    cards = [v.card() for v in VIEWS]
     return html.Main(className="views", children=[status, selector, *cards, studies_panel()])
 
 
@@ -288,32 +179,9 @@ def build_layout() -> html.Div:
             dcc.Store(id=ids.STORE),
             *[dcc.Store(id=i) for i in (ids.STORE_TIME, ids.STORE_SWEEP, ids.STORE_VEHICLE, ids.STORE_POINT)],
             html.Div(id=ids.VIEW_TOKENS, hidden=True),
+            html.Div(json.dumps(figure_ids()), id=ids.VIEW_FIGURES, hidden=True),
             dcc.Store(id=ids.VISIBLE),
-            dcc.Download(id=ids.DOWNLOAD_TIME),
-            dcc.Download(id=ids.DOWNLOAD_SWEEP),
             header,
             html.Div(className="body", children=[controls_panel(), views_panel()]),
         ],
     )
-
-
-def bands_table(rows: Sequence[tuple[float, Sequence[float], str]], peaks: Sequence[float]) -> html.Table:
-    """The speed-band table: per wavelength, the speed at each resonance and the bands to avoid.
-
-    Parameters
-    ----------
-    rows : sequence of (wavelength [m], speeds at each resonance [km/h], bands text)
-    peaks : the resonance frequencies [rad/s], for the column heads
-    """
-    head = html.Tr(
-        [
-            html.Th("T [m]"),
-            *[html.Th(f"v at ω0{k + 1} = {w:.2f} rad/s [km/h]") for k, w in enumerate(peaks)],
-            html.Th("speeds to avoid [km/h]"),
-        ]
-    )
-    body = [
-        html.Tr([html.Td(f"{T:g}"), *[html.Td(f"{v:.1f}") for v in speeds], html.Td(text)])
-        for T, speeds, text in rows
-    ]
-    return html.Table(className="bands-table", children=[html.Thead(head), html.Tbody(body)])

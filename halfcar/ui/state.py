@@ -21,6 +21,11 @@ from ..params import FIELD_LIMITS, TRACK_WIDTH, check_real
 from . import ids
 
 
+def checked(value: Any) -> bool:
+    """A checklist value (the list of ticked values) or a bool, as a bool."""
+    return bool(value) if not isinstance(value, list | tuple) else "on" in value
+
+
 @dataclass(frozen=True)
 class Control:
     """One numeric control: id (= URL key), label, unit, UI range and default."""
@@ -391,18 +396,6 @@ def split(store: dict[str, Any]) -> dict[str, dict[str, Any]]:
         d["token"] = token(d)
         d["error"] = None
     return subs
-
-
-def view_tokens(subs: dict[str, dict[str, Any]]) -> dict[str, str]:
-    """The token each view's figure carries (``layout.meta.token``) once it shows ``subs``."""
-    t = {k: subs[k]["token"] for k in SUBSTORES}
-    return {
-        "time": t["time"],
-        "phase": t["time"],
-        "freq": f"{t['sweep']}:{t['point']}",
-        "speed": t["vehicle"],
-        "liftoff": f"{t['vehicle']}:{t['point']}",
-    }
 
 
 def vehicle_of(store: dict[str, Any]) -> VehicleParams:

@@ -1,0 +1,226 @@
+"""What every view is made of: its registry entry (:class:`View`), its card, the steps of drawing it.
+
+A view function reads the sub-stores it shows (validated again: they come
+from the browser, :func:`.state.restore`), computes through the cache
+(:mod:`..compute`) and returns a figure stamped with the token of its inputs
+(:func:`tag`), or a message figure carrying the token the page expects
+(:func:`message_for`), so that the page can tell an up-to-date view from a
+stale one.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+from dash import ctx, dcc, html
+
+from ...figures.theme import NORMAL, PRESENTATION, Figure, Theme, message_figure
+from .. import ids
+from ..state import Restored, StoreError, checked, restore, visibility
+
+__all__ = [
+    "DASH",
+    "GRAPH_CONFIG",
+    "VISIBLE_PROP",
+    "Change",
+    "View",
+    "cache_text",
+    "draws",
+    "export_name",
+    "message_for",
+    "ms",
+    "restore_all",
+    "status_error",
+    "tag",
+    "theme_of",
+    "token_of",
+]
+
+DASH = "\u2013"
+#: Plotly's toolbar on every view (PNG export at twice the resolution, no lasso).
+GRAPH_CONFIG = {
+    "displaylogo": False,
+    "toImageButtonOptions": {"format": "png", "scale": 2},
+    "modeBarButtonsToRemove": ["lasso2d", "select2d"],
+}
+
+
+@dataclass(frozen=True)
+class Change:
+    """What the state callback tells the views when the parameters changed (one round trip).
+
+    Parameters
+    ----------
+    values : dict
+        the control values by control id.
+    subs : dict
+        the sub-stores by dependency (:func:`.state.split`).
+    changed : frozenset of str
+        the sub-stores that changed.
+    draw : dict
+        per view key, whether the view is to be drawn (on screen, :class:`.state.Visibility`).
+    fresh : dict
+        per view key, whether it is drawn and was up to date before (so a patch will do).
+    """
+
+    values: dict[str, Any]
+    subs: dict[str, dict]
+    changed: frozenset[str]
+    draw: dict[str, bool]
+    fresh: dict[str, bool]
+
+    @property
+    def present(self) -> Any:
+        """The presentation-mode control's value."""
+        return self.values.get(ids.PRESENT)
+
+
+def _nothing() -> list:
+    return []
+
+
+@dataclass(frozen=True)
+class View:
+    """One view of the dashboard: what the layout and the state callback need to know of it.
+
+    Parameters
+    ----------
+    key : str
+        its key in :data:`.ids.VIEWS` (the name of its module).
+    label : str
+        the title of its card and its label in the presentation-mode selector.
+    stores : tuple of str
+        the sub-stores it shows; its figure's token is their tokens joined by ":".
+    outputs : dict
+        ``{name: (component id, property)}`` it writes in the state callback's answer.
+    update : callable
+        ``update(change: Change) -> {name: value}``: its part of that answer, the
+        outputs to write now (the others are left as they are).
+    tools : callable, optional
+        the widgets in its card's head (controls, download button).
+    extra : callable, optional
+        components below its graph (a table, a ``dcc.Download``).
+    status : str, optional
+        the id of its part of the status line, if it has one.
+    """
+
+    key: str
+    label: str
+    stores: tuple[str, ...]
+    outputs: dict[str, tuple[str, str]]
+    update: Callable[[Change], dict[str, Any]]
+    tools: Callable[[], list] = _nothing
+    extra: Callable[[], list] = _nothing
+    status: str | None = None
+
+    @property
+    def figure_id(self) -> str:
+        """The id of its graph."""
+        return ids.figure_id(self.key)
+
+    def token(self, subs: dict[str, dict[str, Any]]) -> str:
+        """The token its figure carries (``layout.meta.token``) once it shows ``subs``."""
+        return ":".join(subs[s]["token"] for s in self.stores)
+
+    def card(self) -> html.Section:
+        """Its card: head with the label and the tools, the graph, the extra components."""
+        return html.Section(
+            id={"type": ids.CARD, "index": self.key},
+            className="card",
+            children=[
+                html.Div(
+                    className="card-head",
+                    children=[html.H2(self.label), html.Div(self.tools(), className="tools")],
+                ),
+                dcc.Graph(
+                    id=self.figure_id,
+                    config={
+                        **GRAPH_CONFIG,
+                        "toImageButtonOptions": {
+                            **GRAPH_CONFIG["toImageButtonOptions"],
+                            "filename": f"halfcar-{self.key}",
+                        },
+                    },
+                    className="graph",
+                ),
+                *self.extra(),
+            ],
+        )
+
+
+# --- drawing a view ----------------------------------------------------------------------------
+
+
+def theme_of(present: Any) -> Theme:
+    """The figure theme of the presentation-mode control's value."""
+    return PRESENTATION if checked(present) else NORMAL
+
+
+def restore_all(*pairs: tuple[Any, str]) -> list[Restored]:
+    """The stores a view reads, validated (:func:`.state.restore`); raises StoreError."""
+    return [restore(sub, kind) for sub, kind in pairs]
+
+
+def tag(fig: Figure, token: str) -> Figure:
+    """Stamp the figure with the token of the inputs it shows (tests and the benchmark wait for it)."""
+    fig.layout.meta = {"token": token}
+    return fig
+
+
+def token_of(*stores: Restored) -> str:
+    """The token of a figure showing ``stores``."""
+    return ":".join(r.token for r in stores)
+
+
+def _refused(exc: StoreError, pairs: tuple[tuple[Any, str], ...]) -> str:
+    """The token a view carries while it shows a message: what :meth:`View.token` expects."""
+    toks = []
+    for sub, kind in pairs:
+        try:
+            toks.append(restore(sub, kind).token)
+        except StoreError as e:
+            toks.append(e.token)
+    return ":".join(toks)
+
+
+def message_for(exc: StoreError, pairs: tuple[tuple[Any, str], ...], title: str, theme: Theme) -> Figure:
+    """The message figure of a store that cannot be shown, with the token the page expects."""
+    return tag(message_figure(str(exc), title, theme), _refused(exc, pairs))
+
+
+def status_error(exc: StoreError) -> list:
+    """The status-line part of a refused store: a malformed (forged) one is named there."""
+    return [html.Span(str(exc), className="error")] if exc.invalid and exc.token == "malformed" else []
+
+
+def ms(seconds: float) -> str:
+    """A compute time for the status line: ``12.3 ms`` or ``1.25 s``."""
+    return f"{1e3 * seconds:.1f} ms" if seconds < 1 else f"{seconds:.2f} s"
+
+
+def cache_text(hit: bool) -> str:
+    """Whether the result came from the cache, for the status line."""
+    return "cache hit" if hit else "cache miss, computed"
+
+
+#: The visibility store as a triggered prop id (assets/visibility.js writes it).
+VISIBLE_PROP = f"{ids.VISIBLE}.data"
+
+
+def draws(visible: Any, *views: str) -> list[bool]:
+    """Per view, whether to draw it now: views off screen wait until they come into view.
+
+    When only the visibility fired, only the views that came into view out of
+    date are drawn (in full: a view drawn after a pause never gets a patch).
+    """
+    vis = visibility(visible)
+    only = set(ctx.triggered_prop_ids) == {VISIBLE_PROP}
+    return [vis.draws(v, only) for v in views]
+
+
+def export_name(r: Restored) -> str:
+    """The part of a CSV file name that says which inputs it holds."""
+    road = r.road
+    return f"y01-{road.y01:g}_y02-{road.y02:g}_omega-{road.omega:g}_{r.token}"

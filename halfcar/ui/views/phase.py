@@ -1,0 +1,67 @@
+"""The phase-portrait view (Figs. 5-6): its card with the pair selector, and its figure.
+
+The figure is redrawn by :func:`.time.on_time`, in the same request as the
+time response: both show the same simulation (the ``time`` sub-store).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from dash import dcc
+
+from ...figures.phase import phase_portrait_figure
+from ...figures.theme import message_figure
+from .. import compute, ids
+from ..state import DEFAULTS, PHASE_PAIRS, StoreError
+from .base import Change, View, message_for, restore_all, tag, theme_of, token_of
+
+__all__ = ["VIEW", "phase_view"]
+
+
+def phase_view(sub: dict | None, pair: str = "wheels", present: Any = False):
+    """The phase-portrait figure (Figs. 5-6) from the ``time`` sub-store."""
+    theme = theme_of(present)
+    pairs = ((sub, "time"),)
+    try:
+        (r,) = restore_all(*pairs)
+    except StoreError as exc:
+        return message_for(exc, pairs, "Phase portraits", theme)
+    tok = token_of(r)
+    try:
+        resp = compute.time_response(r.vehicle, r.road, r.t_end).result
+    except ValueError as exc:
+        return tag(message_figure(f"Not computed: {exc}", "Phase portraits", theme), tok)
+    pair = pair if pair in PHASE_PAIRS else "wheels"
+    return tag(phase_portrait_figure(resp, pair, theme), tok)
+
+
+def _update(change: Change) -> dict[str, Any]:
+    """A new simulation: the figure when on screen."""
+    if "time" not in change.changed or not change.draw["phase"]:
+        return {}
+    return {"phase": phase_view(change.subs["time"], change.values.get(ids.PHASE_PAIR), change.present)}
+
+
+def _tools() -> list:
+    return [
+        dcc.RadioItems(
+            id=ids.PHASE_PAIR,
+            value=DEFAULTS[ids.PHASE_PAIR],
+            inline=True,
+            options=[
+                {"label": " wheels x1, x2 (Fig. 5)", "value": "wheels"},
+                {"label": " body x, roll φ (Fig. 6)", "value": "body"},
+            ],
+        )
+    ]
+
+
+VIEW = View(
+    key="phase",
+    label="Phase portraits",
+    stores=("time",),
+    outputs={"phase": (ids.FIG_PHASE, "figure")},
+    update=_update,
+    tools=_tools,
+)

@@ -1,0 +1,144 @@
+"""The resonance-speed view (Fig. 8, eqs. 13-14): its card with the threshold, its figure, its band table."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+from dash import Input, Output, State, callback, dcc, html, no_update
+
+from ... import speed_bands, vehicle_speed
+from ...figures.speed import resonance_speed_figure
+from ...figures.theme import message_figure
+from ...params import check_real
+from .. import compute, ids
+from ..state import DEFAULTS, THRESHOLD_LIMITS, StoreError
+from .base import DASH, Change, View, draws, message_for, restore_all, status_error, tag, theme_of, token_of
+
+__all__ = ["VIEW", "bands_table", "on_speed", "speed_view"]
+
+
+def bands_table(rows: Sequence[tuple[float, Sequence[float], str]], peaks: Sequence[float]) -> html.Table:
+    """The speed-band table: per wavelength, the speed at each resonance and the bands to avoid.
+
+    Parameters
+    ----------
+    rows : sequence of (wavelength [m], speeds at each resonance [km/h], bands text)
+    peaks : the resonance frequencies [rad/s], for the column heads
+    """
+    head = html.Tr(
+        [
+            html.Th("T [m]"),
+            *[html.Th(f"v at ω0{k + 1} = {w:.2f} rad/s [km/h]") for k, w in enumerate(peaks)],
+            html.Th("speeds to avoid [km/h]"),
+        ]
+    )
+    body = [
+        html.Tr([html.Td(f"{T:g}"), *[html.Td(f"{v:.1f}") for v in speeds], html.Td(text)])
+        for T, speeds, text in rows
+    ]
+    return html.Table(className="bands-table", children=[html.Thead(head), html.Tbody(body)])
+
+
+def speed_view(sub: dict | None, threshold: Any = None, present: Any = False) -> tuple[Any, Any]:
+    """The resonance-speed figure (Fig. 8) and the table of speed bands to avoid (``vehicle`` sub-store)."""
+    theme = theme_of(present)
+    pairs = ((sub, "vehicle"),)
+    try:
+        (r,) = restore_all(*pairs)
+    except StoreError as exc:
+        return message_for(exc, pairs, "Resonance speed", theme), status_error(exc)
+    tok = token_of(r)
+    note = None
+    try:
+        thr = check_real("threshold", threshold, THRESHOLD_LIMITS)
+    except ValueError as exc:
+        thr = DEFAULTS[ids.THRESHOLD]
+        note = html.P(
+            f"The threshold must be a number > 0 and <= {THRESHOLD_LIMITS[2]:g} ({str(exc)[:120]}); "
+            f"using {thr:g}.",
+            className="warning",
+        )
+    vehicle = r.vehicle
+    try:
+        lin = compute.linear(vehicle).result
+        res = compute.resonances(vehicle).result
+    except ValueError as exc:  # numpy's LinAlgError too: e.g. a denormal inertia passes the field checks
+        msg = f"Resonance speeds not computed: {str(exc)[:200]}"
+        return tag(message_figure(msg, "Resonance speed", theme), tok), [
+            html.P(msg, className="error")
+        ]
+    body = lin.amplitude[:, 0] / lin.y01
+    bands = speed_bands(lin.omega, body, thr, res.wavelengths)
+    lines = vehicle_speed(lin.omega[:, None], res.wavelengths[None, :])
+    fig = resonance_speed_figure(lin, res, lines, bands, theme)
+    rows = []
+    for j, T in enumerate(res.wavelengths):
+        text = ", ".join(f"{lo:.0f}{DASH}{hi:.0f}" for lo, hi in bands.speeds[j]) or "none"
+        rows.append((float(T), [float(v) for v in res.speeds[:, j]], text))
+    omega_bands = ", ".join(f"{lo:.1f}{DASH}{hi:.1f}" for lo, hi in bands.omega) or "none"
+    table = [
+        html.P(
+            f"Speed bands where the body response x/y0 exceeds {thr:g} "
+            f"(linear; ω bands {omega_bands} rad/s):",
+            className="bands-caption",
+        ),
+        bands_table(rows, [float(w) for w in res.body_peaks]),
+    ]
+    return tag(fig, tok), ([note] if note else []) + table
+
+
+def _update(change: Change) -> dict[str, Any]:
+    """A new vehicle: the figure and the table, when on screen."""
+    if "vehicle" not in change.changed or not change.draw["speed"]:
+        return {}
+    fig, table = speed_view(change.subs["vehicle"], change.values.get(ids.THRESHOLD), change.present)
+    return {"speed": fig, "bands": table}
+
+
+def _tools() -> list:
+    return [
+        html.Label(
+            [
+                "avoid x/y0 above ",
+                dcc.Input(
+                    id=ids.THRESHOLD,
+                    type="number",
+                    value=DEFAULTS[ids.THRESHOLD],
+                    min=0.01,
+                    step=0.05,
+                    debounce=True,
+                    className="number-input short",
+                ),
+            ]
+        )
+    ]
+
+
+def _extra() -> list:
+    return [html.Div(id=ids.BANDS_TABLE, className="bands")]
+
+
+VIEW = View(
+    key="speed",
+    label="Resonance speed",
+    stores=("vehicle",),
+    outputs={"speed": (ids.FIG_SPEED, "figure"), "bands": (ids.BANDS_TABLE, "children")},
+    update=_update,
+    tools=_tools,
+    extra=_extra,
+)
+
+
+@callback(
+    Output(ids.FIG_SPEED, "figure"),
+    Output(ids.BANDS_TABLE, "children"),
+    Input(ids.THRESHOLD, "value"),
+    Input(ids.PRESENT, "value"),
+    Input(ids.VISIBLE, "data"),
+    State(ids.STORE_VEHICLE, "data"),
+    prevent_initial_call=True,
+)
+def on_speed(threshold, present, visible, sub):
+    (draw,) = draws(visible, "speed")
+    return speed_view(sub, threshold, present) if draw else (no_update, no_update)

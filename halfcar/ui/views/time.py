@@ -1,0 +1,158 @@
+"""The time-response view (Figs. 2-4): its card, its figure and status line, its CSV export.
+
+Its redraw callback :func:`on_time` also draws the phase portraits
+(:mod:`.phase`): both show the same simulation, so they come in one request.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from dash import Input, Output, State, callback, ctx, dcc, html, no_update
+
+from ...figures.theme import message_figure
+from ...figures.time import time_response_figure
+from .. import compute, ids
+from ..export import columns_to_csv
+from ..state import StoreError, restore
+from .base import (
+    VISIBLE_PROP,
+    Change,
+    View,
+    cache_text,
+    draws,
+    export_name,
+    message_for,
+    ms,
+    restore_all,
+    status_error,
+    tag,
+    theme_of,
+    token_of,
+)
+from .phase import phase_view
+
+__all__ = ["SCREEN_POINTS", "VIEW", "on_download_time", "on_time", "time_csv", "time_view"]
+
+#: Most points of one on-screen time trace (min/max buckets keep the peaks; the CSV has every sample).
+SCREEN_POINTS = 600
+
+
+def time_view(sub: dict | None, present: Any = False, draw: bool = True) -> tuple[Any, list]:
+    """The time-response figure (Fig. 4 planes) and the time part of the status line.
+
+    ``sub`` is the ``time`` sub-store (vehicle, road, t_end); with ``draw``
+    False the figure is not built (``no_update``), only the status.
+    """
+    theme = theme_of(present)
+    pairs = ((sub, "time"),)
+    try:
+        (r,) = restore_all(*pairs)
+    except StoreError as exc:
+        return message_for(exc, pairs, "Time response", theme), status_error(exc)
+    tok = token_of(r)
+    try:
+        got = compute.time_response(r.vehicle, r.road, r.t_end)
+    except ValueError as exc:
+        msg = f"Time response not computed: {exc}"
+        return tag(message_figure(msg, "Time response", theme), tok), [
+            html.Span(msg, className="error")
+        ]
+    resp = got.result
+    n1, n2 = resp.lift_offs(1), resp.lift_offs(2)
+    a1, a2 = resp.airborne_fraction(1), resp.airborne_fraction(2)
+    parts = [
+        html.Span(
+            f"Time response ({resp.t[-1]:g} s): {ms(got.seconds)}, {cache_text(got.hit)}", className="item"
+        ),
+        html.Span(f"lift-offs: left {n1}, right {n2}", className="item lift" if n1 + n2 else "item"),
+        html.Span(f"airborne: left {a1:.1%}, right {a2:.1%}", className="item"),
+    ]
+    if n1 + n2 == 0:
+        parts.append(html.Span("both wheels stay on the road", className="item ok"))
+    if not draw:
+        return no_update, parts
+    return tag(time_response_figure(resp, theme, max_points=SCREEN_POINTS), tok), parts
+
+
+def time_csv(store: dict | None) -> dict | None:
+    """The current time response as a CSV download (full resolution), or None if invalid."""
+    try:
+        r = restore(store, "store")
+    except StoreError:
+        return None
+    resp = compute.time_response(r.vehicle, r.road, r.t_end).result
+    return dcc.send_string(columns_to_csv(resp.columns()), f"halfcar_time_{export_name(r)}.csv")
+
+
+def _update(change: Change) -> dict[str, Any]:
+    """A new simulation: the status always, the figure when on screen."""
+    if "time" not in change.changed:
+        return {}
+    fig, status = time_view(change.subs["time"], change.present, draw=change.draw["time"])
+    return {"time": fig, "status_time": status}
+
+
+def _tools() -> list:
+    return [
+        html.Button(
+            "Download time response (CSV)", id=ids.DOWNLOAD_TIME_BTN, n_clicks=0, className="download"
+        )
+    ]
+
+
+def _extra() -> list:
+    return [dcc.Download(id=ids.DOWNLOAD_TIME)]
+
+
+VIEW = View(
+    key="time",
+    label="Time response",
+    stores=("time",),
+    outputs={"time": (ids.FIG_TIME, "figure"), "status_time": (ids.STATUS_TIME, "children")},
+    update=_update,
+    tools=_tools,
+    extra=_extra,
+    status=ids.STATUS_TIME,
+)
+
+
+@callback(
+    Output(ids.FIG_TIME, "figure"),
+    Output(ids.STATUS_TIME, "children"),
+    Output(ids.FIG_PHASE, "figure"),
+    Input(ids.PHASE_PAIR, "value"),
+    Input(ids.PRESENT, "value"),
+    Input(ids.VISIBLE, "data"),
+    State(ids.STORE_TIME, "data"),
+    prevent_initial_call=True,
+)
+def on_time(pair, present, visible, sub):
+    """Time response and phase portraits in one request: they share the simulation.
+
+    The status line is always up to date (it is always on screen); the figures only when on screen.
+    """
+    draw_time, draw_phase = draws(visible, "time", "phase")
+    triggered = set(ctx.triggered_prop_ids)
+    if triggered == {f"{ids.PHASE_PAIR}.value"}:  # only the pair changed
+        return no_update, no_update, phase_view(sub, pair, present) if draw_phase else no_update
+    if triggered == {VISIBLE_PROP} and not (draw_time or draw_phase):
+        return no_update, no_update, no_update
+    fig, status = time_view(sub, present)
+    if triggered == {VISIBLE_PROP}:
+        status = no_update
+    return (
+        fig if draw_time else no_update,
+        status,
+        phase_view(sub, pair, present) if draw_phase else no_update,
+    )
+
+
+@callback(
+    Output(ids.DOWNLOAD_TIME, "data"),
+    Input(ids.DOWNLOAD_TIME_BTN, "n_clicks"),
+    State(ids.STORE, "data"),
+    prevent_initial_call=True,
+)
+def on_download_time(_n, store):
+    return time_csv(store) or no_update

@@ -1,0 +1,96 @@
+"""The view registry: every key of ids.VIEWS is a module with its View, and the page is built from them."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from dash import no_update
+
+from halfcar.cache import ResultCache
+from halfcar.ui import callbacks, compute, ids, state, views
+from halfcar.ui.layout import build_layout
+from halfcar.ui.views.freq import freq_view
+from halfcar.ui.views.liftoff import liftoff_view
+from halfcar.ui.views.phase import phase_view
+from halfcar.ui.views.speed import speed_view
+from halfcar.ui.views.time import time_view
+
+
+@pytest.fixture(autouse=True, scope="module")
+def private_cache(tmp_path_factory):
+    compute.set_cache(ResultCache(tmp_path_factory.mktemp("cache")))
+    yield
+    compute.set_cache(None)
+
+
+def _walk(component):
+    """Every component of a dash component tree."""
+    yield component
+    children = getattr(component, "children", None)
+    for child in children if isinstance(children, list | tuple) else [children]:
+        if hasattr(child, "to_plotly_json"):
+            yield from _walk(child)
+
+
+def test_every_registered_key_is_a_module_with_its_view():
+    assert tuple(v.key for v in views.VIEWS) == ids.VIEWS
+    assert tuple(v.figure_id for v in views.VIEWS) == ids.FIGURES
+    assert ids.FIGURES == (ids.FIG_TIME, ids.FIG_PHASE, ids.FIG_FREQ, ids.FIG_SPEED, ids.FIG_LIFTOFF)
+    for v in views.VIEWS:
+        assert v.label and set(v.stores) <= set(state.SUBSTORES)
+
+
+def test_no_two_views_write_the_same_output():
+    names = [name for v in views.VIEWS for name in v.outputs]
+    targets = [out for v in views.VIEWS for out in v.outputs.values()]
+    assert len(set(names)) == len(names) == len(views.STATE_OUTPUTS)
+    assert len(set(targets)) == len(targets)
+
+
+def test_the_page_has_a_card_a_graph_and_a_selector_entry_per_view():
+    page = list(_walk(build_layout()))
+    ids_on_page = [getattr(c, "id", None) for c in page]
+    for v in views.VIEWS:
+        assert {"type": ids.CARD, "index": v.key} in ids_on_page
+        assert v.figure_id in ids_on_page
+        for component_id, _prop in v.outputs.values():
+            assert component_id in ids_on_page
+    selector = next(c for c in page if getattr(c, "id", None) == ids.VIEW)
+    assert [o["value"] for o in selector.options] == list(ids.VIEWS)
+    assert [o["label"] for o in selector.options] == [v.label for v in views.VIEWS]
+    figs = next(c for c in page if getattr(c, "id", None) == ids.VIEW_FIGURES)
+    assert json.loads(figs.children) == views.figure_ids()
+    assert list(json.loads(figs.children)) == list(ids.VIEWS)  # display order, for assets/visibility.js
+
+
+def test_each_view_carries_the_token_its_registry_entry_expects():
+    store = state.assemble(state.parse_query("?y0=0.1&omega=20")[0])
+    subs = state.split(store)
+    expected = views.view_tokens(subs)
+    drawn = {
+        "time": time_view(subs["time"])[0],
+        "phase": phase_view(subs["time"]),
+        "freq": freq_view(subs["sweep"], subs["point"])[0],
+        "speed": speed_view(subs["vehicle"], 1.2)[0],
+        "liftoff": liftoff_view(subs["vehicle"], subs["point"], 8.0),
+    }
+    assert set(drawn) == set(ids.VIEWS)
+    for key, fig in drawn.items():
+        assert fig.layout.meta["token"] == expected[key], key
+
+
+def test_the_state_answer_draws_only_the_views_whose_stores_changed():
+    first = callbacks.sync_state(None, "?y0=0.05", {}, None)
+    widgets = dict(first["controls"])
+    widgets[ids.THRESHOLD] = 0.9  # a view-only control: no sub-store changes
+    out = callbacks.sync_state(ids.THRESHOLD, "?y0=0.05", widgets, first["store"])
+    drawn = callbacks.state_views(out["_values"], out["_subs"], out["_old"], None)
+    assert set(drawn) == set(views.STATE_OUTPUTS) and all(v is no_update for v in drawn.values())
+    widgets[ids.KR] = 1000.0  # the vehicle: every sub-store but the point
+    out = callbacks.sync_state(ids.KR, "?y0=0.05", widgets, first["store"])
+    on_screen = {"visible": ["speed"], "stale": []}
+    drawn = callbacks.state_views(out["_values"], out["_subs"], out["_old"], on_screen)
+    assert drawn["speed"] is not no_update and drawn["bands"] is not no_update
+    assert drawn["status_time"] is not no_update and drawn["status_sweep"] is not no_update  # always current
+    assert all(drawn[k] is no_update for k in ("time", "phase", "freq", "liftoff"))  # off screen
