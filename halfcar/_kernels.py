@@ -431,10 +431,44 @@ def _advance_tangent(tangent, A, mode, nt, tan, tau, vec, v1, f, y, tmp):
             tan[i, 0] = v1[i]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
+def _close_interval(A, B, bc, Apow, R, nt, omega, best, cand_w, cand_t0, cand_tau, cand_mode, ipk,
+                    peaks, stop_peaks, istop, wc, fw, coef):
+    """Close a stop interval: the exact extremum of each coordinate's best segment.
+
+    The interval's peak of |q_j| (``ipk``, sampled maxima so far) is raised
+    to the located extremum, written to ``stop_peaks[istop]`` when that log
+    exists, and folded into ``peaks``; the interval's records are reset.
+    """
+    for j in range(4):
+        if best[j] >= 0.0:
+            m = cand_mode[j]
+            for i in range(8):
+                wc[i] = cand_w[j, i]
+            t0 = cand_t0[j]
+            sn = math.sin(omega * t0)
+            cs = math.cos(omega * t0)
+            _rate(A, B, bc, omega, m, wc, sn, cs, fw)
+            _coefficients(Apow, R, m, nt, 4 + j, wc, fw, sn, cs, omega, coef)
+            v_start = coef[0]
+            s_star = _bracket_root(coef, nt, 0.0, 0.0, omega, t0, 0.0, 0,
+                                   0.0, cand_tau[j], v_start < 0.0, 0.5 * cand_tau[j])
+            _coefficients(Apow, R, m, nt, j, wc, fw, sn, cs, omega, coef)
+            q_star, _, _ = _evaluate(coef, nt, s_star, 0.0, 0.0, omega, t0, 0.0)
+            if abs(q_star) > ipk[j]:
+                ipk[j] = abs(q_star)
+        if ipk[j] > peaks[j]:
+            peaks[j] = ipk[j]
+        if istop < stop_peaks.shape[0]:
+            stop_peaks[istop, j] = ipk[j]
+        ipk[j] = 0.0
+        best[j] = -1.0
+
+
+@njit(cache=True, nogil=True)
 def run(omega, A, B, bc, E, cE, level, h, nt, Apow, road, xT, w_init, mode0,
         t_window, stops, record, rec_w, rec_mode, ev_t, ev_wheel, ev_kind, ev_w,
-        max_events, tangent, tan, lyap_from, lyap, peaks, air, info):
+        max_events, tangent, tan, lyap_from, lyap, peaks, stop_peaks, air, info):
     """Simulate one road frequency from ``w_init`` at t = 0 to ``stops[-1]``.
 
     Parameters
@@ -460,6 +494,8 @@ def run(omega, A, B, bc, E, cE, level, h, nt, Apow, road, xT, w_init, mode0,
     lyap_from, lyap : stops with index >= ``lyap_from`` add ``log |v|`` to
         ``lyap[0]`` and their elapsed time to ``lyap[1]`` (vector mode).
     peaks, air : (4,), (2,) outputs: max |q_j| and airborne time in the window.
+    stop_peaks : (len(stops), 4) or (0, 4): max |q_j| over the windowed part of
+        each interval between stops (e.g. each road period of an orbit).
     info : (3,) int outputs: status, steps taken, events.
     """
     n_stops = stops.shape[0]
@@ -481,6 +517,7 @@ def run(omega, A, B, bc, E, cE, level, h, nt, Apow, road, xT, w_init, mode0,
     tmat = np.empty((8, 8))
     S = np.empty((8, 11))
     best = np.full(4, -1.0)
+    ipk = np.zeros(4)
     cand_w = np.zeros((4, 8))
     cand_t0 = np.zeros(4)
     cand_tau = np.zeros(4)
@@ -572,8 +609,8 @@ def run(omega, A, B, bc, E, cE, level, h, nt, Apow, road, xT, w_init, mode0,
                     air[wheel] += dt
             for j in range(4):
                 p = max(abs(w0[j]), abs(w1[j]))
-                if p > peaks[j]:
-                    peaks[j] = p
+                if p > ipk[j]:
+                    ipk[j] = p
                 va = w0[4 + j]
                 vb = w1[4 + j]
                 if va * vb < 0.0:
@@ -616,6 +653,8 @@ def run(omega, A, B, bc, E, cE, level, h, nt, Apow, road, xT, w_init, mode0,
         for i in range(8):
             w0[i] = w1[i]
         if wheel_first < 0 and at_stop:
+            _close_interval(A, B, bc, Apow, R, nt, omega, best, cand_w, cand_t0, cand_tau, cand_mode, ipk,
+                            peaks, stop_peaks, istop, vec, fw, coef)
             istop += 1
             if record:
                 for i in range(8):
@@ -632,26 +671,6 @@ def run(omega, A, B, bc, E, cE, level, h, nt, Apow, road, xT, w_init, mode0,
                 for i in range(8):
                     tan[i, 0] /= norm
                 t_lyap = t
-
-    # Exact extremum of each coordinate in its best segment.
-    for j in range(4):
-        if best[j] < 0.0:
-            continue
-        m = cand_mode[j]
-        for i in range(8):
-            w1[i] = cand_w[j, i]
-        t0 = cand_t0[j]
-        sn = math.sin(omega * t0)
-        cs = math.cos(omega * t0)
-        _rate(A, B, bc, omega, m, w1, sn, cs, fw)
-        _coefficients(Apow, R, m, nt, 4 + j, w1, fw, sn, cs, omega, coef)
-        v_start = coef[0]
-        s_star = _bracket_root(coef, nt, 0.0, 0.0, omega, t0, 0.0, 0,
-                               0.0, cand_tau[j], v_start < 0.0, 0.5 * cand_tau[j])
-        _coefficients(Apow, R, m, nt, j, w1, fw, sn, cs, omega, coef)
-        q_star, _, _ = _evaluate(coef, nt, s_star, 0.0, 0.0, omega, t0, 0.0)
-        if abs(q_star) > peaks[j]:
-            peaks[j] = abs(q_star)
 
     info[0] = status
     info[1] = n_steps
@@ -672,9 +691,11 @@ def _sweep_one(i, omegas, A, B, bc, E, cE, levels, hs, nt, Apow, road, xT,
     ev_w = np.empty((0, 8))
     tan = np.empty((8, 8))
     lyap = np.empty(2)
+    stop_peaks = np.empty((0, 4))
     run(omegas[i], A, B, bc, E, cE, levels[i], hs[i], nt, Apow, road, xT,
         w_init[i], modes[i], stops[0], stops, False, rec_w, rec_mode,
-        ev_t, ev_wheel, ev_kind, ev_w, max_events, TANGENT_NONE, tan, 0, lyap, peaks[i], air[i], info[i])
+        ev_t, ev_wheel, ev_kind, ev_w, max_events, TANGENT_NONE, tan, 0, lyap, peaks[i], stop_peaks,
+        air[i], info[i])
 
 
 @njit(cache=True, parallel=True)

@@ -147,6 +147,8 @@ class RunResult:
         sum of log growth of the tangent vector, and the time it was summed over [s].
     peaks : ndarray, shape (4,)
         max |q_j| over the statistics window [m, rad].
+    stop_peaks : ndarray, shape (n_stops, 4) or (0, 4)
+        max |q_j| over the windowed part of each interval between stops, when asked for.
     airborne : ndarray, shape (2,)
         time each wheel spent in the air in the window [s].
     status, n_steps, n_events : int
@@ -161,6 +163,7 @@ class RunResult:
     tangent: NDArray[np.float64]
     lyapunov_sum: tuple[float, float]
     peaks: NDArray[np.float64]
+    stop_peaks: NDArray[np.float64]
     airborne: NDArray[np.float64]
     status: int
     n_steps: int
@@ -235,6 +238,7 @@ class ExactFlow:
         tangent: int = _kernels.TANGENT_NONE,
         tangent_init: NDArray[np.float64] | None = None,
         lyapunov_from: int = 0,
+        stop_peaks: bool = False,
     ) -> RunResult:
         """Integrate from ``w_init`` at t = 0 through every time in ``stops``.
 
@@ -262,6 +266,8 @@ class ExactFlow:
             initial tangent (identity for the matrix, ``e_0`` for the vector by default).
         lyapunov_from : int
             first stop whose growth counts towards ``lyapunov_sum``.
+        stop_peaks : bool
+            also log the peak |q_j| of every interval between stops.
         """
         stops = np.ascontiguousarray(stops, dtype=float)
         w0 = np.ascontiguousarray(w_init, dtype=float)
@@ -279,19 +285,20 @@ class ExactFlow:
             tan = np.eye(8)
         lyap = np.zeros(2)
         peaks = np.zeros(4)
+        per_stop = np.zeros((n if stop_peaks else 0, 4))
         air = np.zeros(2)
         info = np.zeros(3, np.int64)
         h = float(self.steps[level])
         _kernels.run(omega, self.systems.A, self.forcing, self.systems.b_const, self.E, self.cE,
                      level, h, self.nt, self.apow, self.systems.road, self.x_T, w0, mode0,
                      t_window, stops, record, rec_w, rec_mode, ev_t, ev_wheel, ev_kind, ev_w,
-                     max_events, tangent, tan, lyapunov_from, lyap, peaks, air, info)
+                     max_events, tangent, tan, lyapunov_from, lyap, peaks, per_stop, air, info)
         n_events = int(info[2])
         kept = min(n_events, events)
         return RunResult(
             states=rec_w, modes=rec_mode, event_t=ev_t[:kept], event_wheel=ev_wheel[:kept],
             event_kind=ev_kind[:kept], event_states=ev_w[:kept], tangent=tan,
-            lyapunov_sum=(float(lyap[0]), float(lyap[1])), peaks=peaks, airborne=air,
+            lyapunov_sum=(float(lyap[0]), float(lyap[1])), peaks=peaks, stop_peaks=per_stop, airborne=air,
             status=int(info[0]), n_steps=int(info[1]), n_events=n_events,
         )
 

@@ -9,8 +9,11 @@
 * :mod:`.bifurcation` -- Poincare samples against omega, periods, Lyapunov exponents.
 """
 
+from .bifurcation import BifurcationDiagram, PeriodicityMap, bifurcation_diagram, periodicity_map
+from .continuation import Bifurcation
 from .linear import MAX_POINTS, LinearResponse, frequency_grid, linear_response
 from .onset import OnsetResult, liftoff_onset
+from .orbits import PeriodicOrbit, periodic_orbit
 from .speeds import (
     WAVELENGTHS,
     Resonances,
@@ -20,22 +23,33 @@ from .speeds import (
     speed_bands,
     vehicle_speed,
 )
+from .steady import Branch, SteadySweep, steady_sweep
 from .sweep import SweepResult, sweep
 
 __all__ = [
     "MAX_POINTS",
     "WAVELENGTHS",
+    "Bifurcation",
+    "BifurcationDiagram",
+    "Branch",
     "LinearResponse",
     "OnsetResult",
+    "PeriodicOrbit",
+    "PeriodicityMap",
     "Resonances",
     "SpeedBands",
+    "SteadySweep",
     "SweepResult",
+    "bifurcation_diagram",
     "exceedance_bands",
     "frequency_grid",
     "liftoff_onset",
     "linear_response",
+    "periodic_orbit",
+    "periodicity_map",
     "resonances",
     "speed_bands",
+    "steady_sweep",
     "sweep",
     "vehicle_speed",
 ]

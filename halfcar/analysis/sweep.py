@@ -18,6 +18,7 @@ from numpy.typing import ArrayLike, NDArray
 from ..params import VehicleParams, check_real
 from ..solver import DEFAULT_OPTIONS, MAX_T_END, SolverOptions, steady_peaks
 from .linear import as_omegas, frequency_grid, linear_response
+from .steady import SteadySweep, steady_sweep
 
 __all__ = ["SweepResult", "sweep"]
 
@@ -100,12 +101,14 @@ def sweep(
     t_min: float = 6.0,
     periods: float = 20.0,
     initial: str = "rest",
+    response: str = "window",
     options: SolverOptions = DEFAULT_OPTIONS,
-) -> SweepResult:
+) -> SweepResult | SteadySweep:
     """Frequency response with wheel-road separation (Figs. 9-12 of the paper).
 
-    For each ``omega`` the half-car starts at rest in static equilibrium (or
-    on its linear steady orbit, ``initial="steady"``) and is simulated
+    ``response="window"`` (default) is the paper's measurement.  For each
+    ``omega`` the half-car starts at rest in static equilibrium (or on its
+    linear steady orbit, ``initial="steady"``) and is simulated
     exactly over ``[0, t_end]``, ``t_end = max(t_min, periods 2 pi / omega)``;
     the amplitude is the peak ``|q|`` over ``[t_end/2, t_end]``, located
     exactly between samples.  All frequencies run in one compiled call.
@@ -124,12 +127,22 @@ def sweep(
     periods : float
         number of road periods simulated at least.
     initial : {"rest", "steady"}
+    response : {"window", "steady"}
+        ``"window"``: the paper's peak over the second half of a short run
+        (transient residue and, where the motion is not periodic, a number
+        that depends on the window); ``"steady"``: the steady state, orbit by
+        orbit, with its period and stability (:func:`.steady.steady_sweep`;
+        ``t_min``, ``periods`` and ``initial`` do not apply).
     options : SolverOptions
 
     Returns
     -------
-    SweepResult
+    SweepResult, or SteadySweep for ``response="steady"``
     """
+    if response not in ("window", "steady"):
+        raise ValueError(f"`response` must be 'window' or 'steady', got {response!r}")
+    if response == "steady":
+        return steady_sweep(vehicle, y01, y02, omega, options=options)
     y01 = check_real("y01", y01)
     y02 = y01 if y02 is None else check_real("y02", y02)
     omegas = frequency_grid() if omega is None else as_omegas(omega)

@@ -1,0 +1,367 @@
+"""The steady-state frequency response with lift-off: branches, stability, bifurcations.
+
+What a slow upward sweep of a real road settles on, frequency by frequency,
+computed as orbits rather than read off a short window:
+
+* the **period-1 branch** is continued over the whole grid by Newton on the
+  stroboscopic map (predictor: the secant through the previous two orbits),
+  stable or not, so an unstable stretch can be drawn dashed; where its
+  stability changes, the bifurcation is located to ``1e-7`` rad/s by Brent's
+  method on ``|mu|_max - 1`` and named by its critical multiplier (-1:
+  period doubling, +1: fold, complex pair: torus);
+* the **attractor** is followed from the linear steady state upwards: its
+  period-n orbit is continued while it stays stable; when it loses
+  stability the motion settles onto the next attractor, which is classified
+  (period n, or non-periodic with its Lyapunov exponent) as in
+  :mod:`.bifurcation`;
+* the **steady onset** -- where the period-1 orbit grazes the road -- is the
+  root of ``y0 |H_i(omega) - 1| = x_Ti`` on the exact linear response.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.optimize
+from numpy.typing import ArrayLike, NDArray
+
+from ..flow import single_threaded_blas
+from ..params import VehicleParams, check_int, check_real
+from ..solver import DEFAULT_OPTIONS, SolverOptions, linear_steady_state, sweep_flow
+from .bifurcation import classify_attractor
+from .continuation import OMEGA_TOL, Bifurcation, BranchTracer
+from .linear import as_omegas, frequency_grid, linear_response
+from .orbits import PeriodicOrbit
+
+__all__ = ["Branch", "SteadySweep", "grazing_omegas", "steady_sweep"]
+
+
+@dataclass(frozen=True)
+class Branch:
+    """A branch of periodic orbits continued in omega.
+
+    Attributes
+    ----------
+    period : int
+        road periods per orbit.
+    omega : ndarray, shape (m,)
+        frequencies where the orbit was computed [rad/s].
+    amplitude : ndarray, shape (m, 4)
+        peak ``|x|, |phi|, |x1|, |x2|`` over the orbit [m, rad, m, m].
+    stable : ndarray of bool, shape (m,)
+    max_multiplier : ndarray, shape (m,)
+        largest Floquet multiplier modulus [-].
+    lifts_off : ndarray of bool, shape (m,)
+        whether a wheel leaves the road on the orbit.
+    """
+
+    period: int
+    omega: NDArray[np.float64]
+    amplitude: NDArray[np.float64]
+    stable: NDArray[np.bool_]
+    max_multiplier: NDArray[np.float64]
+    lifts_off: NDArray[np.bool_]
+
+
+@dataclass(frozen=True)
+class SteadySweep:
+    """The steady-state frequency response with lift-off (the attractor of an upward sweep).
+
+    Attributes
+    ----------
+    vehicle : VehicleParams
+    y01, y02 : float
+        road amplitudes [m].
+    omega : ndarray, shape (k,)
+        road frequencies, increasing [rad/s].
+    linear : ndarray, shape (k, 4)
+        linear steady-state amplitudes (no lift-off) [m, rad, m, m].
+    period : ndarray of int, shape (k,)
+        least period of the stable orbit reached, in road periods; 0 where
+        no periodic attractor was found.
+    stable : ndarray of bool, shape (k,)
+        a stable periodic attractor was found (``period > 0``).
+    amplitude : ndarray, shape (k, 4)
+        peak ``|q_j|`` over the attractor's orbit; where non-periodic, over
+        all sampled road periods [m, rad, m, m].
+    period_peaks : tuple of ndarray, each shape (m_i, 4)
+        peak ``|q_j|`` within each road period of the orbit (n values) or of
+        the sampled motion (the cloud drawn where non-periodic).
+    airborne : ndarray, shape (k, 2)
+        fraction of the orbit (or the sampled periods) each wheel is in the air [-].
+    lyapunov : ndarray, shape (k,)
+        largest Lyapunov exponent [1/s] (from the multipliers where periodic).
+    chaotic : ndarray of bool, shape (k,)
+    multipliers : ndarray of complex, shape (k, 8)
+        Floquet multipliers of the attractor (NaN where non-periodic).
+    branch : Branch
+        the period-1 branch, stable and unstable.
+    bifurcations : tuple of Bifurcation
+        grazing points and located stability changes, by omega.
+    compute_seconds : float
+    """
+
+    vehicle: VehicleParams
+    y01: float
+    y02: float
+    omega: NDArray[np.float64]
+    linear: NDArray[np.float64]
+    period: NDArray[np.int64]
+    stable: NDArray[np.bool_]
+    amplitude: NDArray[np.float64]
+    period_peaks: tuple[NDArray[np.float64], ...]
+    airborne: NDArray[np.float64]
+    lyapunov: NDArray[np.float64]
+    chaotic: NDArray[np.bool_]
+    multipliers: NDArray[np.complex128]
+    branch: Branch
+    bifurcations: tuple[Bifurcation, ...]
+    compute_seconds: float
+
+    @property
+    def separation(self) -> NDArray[np.float64]:
+        """The steady amplitudes, under the name the window sweep uses (shape (k, 4))."""
+        return self.amplitude
+
+    @property
+    def steady_onset(self) -> float | None:
+        """The first frequency where the period-1 orbit grazes the road [rad/s], or None."""
+        hits = [b.omega for b in self.bifurcations if b.kind == "grazing" and not b.gain]
+        return min(hits) if hits else None
+
+    def columns(self) -> dict[str, NDArray]:
+        """CSV columns: ``omega, *_linear, *_separation, airborne1, airborne2, period, stable``.
+
+        ``*_separation`` is the steady amplitude (the largest per-period peak
+        where non-periodic); ``period`` 0 means no periodic attractor.
+        """
+        cols: dict[str, NDArray] = {"omega": self.omega}
+        names = ("x", "phi", "x1", "x2")
+        for i, name in enumerate(names):
+            cols[f"{name}_linear"] = self.linear[:, i]
+        for i, name in enumerate(names):
+            cols[f"{name}_separation"] = self.amplitude[:, i]
+        cols["airborne1"] = self.airborne[:, 0]
+        cols["airborne2"] = self.airborne[:, 1]
+        cols["period"] = self.period
+        cols["stable"] = self.stable.astype(np.int64)
+        return cols
+
+
+def grazing_omegas(vehicle: VehicleParams, y01: float, y02: float,
+                   omegas: NDArray[np.float64]) -> list[tuple[float, int, bool]]:
+    """Frequencies in the grid's range where a tyre deflection of the linear steady state reaches ``x_Ti``.
+
+    Returns ``(omega, wheel (1|2), rising)`` for every root of
+    ``y0i |H_i(omega) - 1| - x_Ti`` (``rising``: lift-off starts above it),
+    bracketed on a fine grid and polished by Brent's method.
+    """
+    x_T = vehicle.static_compressions
+    grid = np.unique(np.concatenate([omegas, np.linspace(omegas[0], omegas[-1], 4 * len(omegas))]))
+
+    def excess(w: float | NDArray, i: int) -> NDArray:
+        lin = linear_response(vehicle, np.atleast_1d(w), y01, y02)
+        return np.abs(lin.tyre[:, i]) - x_T[i]
+
+    out = []
+    for i in range(2):
+        f = excess(grid, i)
+        for j in np.flatnonzero(np.sign(f[:-1]) * np.sign(f[1:]) < 0):
+            root = scipy.optimize.brentq(lambda w, i=i: float(excess(w, i)[0]), grid[j], grid[j + 1],
+                                         xtol=OMEGA_TOL, rtol=1e-14)
+            out.append((float(root), i + 1, bool(f[j + 1] > 0)))
+    return sorted(out)
+
+
+@single_threaded_blas
+def steady_sweep(
+    vehicle: VehicleParams,
+    y01: float,
+    y02: float | None = None,
+    omega: ArrayLike | None = None,
+    *,
+    settle: int = 60,
+    samples: int = 32,
+    options: SolverOptions = DEFAULT_OPTIONS,
+) -> SteadySweep:
+    """The steady-state frequency response with wheel-road separation.
+
+    Parameters
+    ----------
+    vehicle : VehicleParams
+    y01 : float
+        left road amplitude [m].
+    y02 : float, optional
+        right road amplitude [m]; default ``y01``.
+    omega : array_like, optional
+        road frequencies [rad/s]; default 1-100 rad/s, 400 points.  Sorted.
+    settle : int
+        road periods the motion settles for where the attractor's orbit
+        cannot simply be continued (after a bifurcation, in chaos).
+    samples : int
+        road periods sampled there (the cloud of per-period peaks).
+    options : SolverOptions
+
+    Returns
+    -------
+    SteadySweep
+    """
+    y01 = check_real("y01", y01)
+    y02 = y01 if y02 is None else check_real("y02", y02)
+    omegas = frequency_grid() if omega is None else np.sort(as_omegas(omega))
+    settle = check_int("settle", settle, 0, 100_000)
+    samples = check_int("samples", samples, 4, 4096)
+    start = time.perf_counter()
+    flow, _ = sweep_flow(vehicle, y01, y02, omegas, options=options)
+    lin = linear_response(vehicle, omegas, y01, y02)
+    d_omega = float(np.median(np.diff(omegas))) if omegas.size > 1 else 0.01 * float(omegas[0])
+    tracers: dict[int, BranchTracer] = {}
+
+    def tracer(n: int) -> BranchTracer:
+        if n not in tracers:
+            tracers[n] = BranchTracer(flow, vehicle, y01, y02, n, d_omega, options)
+        return tracers[n]
+
+    found: list[Bifurcation] = [Bifurcation("grazing", w, 1, complex(math.nan, math.nan), gain=not rising)
+                                for w, _, rising in grazing_omegas(vehicle, y01, y02, omegas)]
+    branch = _PeriodOneBranch(tracer(1), omegas, found)
+    rows: list = []
+    att: PeriodicOrbit | None = None  # the attractor's orbit at the previous frequency, if periodic
+    att_hist: list[tuple[float, NDArray]] = []
+    state: NDArray | None = None  # the motion's state at the previous frequency
+    hint: int | None = None
+    for w in map(float, omegas):
+        orbit1 = branch.advance(w)
+        attractor = None
+        if att is None and state is None:
+            attractor = orbit1 if orbit1 is not None and orbit1.stable else None
+        elif att is not None:
+            cand = tracer(att.period).step(w, att_hist)
+            if cand is not None and cand.stable:
+                attractor = cand
+            elif cand is not None:
+                _add(found, tracer(att.period).locate(att, cand))
+        if attractor is not None:
+            if att is None or attractor.period != att.period:
+                att_hist = []
+            att_hist.append((w, attractor.state))
+            rows.append(attractor)
+            att, state, hint = attractor, attractor.state, attractor.period
+            continue
+        z = state if state is not None else (orbit1.state if orbit1 is not None else np.zeros(8))
+        motion = classify_attractor(tracer(1).shooter(w), z, settle, samples, hint)
+        state, hint = motion.final, motion.period
+        att, att_hist = None, []
+        if motion.period is not None:
+            att = tracer(motion.period).solve(w, motion.orbit[0])
+            if att is not None and att.stable:
+                att_hist = [(w, att.state)]
+                rows.append(att)
+                continue
+            att = None
+        rows.append(motion)
+
+    bifurcations = tuple(sorted(found, key=lambda b: b.omega))
+    return _assemble(vehicle, y01, y02, omegas, lin.amplitude, rows, branch.orbits, bifurcations, start)
+
+
+def _add(found: list[Bifurcation], item: Bifurcation | None) -> None:
+    """Record a located bifurcation once (the branch and the attractor may both meet it)."""
+    if item is None:
+        return
+    for b in found:
+        if b.kind == item.kind and b.period == item.period and abs(b.omega - item.omega) < 1e-6:
+            return
+    found.append(item)
+
+
+class _PeriodOneBranch:
+    """The period-1 branch over the grid: natural continuation, pseudo-arclength past obstacles."""
+
+    def __init__(self, tracer: BranchTracer, omegas: NDArray[np.float64], found: list[Bifurcation]):
+        self.tracer, self.found = tracer, found
+        self.omega_min, self.omega_max = float(omegas[0]), float(omegas[-1])
+        self.orbits: list[PeriodicOrbit] = []
+        self.history: list[tuple[float, NDArray]] = []
+        self.alive = True
+
+    def _append(self, orbit: PeriodicOrbit, across_fold: bool = False) -> None:
+        # Across a fold the stability change is the fold itself (a multiplier through +1).
+        if self.orbits and self.orbits[-1].stable != orbit.stable and not across_fold:
+            _add(self.found, self.tracer.locate(self.orbits[-1], orbit))
+        self.orbits.append(orbit)
+
+    def advance(self, w: float) -> PeriodicOrbit | None:
+        """The branch's orbit at grid frequency ``w`` (None where the branch is elsewhere or lost)."""
+        if not self.alive:
+            return None
+        if not self.history:
+            try:
+                orbit = self.tracer.solve(w, linear_steady_state(self.tracer.flow.systems, w))
+            except ValueError:
+                orbit = None
+        else:
+            orbit = self.tracer.step(w, self.history)
+        if orbit is not None:
+            self._append(orbit)
+            self.history.append((w, orbit.state))
+            return orbit
+        if not self.history:
+            self.alive = False
+            return None
+        w0, z0 = self.history[-1]
+        visited, across, folds, past = self.tracer.arclength(z0, w0, w, self.omega_min, self.omega_max)
+        for k, orbit in enumerate(visited):
+            self._append(orbit, across_fold=k in across)
+        for fold in folds:
+            _add(self.found, fold)
+        self.alive = past
+        if past:
+            self.history = [(o.road.omega, o.state) for o in visited[-2:]]
+        return None
+
+
+def _assemble(vehicle, y01, y02, omegas, linear, rows, branch_orbits, bifurcations, start) -> SteadySweep:
+    k = len(omegas)
+    period = np.zeros(k, np.int64)
+    amplitude = np.full((k, 4), np.nan)
+    airborne = np.full((k, 2), np.nan)
+    lyapunov = np.full(k, np.nan)
+    chaotic = np.zeros(k, bool)
+    multipliers = np.full((k, 8), np.nan + 0j)
+    peaks = []
+    for i, att in enumerate(rows):
+        if isinstance(att, PeriodicOrbit):
+            period[i] = att.period
+            amplitude[i] = att.amplitude
+            airborne[i] = att.airborne
+            multipliers[i] = att.multipliers
+            growth = float(np.abs(att.multipliers).max())
+            lyapunov[i] = math.log(growth) / (att.period * 2 * math.pi / omegas[i])
+            peaks.append(att.period_peaks)
+        else:
+            period[i] = att.period or 0
+            amplitude[i] = att.amplitude
+            airborne[i] = att.airborne
+            lyapunov[i] = att.lyapunov
+            chaotic[i] = att.chaotic
+            multipliers[i] = att.multipliers
+            peaks.append(att.period_peaks)
+    branch = Branch(
+        period=1,
+        omega=np.array([o.road.omega for o in branch_orbits], dtype=float),
+        amplitude=np.array([o.amplitude for o in branch_orbits], dtype=float).reshape(-1, 4),
+        stable=np.array([o.stable for o in branch_orbits], bool),
+        max_multiplier=np.array([float(np.abs(o.multipliers).max()) for o in branch_orbits], dtype=float),
+        lifts_off=np.array([o.lifts_off for o in branch_orbits], bool),
+    )
+    return SteadySweep(
+        vehicle=vehicle, y01=y01, y02=y02, omega=omegas, linear=linear, period=period, stable=period > 0,
+        amplitude=amplitude, period_peaks=tuple(peaks), airborne=airborne, lyapunov=lyapunov, chaotic=chaotic,
+        multipliers=multipliers, branch=branch, bifurcations=bifurcations,
+        compute_seconds=time.perf_counter() - start,
+    )
+

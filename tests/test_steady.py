@@ -1,0 +1,139 @@
+"""The steady-state frequency response: against the linear FRF, brute-force long runs, and itself.
+
+The continuation is checked against methods that share nothing with it:
+long time responses ("brute force": settle, then exact repetition of the
+stroboscopic samples), the closed-form linear response, and pairs of runs
+from neighbouring states (divergence where the exponent says chaos).
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from halfcar import TABLE1, Road, linear_response, periodic_orbit, simulate, steady_sweep, sweep
+
+Y0 = 0.1
+
+
+@pytest.fixture(scope="module")
+def steady():
+    return steady_sweep(TABLE1, Y0)
+
+
+def _poincare(road, initial, periods):
+    """Stroboscopic samples w(kT), k = 0..periods, of a plain time response (brute force)."""
+    resp = simulate(TABLE1, road, periods * road.period, periods + 1, initial=initial)
+    return np.column_stack([resp.q, resp.q_dot])
+
+
+def _brute_period(samples, tol=1e-8, longest=16):
+    """Least n with w(k+n) = w(k) over the last samples, or 0."""
+    tail = samples[-(2 * longest + 1):]
+    for n in range(1, longest + 1):
+        if np.abs(tail[n:] - tail[:-n]).max() <= tol:
+            return n
+    return 0
+
+
+def test_equals_the_linear_frf_below_the_steady_onset(steady):
+    onset = steady.steady_onset
+    assert onset is not None and 10.0 < onset < 30.0
+    below = steady.omega < onset
+    assert below.sum() > 20
+    assert np.all(steady.period[below] == 1)
+    lin = linear_response(TABLE1, steady.omega[below], Y0, Y0).amplitude
+    assert np.abs(steady.amplitude[below] / lin - 1).max() <= 1e-10
+
+
+def test_the_steady_onset_is_where_the_period_one_orbit_starts_to_lift(steady):
+    onset = steady.steady_onset
+    under = periodic_orbit(TABLE1, Road.equal(Y0, onset - 1e-5), period=1)
+    over = periodic_orbit(TABLE1, Road.equal(Y0, onset + 1e-3), period=1)
+    assert not under.lifts_off
+    assert over.lifts_off
+
+
+@pytest.mark.parametrize(("omega", "period"), [(30.0, 1), (50.0, 2), (62.3, 4), (88.0, 2), (97.0, 1)])
+def test_period_agrees_with_brute_force(steady, omega, period):
+    i = int(np.argmin(np.abs(steady.omega - omega)))
+    w = float(steady.omega[i])
+    assert steady.period[i] == period
+    road = Road.equal(Y0, w)
+    start = periodic_orbit(TABLE1, road, period=1).state  # the period-1 orbit, stable or not
+    samples = _poincare(road, start + 1e-6, 3000)
+    assert _brute_period(samples) == period
+
+
+def test_the_sweep_says_where_there_is_no_period(steady):
+    chaos = (steady.omega > 66.0) & (steady.omega < 74.0)
+    assert np.all(steady.period[chaos] == 0)
+    assert not np.any(steady.stable[chaos])
+    # the cloud: per-period peaks of the sampled motion, not one number
+    for i in np.flatnonzero(chaos):
+        assert steady.period_peaks[i].shape[0] >= 16
+        assert np.ptp(steady.period_peaks[i][:, 0]) > 1e-3
+
+
+def test_period_doubling_is_located_within_1e_3_of_brute_force():
+    """Below the located omega the alternation of the samples dies out, above it grows into period 2."""
+    res = steady_sweep(TABLE1, Y0, omega=np.linspace(40.0, 43.0, 13))
+    pd = [b for b in res.bifurcations if b.kind == "period doubling" and b.period == 1]
+    assert len(pd) == 1
+    w_pd = pd[0].omega
+    assert abs(pd[0].multiplier + 1) < 1e-5
+    for side, grows in ((-1e-3, False), (+1e-3, True)):
+        road = Road.equal(Y0, w_pd + side)
+        orbit = periodic_orbit(TABLE1, road, period=1)
+        samples = _poincare(road, orbit.state + np.r_[0, 0, 1e-6, 0, 0, 0, 0, 0], 40_000)
+        alternation = np.abs(np.diff(samples[:, 2]))
+        early, late = alternation[4000:5000].mean(), alternation[-1000:].mean()
+        assert (late > early) == grows
+
+
+def test_folds_bound_a_band_of_two_stable_period_one_orbits(steady):
+    folds = sorted(b.omega for b in steady.bifurcations if b.kind == "fold")
+    assert len(folds) == 2
+    lo, hi = folds
+    assert 0 < hi - lo < 0.2
+    for b in steady.bifurcations:
+        if b.kind == "fold":
+            assert abs(b.multiplier - 1) < 1e-6
+    # brute force: inside the band two different stable orbits, reached from two starts
+    w = 0.5 * (lo + hi)
+    road = Road.equal(Y0, w)
+    low = periodic_orbit(TABLE1, road, initial=periodic_orbit(TABLE1, Road.equal(Y0, lo - 0.05)).state)
+    high = periodic_orbit(TABLE1, road, initial=periodic_orbit(TABLE1, Road.equal(Y0, hi + 0.05)).state)
+    assert low.stable and high.stable and low.period == high.period == 1
+    assert high.amplitude[0] > 1.3 * low.amplitude[0]
+
+
+def test_chaos_only_where_neighbours_diverge():
+    res = steady_sweep(TABLE1, Y0, omega=np.linspace(68.0, 72.0, 9), samples=128)
+    assert res.chaotic.any()
+    i = int(np.flatnonzero(res.chaotic)[0])
+    w, lam = float(res.omega[i]), float(res.lyapunov[i])
+    road = Road.equal(Y0, w)
+    start = _poincare(road, "rest", 400)[-1]
+    a = _poincare(road, start, 200)
+    b = _poincare(road, start + 1e-10, 200)
+    sep = np.abs(a - b).max(axis=1)
+    assert sep.max() > 1e4 * sep[1]
+    grown = int(np.flatnonzero(sep > 1e-6)[0])
+    rate = math.log(sep[grown] / sep[1]) / ((grown - 1) * road.period)
+    assert 0.25 * lam < rate < 4 * lam
+    # and at a periodic frequency the same test contracts
+    road2 = Road.equal(Y0, 50.0)
+    s2 = _poincare(road2, "rest", 400)[-1]
+    c, d = _poincare(road2, s2, 400), _poincare(road2, s2 + 1e-10, 400)
+    assert np.abs(c[-1] - d[-1]).max() < 1e-12
+
+
+def test_window_and_steady_responses_from_one_entry_point():
+    grid = np.linspace(5.0, 15.0, 6)
+    window = sweep(TABLE1, 0.01, omega=grid)
+    steady_res = sweep(TABLE1, 0.01, omega=grid, response="steady")
+    assert steady_res.columns().keys() >= window.columns().keys()
+    assert set(steady_res.columns()) - set(window.columns()) == {"period", "stable"}
+    with pytest.raises(ValueError, match="`response`"):
+        sweep(TABLE1, 0.01, omega=grid, response="peak")
