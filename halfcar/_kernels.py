@@ -320,7 +320,7 @@ def _hermite_root(g0, gd0, g1, gd1, tau):
 
 @njit(cache=True, inline="always")
 def _quintic_extremum(p0, v0, a0, p1, v1, a1, tau):
-    """|q| at the velocity zero of the quintic Hermite interpolant on [0, tau]."""
+    """q at the velocity zero of the quintic Hermite interpolant on [0, tau] (signed)."""
     c0 = p0
     c1 = tau * v0
     c2 = 0.5 * tau * tau * a0
@@ -340,7 +340,7 @@ def _quintic_extremum(p0, v0, a0, p1, v1, a1, tau):
         u = min(1.0, max(0.0, u - du))
         if abs(du) < 1e-13:
             break
-    return abs(c0 + u * (c1 + u * (c2 + u * (c3 + u * (c4 + u * c5)))))
+    return c0 + u * (c1 + u * (c2 + u * (c3 + u * (c4 + u * c5))))
 
 
 @njit(cache=True, inline="always")
@@ -432,16 +432,18 @@ def _advance_tangent(tangent, A, mode, nt, tan, tau, vec, v1, f, y, tmp):
 
 
 @njit(cache=True, inline="always")
-def _close_interval(A, B, bc, Apow, R, nt, omega, best, cand_w, cand_t0, cand_tau, cand_mode, ipk,
+def _close_interval(A, B, bc, Apow, R, nt, omega, road, best, cand_w, cand_t0, cand_tau, cand_mode, ipk,
                     peaks, stop_peaks, istop, wc, fw, coef):
-    """Close a stop interval: the exact extremum of each coordinate's best segment.
+    """Close a stop interval: the exact extremum of each tracked quantity's best segment.
 
-    The interval's peak of |q_j| (``ipk``, sampled maxima so far) is raised
-    to the located extremum, written to ``stop_peaks[istop]`` when that log
-    exists, and folded into ``peaks``; the interval's records are reset.
+    Quantities 0-3 are ``|q_j|``; 4 and 5 the tyre extensions ``x_i - x_ri``
+    (signed: their maximum).  The interval's sampled maximum ``ipk`` is raised
+    to the located extremum, written to ``stop_peaks[istop]`` (``|q_j|``
+    only) when that log exists, and folded into ``peaks``; the interval's
+    records are reset.
     """
-    for j in range(4):
-        if best[j] >= 0.0:
+    for j in range(6):
+        if best[j] > -np.inf:
             m = cand_mode[j]
             for i in range(8):
                 wc[i] = cand_w[j, i]
@@ -449,20 +451,28 @@ def _close_interval(A, B, bc, Apow, R, nt, omega, best, cand_w, cand_t0, cand_ta
             sn = math.sin(omega * t0)
             cs = math.cos(omega * t0)
             _rate(A, B, bc, omega, m, wc, sn, cs, fw)
-            _coefficients(Apow, R, m, nt, 4 + j, wc, fw, sn, cs, omega, coef)
-            v_start = coef[0]
-            s_star = _bracket_root(coef, nt, 0.0, 0.0, omega, t0, 0.0, 0,
-                                   0.0, cand_tau[j], v_start < 0.0, 0.5 * cand_tau[j])
-            _coefficients(Apow, R, m, nt, j, wc, fw, sn, cs, omega, coef)
-            q_star, _, _ = _evaluate(coef, nt, s_star, 0.0, 0.0, omega, t0, 0.0)
-            if abs(q_star) > ipk[j]:
-                ipk[j] = abs(q_star)
+            if j < 4:
+                row, a_val, b_val, a_rate, b_rate = j, 0.0, 0.0, 0.0, 0.0
+            else:
+                row = j - 2
+                ys = road[j - 4, 0]
+                yc = road[j - 4, 1]
+                a_val, b_val, a_rate, b_rate = -ys, -yc, omega * yc, -omega * ys
+            _coefficients(Apow, R, m, nt, row + 4, wc, fw, sn, cs, omega, coef)
+            r_start, _, _ = _evaluate(coef, nt, 0.0, a_rate, b_rate, omega, t0, 0.0)
+            s_star = _bracket_root(coef, nt, a_rate, b_rate, omega, t0, 0.0, 0,
+                                   0.0, cand_tau[j], r_start < 0.0, 0.5 * cand_tau[j])
+            _coefficients(Apow, R, m, nt, row, wc, fw, sn, cs, omega, coef)
+            q_star, _, _ = _evaluate(coef, nt, s_star, a_val, b_val, omega, t0, 0.0)
+            value = abs(q_star) if j < 4 else q_star
+            if value > ipk[j]:
+                ipk[j] = value
         if ipk[j] > peaks[j]:
             peaks[j] = ipk[j]
-        if istop < stop_peaks.shape[0]:
+        if j < 4 and istop < stop_peaks.shape[0]:
             stop_peaks[istop, j] = ipk[j]
-        ipk[j] = 0.0
-        best[j] = -1.0
+        ipk[j] = 0.0 if j < 4 else -np.inf
+        best[j] = -np.inf
 
 
 @njit(cache=True, nogil=True)
@@ -493,7 +503,8 @@ def run(omega, A, B, bc, E, cE, level, h, nt, Apow, road, xT, w_init, mode0,
         is carried and renormalised at every stop).
     lyap_from, lyap : stops with index >= ``lyap_from`` add ``log |v|`` to
         ``lyap[0]`` and their elapsed time to ``lyap[1]`` (vector mode).
-    peaks, air : (4,), (2,) outputs: max |q_j| and airborne time in the window.
+    peaks, air : (6,), (2,) outputs: max |q_j| (0-3) and max tyre extension
+        ``x_i - x_ri`` (4, 5) in the window; airborne time in the window.
     stop_peaks : (len(stops), 4) or (0, 4): max |q_j| over the windowed part of
         each interval between stops (e.g. each road period of an orbit).
     info : (3,) int outputs: status, steps taken, events.
@@ -516,14 +527,18 @@ def run(omega, A, B, bc, E, cE, level, h, nt, Apow, road, xT, w_init, mode0,
     v1 = np.empty(8)
     tmat = np.empty((8, 8))
     S = np.empty((8, 11))
-    best = np.full(4, -1.0)
-    ipk = np.zeros(4)
-    cand_w = np.zeros((4, 8))
-    cand_t0 = np.zeros(4)
-    cand_tau = np.zeros(4)
-    cand_mode = np.zeros(4, np.int64)
+    best = np.full(6, -np.inf)
+    ipk = np.zeros(6)
+    ipk[4] = -np.inf
+    ipk[5] = -np.inf
+    cand_w = np.zeros((6, 8))
+    cand_t0 = np.zeros(6)
+    cand_tau = np.zeros(6)
+    cand_mode = np.zeros(6, np.int64)
     for j in range(4):
         peaks[j] = 0.0
+    peaks[4] = -np.inf
+    peaks[5] = -np.inf
     air[0] = 0.0
     air[1] = 0.0
     lyap[0] = 0.0
@@ -616,7 +631,29 @@ def run(omega, A, B, bc, E, cE, level, h, nt, Apow, road, xT, w_init, mode0,
                 if va * vb < 0.0:
                     a0 = _rate_row(A, B, bc, mode, 4 + j, w0, sn0, cs0)
                     a1 = _rate_row(A, B, bc, mode, 4 + j, w1, sn1, cs1)
-                    est = _quintic_extremum(w0[j], va, a0, w1[j], vb, a1, dt)
+                    est = abs(_quintic_extremum(w0[j], va, a0, w1[j], vb, a1, dt))
+                    if est > best[j]:
+                        best[j] = est
+                        for i in range(8):
+                            cand_w[j, i] = w0[i]
+                        cand_t0[j] = t
+                        cand_tau[j] = dt
+                        cand_mode[j] = mode
+            for wheel in range(2):
+                j = 4 + wheel
+                ys = road[wheel, 0]
+                yc = road[wheel, 1]
+                e0 = w0[2 + wheel] - ys * sn0 - yc * cs0
+                e1 = w1[2 + wheel] - ys * sn1 - yc * cs1
+                p = max(e0, e1)
+                if p > ipk[j]:
+                    ipk[j] = p
+                r0 = w0[6 + wheel] - omega * (ys * cs0 - yc * sn0)
+                r1 = w1[6 + wheel] - omega * (ys * cs1 - yc * sn1)
+                if r0 > 0.0 and r1 < 0.0:
+                    a0 = _rate_row(A, B, bc, mode, 6 + wheel, w0, sn0, cs0) + omega * omega * (ys * sn0 + yc * cs0)
+                    a1 = _rate_row(A, B, bc, mode, 6 + wheel, w1, sn1, cs1) + omega * omega * (ys * sn1 + yc * cs1)
+                    est = _quintic_extremum(e0, r0, a0, e1, r1, a1, dt)
                     if est > best[j]:
                         best[j] = est
                         for i in range(8):
@@ -653,7 +690,7 @@ def run(omega, A, B, bc, E, cE, level, h, nt, Apow, road, xT, w_init, mode0,
         for i in range(8):
             w0[i] = w1[i]
         if wheel_first < 0 and at_stop:
-            _close_interval(A, B, bc, Apow, R, nt, omega, best, cand_w, cand_t0, cand_tau, cand_mode, ipk,
+            _close_interval(A, B, bc, Apow, R, nt, omega, road, best, cand_w, cand_t0, cand_tau, cand_mode, ipk,
                             peaks, stop_peaks, istop, vec, fw, coef)
             istop += 1
             if record:
@@ -679,7 +716,7 @@ def run(omega, A, B, bc, E, cE, level, h, nt, Apow, road, xT, w_init, mode0,
 
 @njit(cache=True)
 def _sweep_one(i, omegas, A, B, bc, E, cE, levels, hs, nt, Apow, road, xT,
-               w_init, modes, t_ends, max_events, peaks, air, info):
+               w_init, modes, t_ends, t_windows, max_events, peaks, air, info):
     stops = np.empty(2)
     stops[0] = 0.5 * t_ends[i]
     stops[1] = t_ends[i]
@@ -693,15 +730,15 @@ def _sweep_one(i, omegas, A, B, bc, E, cE, levels, hs, nt, Apow, road, xT,
     lyap = np.empty(2)
     stop_peaks = np.empty((0, 4))
     run(omegas[i], A, B, bc, E, cE, levels[i], hs[i], nt, Apow, road, xT,
-        w_init[i], modes[i], stops[0], stops, False, rec_w, rec_mode,
+        w_init[i], modes[i], t_windows[i], stops, False, rec_w, rec_mode,
         ev_t, ev_wheel, ev_kind, ev_w, max_events, TANGENT_NONE, tan, 0, lyap, peaks[i], stop_peaks,
         air[i], info[i])
 
 
 @njit(cache=True, parallel=True)
 def sweep(omegas, order, A, B, bc, E, cE, levels, hs, nt, Apow, road, xT,
-          w_init, modes, t_ends, max_events, peaks, air, info):
-    """Run :func:`run` for every frequency in parallel; statistics over [t_end/2, t_end].
+          w_init, modes, t_ends, t_windows, max_events, peaks, air, info):
+    """Run :func:`run` for every frequency in parallel; statistics over [t_window, t_end].
 
     ``w_init`` and ``modes`` (the initial state and its contact mode) are per
     frequency (leading axis).
@@ -710,12 +747,12 @@ def sweep(omegas, order, A, B, bc, E, cE, levels, hs, nt, Apow, road, xT,
     """
     for idx in prange(omegas.shape[0]):
         _sweep_one(order[idx], omegas, A, B, bc, E, cE, levels, hs, nt, Apow, road, xT,
-                   w_init, modes, t_ends, max_events, peaks, air, info)
+                   w_init, modes, t_ends, t_windows, max_events, peaks, air, info)
 
 
 @njit(cache=True)
 def sweep_serial(omegas, order, A, B, bc, E, cE, levels, hs, nt, Apow, road, xT,
-                 w_init, modes, t_ends, max_events, peaks, air, info):
+                 w_init, modes, t_ends, t_windows, max_events, peaks, air, info):
     """:func:`sweep` on one thread, for processes forked after the parallel pool started.
 
     The OpenMP runtime that numba's parallel layer uses is not fork-safe: a
@@ -724,4 +761,4 @@ def sweep_serial(omegas, order, A, B, bc, E, cE, levels, hs, nt, Apow, road, xT,
     """
     for idx in range(omegas.shape[0]):
         _sweep_one(order[idx], omegas, A, B, bc, E, cE, levels, hs, nt, Apow, road, xT,
-                   w_init, modes, t_ends, max_events, peaks, air, info)
+                   w_init, modes, t_ends, t_windows, max_events, peaks, air, info)

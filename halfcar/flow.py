@@ -147,6 +147,8 @@ class RunResult:
         sum of log growth of the tangent vector, and the time it was summed over [s].
     peaks : ndarray, shape (4,)
         max |q_j| over the statistics window [m, rad].
+    extension : ndarray, shape (2,)
+        max tyre extension ``x_i - x_ri`` over the window [m] (-inf if the window is empty).
     stop_peaks : ndarray, shape (n_stops, 4) or (0, 4)
         max |q_j| over the windowed part of each interval between stops, when asked for.
     airborne : ndarray, shape (2,)
@@ -163,6 +165,7 @@ class RunResult:
     tangent: NDArray[np.float64]
     lyapunov_sum: tuple[float, float]
     peaks: NDArray[np.float64]
+    extension: NDArray[np.float64]
     stop_peaks: NDArray[np.float64]
     airborne: NDArray[np.float64]
     status: int
@@ -284,7 +287,7 @@ class ExactFlow:
         else:
             tan = np.eye(8)
         lyap = np.zeros(2)
-        peaks = np.zeros(4)
+        peaks = np.zeros(6)
         per_stop = np.zeros((n if stop_peaks else 0, 4))
         air = np.zeros(2)
         info = np.zeros(3, np.int64)
@@ -298,7 +301,8 @@ class ExactFlow:
         return RunResult(
             states=rec_w, modes=rec_mode, event_t=ev_t[:kept], event_wheel=ev_wheel[:kept],
             event_kind=ev_kind[:kept], event_states=ev_w[:kept], tangent=tan,
-            lyapunov_sum=(float(lyap[0]), float(lyap[1])), peaks=peaks, stop_peaks=per_stop, airborne=air,
+            lyapunov_sum=(float(lyap[0]), float(lyap[1])), peaks=peaks[:4].copy(),
+            extension=peaks[4:].copy(), stop_peaks=per_stop, airborne=air,
             status=int(info[0]), n_steps=int(info[1]), n_events=n_events,
         )
 

@@ -49,6 +49,8 @@ INDICATOR_RIGHT = -0.05
 MAX_T_END = 10_000.0
 #: Most output samples of one time response.
 MAX_SAMPLES = 2_000_000
+#: A static tyre compression no road reaches [m]: the tyres never leave it (``contact_only``).
+_NO_LIFT = 1e3
 
 
 #: pid of the process in which the parallel sweep kernel started its thread pool.
@@ -239,6 +241,8 @@ class PeakResponse:
         simulated duration per frequency [s]; statistics over [t_end/2, t_end].
     peaks : ndarray, shape (n, 4)
         max |x| [m], |phi| [rad], |x1|, |x2| [m] over the window.
+    extension : ndarray, shape (n, 2)
+        max tyre extension ``x_i - x_ri`` over the window [m].
     airborne : ndarray, shape (n, 2)
         fraction of the window each wheel spends in the air [-].
     n_events : ndarray of int, shape (n,)
@@ -250,6 +254,7 @@ class PeakResponse:
     omega: NDArray[np.float64]
     t_end: NDArray[np.float64]
     peaks: NDArray[np.float64]
+    extension: NDArray[np.float64]
     airborne: NDArray[np.float64]
     n_events: NDArray[np.int64]
     n_steps: NDArray[np.int64]
@@ -398,9 +403,11 @@ def steady_peaks(
     *,
     initial: str = "rest",
     phase: float = 0.0,
+    window_from: float = 0.5,
+    contact_only: bool = False,
     options: SolverOptions = DEFAULT_OPTIONS,
 ) -> PeakResponse:
-    """Peak |q| and airborne fractions over [t_end/2, t_end] for many road frequencies.
+    """Peak |q| and airborne fractions over [window_from t_end, t_end] for many road frequencies.
 
     One compiled call runs every frequency, in parallel; per frequency the
     run is exactly :func:`simulate`'s (same propagation, same events).
@@ -418,6 +425,11 @@ def steady_peaks(
         see :func:`simulate`.
     phase : float
         lag of the right road behind the left [rad] (:attr:`Road.phase`).
+    window_from : float
+        where the statistics window starts, as a fraction of ``t_end`` (0 or 0.5).
+    contact_only : bool
+        keep the tyres on the road whatever their extension (the linear model:
+        used for the first lift-off from rest, :func:`halfcar.analysis.onset.rest_onset`).
     options : SolverOptions
 
     Raises
@@ -430,6 +442,9 @@ def steady_peaks(
     omegas = np.ascontiguousarray(omegas, dtype=float)
     t_end = np.ascontiguousarray(t_end, dtype=float)
     flow, levels = sweep_flow(vehicle, y01, y02, omegas, (0.0, -phase), options)
+    if window_from not in (0.0, 0.5):
+        raise ValueError(f"`window_from` must be 0 or 0.5, got {window_from!r}")
+    x_T = np.full(2, _NO_LIFT) if contact_only else flow.x_T
     hs = flow.steps[levels]
     total = float(np.sum(np.ceil(t_end / hs)))
     if total > options.max_sweep_steps:
@@ -442,23 +457,25 @@ def steady_peaks(
         w_init = np.array([linear_steady_state(flow.systems, w) for w in omegas])
     else:
         w_init = np.zeros((n, 8))
-    modes = np.array([flow.mode_of(w, om) for w, om in zip(w_init, omegas, strict=True)], np.int64)
+    modes = np.zeros(n, np.int64) if contact_only else np.array(
+        [flow.mode_of(w, om) for w, om in zip(w_init, omegas, strict=True)], np.int64)
     # numba splits the prange into one contiguous block per thread: deal the
     # runs out round-robin by cost so that every block gets an equal share.
     kernel = _sweep_kernel()
     by_cost = np.argsort(-(t_end / hs), kind="stable")
     threads = numba.get_num_threads() if kernel is _kernels.sweep else 1
     order = np.concatenate([by_cost[b::threads] for b in range(threads)]).astype(np.int64)
-    peaks = np.zeros((n, 4))
+    peaks = np.zeros((n, 6))
     air = np.zeros((n, 2))
     info = np.zeros((n, 3), np.int64)
     kernel(omegas, order, flow.systems.A, flow.forcing, flow.systems.b_const, flow.E, flow.cE,
-           levels, hs, flow.nt, flow.apow, flow.road, flow.x_T, w_init, modes, t_end,
+           levels, hs, flow.nt, flow.apow, flow.road, x_T, w_init, modes, t_end, window_from * t_end,
            options.max_events, peaks, air, info)
     if np.any(info[:, 0] == _kernels.STATUS_EVENT_BUDGET):
         bad = omegas[info[:, 0] == _kernels.STATUS_EVENT_BUDGET][0]
         raise BudgetError(f"more than {options.max_events} events at omega = {bad:g} rad/s: budget exceeded")
-    return PeakResponse(omega=omegas, t_end=t_end, peaks=peaks, airborne=air / (0.5 * t_end)[:, None],
+    return PeakResponse(omega=omegas, t_end=t_end, peaks=peaks[:, :4].copy(), extension=peaks[:, 4:].copy(),
+                        airborne=air / ((1.0 - window_from) * t_end)[:, None],
                         n_events=info[:, 2].copy(), n_steps=info[:, 1].copy())
 
 

@@ -12,7 +12,7 @@
 from .bifurcation import BifurcationDiagram, PeriodicityMap, bifurcation_diagram, periodicity_map
 from .continuation import Bifurcation
 from .linear import MAX_POINTS, LinearResponse, frequency_grid, linear_response
-from .onset import OnsetResult, liftoff_onset
+from .onset import OnsetResult, RestOnset, liftoff_onset, rest_onset
 from .orbits import PeriodicOrbit, periodic_orbit
 from .speeds import (
     WAVELENGTHS,
@@ -37,6 +37,7 @@ __all__ = [
     "PeriodicOrbit",
     "PeriodicityMap",
     "Resonances",
+    "RestOnset",
     "SpeedBands",
     "SteadySweep",
     "SweepResult",
@@ -48,6 +49,7 @@ __all__ = [
     "periodic_orbit",
     "periodicity_map",
     "resonances",
+    "rest_onset",
     "speed_bands",
     "steady_sweep",
     "sweep",
