@@ -181,54 +181,69 @@ def _rate_row(A, B, bc, mode, row, w, sn, cs):
 
 @njit(cache=True, inline="always")
 def _taylor_advance(A, B, bc, omega, mode, nt, w0, sn, cs, tau, out, fw, y, tmp):
-    """out = w(tau) from (w0, u0) on the exact flow: z0 + tau phi1(tau Z) (Z z0 + b).
+    """out = w(tau) from (w0, u0) on the exact flow, by its Taylor series summed forwards.
 
-    ``y`` and ``tmp`` are scratch of length 10: the state rate and the phase rate.
+    Terms ``tau^k Z^(k-1) f / k!`` of the augmented system ``Z`` (state and
+    phase, 10 numbers in ``y`` and ``tmp``) are added until two in a row are
+    below 1e-17 of the sum, at most ``nt``: a short partial step (most of
+    them, up to a lift-off) needs far fewer than a full one.
     """
     _rate(A, B, bc, omega, mode, w0, sn, cs, fw)
-    fu0 = omega * cs
-    fu1 = -omega * sn
+    scale = 0.0
     for i in range(8):
-        y[i] = fw[i]
-    y[8] = fu0
-    y[9] = fu1
-    for n in range(nt, 1, -1):
+        y[i] = tau * fw[i]
+        out[i] = w0[i] + y[i]
+        scale = max(scale, abs(out[i]))
+    y[8] = tau * omega * cs
+    y[9] = -tau * omega * sn
+    small = 0
+    for k in range(2, nt + 1):
+        r = tau / k
+        size = 0.0
         for i in range(8):
-            s = B[mode, i, 0] * y[8] + B[mode, i, 1] * y[9]
+            t = B[mode, i, 0] * y[8] + B[mode, i, 1] * y[9]
             for j in range(8):
-                s += A[mode, i, j] * y[j]
-            tmp[i] = s
-        tmp[8] = omega * y[9]
-        tmp[9] = -omega * y[8]
-        r = tau / n
+                t += A[mode, i, j] * y[j]
+            tmp[i] = r * t
+        tmp[8] = r * omega * y[9]
+        tmp[9] = -r * omega * y[8]
+        for i in range(10):
+            y[i] = tmp[i]
         for i in range(8):
-            y[i] = fw[i] + r * tmp[i]
-        y[8] = fu0 + r * tmp[8]
-        y[9] = fu1 + r * tmp[9]
-    for i in range(8):
-        out[i] = w0[i] + tau * y[i]
+            out[i] += y[i]
+            size = max(size, abs(y[i]))
+        small = small + 1 if size <= 1e-17 * scale else 0
+        if small == 2:
+            break
 
 
 @njit(cache=True, inline="always")
 def _taylor_linear(A, mode, nt, v, tau, out, f, y, tmp):
-    """out = expm(A tau) v by the Taylor series (tangent vectors over a partial step)."""
+    """out = expm(A tau) v by the Taylor series summed forwards (tangents over a partial step).
+
+    Stops when two terms in a row are below 1e-17 of the sum, at most ``nt``.
+    """
+    scale = 0.0
     for i in range(8):
-        s = 0.0
-        for j in range(8):
-            s += A[mode, i, j] * v[j]
-        f[i] = s
-        y[i] = s
-    for n in range(nt, 1, -1):
+        y[i] = v[i]
+        out[i] = v[i]
+        scale = max(scale, abs(v[i]))
+    small = 0
+    for k in range(1, nt + 1):
+        r = tau / k
+        size = 0.0
         for i in range(8):
-            s = 0.0
+            t = 0.0
             for j in range(8):
-                s += A[mode, i, j] * y[j]
-            tmp[i] = s
-        r = tau / n
+                t += A[mode, i, j] * y[j]
+            tmp[i] = r * t
         for i in range(8):
-            y[i] = f[i] + r * tmp[i]
-    for i in range(8):
-        out[i] = v[i] + tau * y[i]
+            y[i] = tmp[i]
+            out[i] += y[i]
+            size = max(size, abs(y[i]))
+        small = small + 1 if size <= 1e-17 * max(scale, 1e-300) else 0
+        if small == 2:
+            break
 
 
 @njit(cache=True, inline="always")
@@ -476,7 +491,7 @@ def _close_interval(A, B, bc, Apow, R, nt, omega, road, best, cand_w, cand_t0, c
 
 
 @njit(cache=True, nogil=True)
-def run(omega, A, B, bc, E, cE, level, h, nt, Apow, road, xT, w_init, mode0,
+def integrate(omega, A, B, bc, E, cE, level, h, nt, Apow, R, G, road, xT, w_init, mode0,
         t_window, stops, record, rec_w, rec_mode, ev_t, ev_wheel, ev_kind, ev_w,
         max_events, tangent, tan, lyap_from, lyap, peaks, stop_peaks, air, info):
     """Simulate one road frequency from ``w_init`` at t = 0 to ``stops[-1]``.
@@ -514,9 +529,6 @@ def run(omega, A, B, bc, E, cE, level, h, nt, Apow, road, xT, w_init, mode0,
     tol_t = 1e-13 * max(1.0, t_end)
     scale = max(max(xT[0], xT[1]), max(abs(road[0, 0]) + abs(road[0, 1]), abs(road[1, 0]) + abs(road[1, 1])))
     gap_tol = 1e-13 * scale
-    R = np.empty((4, nt, 8, 2))
-    G = np.empty((4, 8, 2))
-    forcing_series(A, B, omega, nt, h, R, G)
     w0 = np.empty(8)
     w1 = np.empty(8)
     fw = np.empty(8)
@@ -712,6 +724,145 @@ def run(omega, A, B, bc, E, cE, level, h, nt, Apow, road, xT, w_init, mode0,
     info[0] = status
     info[1] = n_steps
     info[2] = n_events
+
+
+@njit(cache=True, nogil=True)
+def run(omega, A, B, bc, E, cE, level, h, nt, Apow, road, xT, w_init, mode0,
+        t_window, stops, record, rec_w, rec_mode, ev_t, ev_wheel, ev_kind, ev_w,
+        max_events, tangent, tan, lyap_from, lyap, peaks, stop_peaks, air, info):
+    """:func:`integrate`, with the frequency's forcing data computed first (one call per run)."""
+    R = np.empty((4, nt, 8, 2))
+    G = np.empty((4, 8, 2))
+    forcing_series(A, B, omega, nt, h, R, G)
+    integrate(omega, A, B, bc, E, cE, level, h, nt, Apow, R, G, road, xT, w_init, mode0,
+              t_window, stops, record, rec_w, rec_mode, ev_t, ev_wheel, ev_kind, ev_w,
+              max_events, tangent, tan, lyap_from, lyap, peaks, stop_peaks, air, info)
+
+
+@njit(cache=True, inline="always")
+def _contact_mode(w, road, xT, omega):
+    """The contact mode of state ``w`` at t = 0 from its tyre gaps (see ``flow.contact_mode``)."""
+    mode = 0
+    for wheel in range(2):
+        gap = w[2 + wheel] - road[wheel, 1] - xT[wheel]
+        rate = w[6 + wheel] - omega * road[wheel, 0]
+        tol = 1e-13 * max(xT[wheel], abs(road[wheel, 0]) + abs(road[wheel, 1]))
+        if gap > tol or (abs(gap) <= tol and rate > 0.0):
+            mode |= 1 << wheel
+    return mode
+
+
+@njit(cache=True, nogil=True)
+def shoot(omega, A, B, bc, E, cE, level, h, nt, Apow, road, xT, z0, n_periods, period, tol, max_iter,
+          max_events, z, rec_w, rec_mode, tan, peaks, stop_peaks, air, out):
+    """Newton on ``P^n(z) - z = 0`` with the exact monodromy, damped by halving: all in one call.
+
+    ``z`` (8,) returns the last iterate; ``rec_w``, ``rec_mode``, ``tan``,
+    ``peaks``, ``stop_peaks`` (n, 4), ``air`` hold the run of ``n_periods``
+    road periods from it (states at every period, monodromy, peaks).
+    ``out`` (6,): status (0 converged, 1 event budget, 2 singular Jacobian,
+    3 stalled, 4 no convergence), iterations, residual, events, steps of the
+    last run, total steps.
+    """
+    R = np.empty((4, nt, 8, 2))
+    G = np.empty((4, 8, 2))
+    forcing_series(A, B, omega, nt, h, R, G)
+    stops = period * np.arange(1, n_periods + 1).astype(np.float64)
+    ev_t = np.empty(0)
+    ev_wheel = np.empty(0, np.int64)
+    ev_kind = np.empty(0, np.int64)
+    ev_w = np.empty((0, 8))
+    lyap = np.empty(2)
+    info = np.zeros(3, np.int64)
+    t_rec = np.empty_like(rec_w)
+    t_mode = np.empty_like(rec_mode)
+    t_tan = np.empty((8, 8))
+    t_peaks = np.empty(6)
+    t_sp = np.empty_like(stop_peaks)
+    t_air = np.empty(2)
+    trial = np.empty(8)
+    F = np.empty(8)
+    total = 0
+    for i in range(8):
+        z[i] = z0[i]
+
+    def one(zz, rw, rm, tn, pk, sp, ar):
+        for r in range(8):
+            for c in range(8):
+                tn[r, c] = 1.0 if r == c else 0.0
+        integrate(omega, A, B, bc, E, cE, level, h, nt, Apow, R, G, road, xT, zz,
+                  _contact_mode(zz, road, xT, omega), 0.0, stops, True, rw, rm, ev_t, ev_wheel, ev_kind,
+                  ev_w, max_events, TANGENT_MATRIX, tn, 0, lyap, pk, sp, ar, info)
+        return info[0], info[1], info[2]
+
+    status, steps, events = one(z, rec_w, rec_mode, tan, peaks, stop_peaks, air)
+    total += steps
+    res = 0.0
+    for i in range(8):
+        F[i] = rec_w[n_periods, i] - z[i]
+        res = max(res, abs(F[i]))
+    it = 0
+    code = 4
+    while True:
+        if status != STATUS_OK:
+            code = 1
+            break
+        if res <= tol:
+            code = 0
+            break
+        if it == max_iter or not math.isfinite(res):
+            code = 4
+            break
+        J = tan - np.eye(8)
+        try:
+            step = np.linalg.solve(J, -F)
+        except Exception:
+            code = 2
+            break
+        lam = 1.0
+        accepted = False
+        while lam >= 1.0 / 64:
+            ok = True
+            for i in range(8):
+                trial[i] = z[i] + lam * step[i]
+                if not (abs(trial[i]) < 1e3):
+                    ok = False
+            if ok:
+                status_t, steps_t, events_t = one(trial, t_rec, t_mode, t_tan, t_peaks, t_sp, t_air)
+                total += steps_t
+                res_t = 0.0
+                for i in range(8):
+                    res_t = max(res_t, abs(t_rec[n_periods, i] - trial[i]))
+                if status_t != STATUS_OK:
+                    status = status_t
+                    accepted = True
+                    break
+                if res_t < res or lam < 1.0 / 32:
+                    accepted = True
+                    break
+            lam *= 0.5
+        if not accepted:
+            code = 3
+            break
+        it += 1
+        for i in range(8):
+            z[i] = trial[i]
+            F[i] = t_rec[n_periods, i] - trial[i]
+        rec_w[:] = t_rec
+        rec_mode[:] = t_mode
+        tan[:] = t_tan
+        peaks[:] = t_peaks
+        stop_peaks[:] = t_sp
+        air[:] = t_air
+        res = res_t
+        steps = steps_t
+        events = events_t
+    out[0] = code
+    out[1] = it
+    out[2] = res
+    out[3] = events
+    out[4] = steps
+    out[5] = total
 
 
 @njit(cache=True)

@@ -53,8 +53,14 @@ DIRECTIONS = ("up", "down")
 CHAOS_MARGIN = 5.0
 #: Sampled periods skipped while the tangent vector aligns with the most unstable direction.
 ALIGN_PERIODS = 8
-#: Extra settling rounds for a motion neither periodic nor clearly chaotic (slow transients).
+#: Extra settling rounds for a contracting motion that is not yet periodic (slow transients).
 EXTRA_ROUNDS = 2
+#: A flipped orbit's period-doubled partner is searched by Newton only while |mu| < this.
+FLIP_REACH = 1.5
+#: Displacements tried to reach the period-doubled partner, in road amplitudes (and their rates).
+FLIP_STARTS = (1e-3, 4e-3, 1.6e-2, 6.4e-2, 0.25)
+#: Extensions of a positive but not yet decisive Lyapunov estimate, ``samples`` periods each.
+EXTRA_LYAPUNOV = 3
 #: A generic start for the tangent vector (not orthogonal to any mode by accident).
 _TANGENT_START = np.array([0.37, -0.51, 0.29, 0.43, -0.22, 0.18, -0.34, 0.41])
 Progress = Callable[[int, int], None]
@@ -129,33 +135,38 @@ def _near(z: NDArray[np.float64], states: NDArray[np.float64]) -> bool:
     return bool(np.max(np.abs(z - states[-1]) / spread) <= 1.0)
 
 
-def _flip_partner(shooter: Shooter, orbit: PeriodicOrbit,
-                  states: NDArray[np.float64]) -> PeriodicOrbit | None:
+def _flip_partner(shooter: Shooter, orbit: PeriodicOrbit) -> PeriodicOrbit | None:
     """The period-2n orbit born where ``orbit`` (period n) lost stability through -1, if stable.
 
     Newton on ``P^(2n)`` from the unstable orbit displaced along the eigenvector
-    of its flip multiplier, on both sides, by the samples' distance from it.
+    of its flip multiplier by a growing distance (the new orbit's distance
+    grows like the square root of the distance from the doubling, which is
+    not known here): the first start that converges to a stable least-period
+    2n orbit wins.
     """
     n = orbit.period or 0
-    if orbit.instability != "flip" or 2 * n > MAX_PERIOD:
-        return None
+    if orbit.instability != "flip" or 2 * n > MAX_PERIOD or abs(orbit.multipliers[0]) > FLIP_REACH:
+        return None  # far from the doubling the partner is far too: settling finds it, not Newton
     mu, vecs = np.linalg.eig(orbit.monodromy)
     k = int(np.argmin(np.abs(mu + 1.0) + 10.0 * np.abs(mu.imag)))
-    v = np.real(vecs[:, k])
-    v /= np.abs(v).max()
-    reach = float(np.abs(states[-1] - orbit.state).max())
-    for scale in (1.0, 4.0, 16.0):
-        for sign in (1.0, -1.0):
-            result = shooter.newton(orbit.state + sign * scale * reach * v, 2 * n, max_iter=12)
-            if result.converged and _near(result.z, states):
-                partner = shooter.orbit(result, 2 * n)
-                if partner.stable and partner.period == 2 * n:
-                    return partner
+    road = shooter.road
+    y = max(road.y01, road.y02, 1e-4)
+    sigma = np.r_[np.full(4, y), np.full(4, y * shooter.omega)]  # road amplitude, and its rate
+    v = np.real(vecs[:, k]) / sigma
+    v = sigma * v / np.abs(v).max()
+    # The samples sit on the unstable orbit, not yet on its partner: no _near test here.
+    for scale in FLIP_STARTS:
+        result = shooter.newton(orbit.state + scale * v, 2 * n, max_iter=12)
+        if result.converged:
+            partner = shooter.orbit(result, 2 * n)
+            if partner.stable and partner.period == 2 * n:
+                return partner
     return None
 
 
 def _stable_orbit(shooter: Shooter, states: NDArray[np.float64], hint: int | None) -> PeriodicOrbit | None:
     """The stable periodic orbit the samples belong to, or None."""
+    flipped: set[int] = set()
     for n in _candidates(states, hint):
         result = shooter.newton(states[-1], n, max_iter=10)
         if not result.converged or not _near(result.z, states):
@@ -163,10 +174,32 @@ def _stable_orbit(shooter: Shooter, states: NDArray[np.float64], hint: int | Non
         orbit = shooter.orbit(result, n)
         if orbit.stable:
             return orbit
-        partner = _flip_partner(shooter, orbit, states)
-        if partner is not None:
-            return partner
+        if orbit.period not in flipped:
+            flipped.add(orbit.period)
+            partner = _flip_partner(shooter, orbit)
+            if partner is not None:
+                return partner
     return None
+
+
+def _exponent(shooter: Shooter, run, total: float, elapsed: float, samples: int) -> tuple[float, bool]:
+    """Benettin's largest exponent [1/s] and whether it is clearly positive.
+
+    A positive estimate that has not yet grown the tangent vector by
+    ``e^CHAOS_MARGIN`` is carried on, ``samples`` periods at a time (at most
+    :data:`EXTRA_LYAPUNOV` times), from the run's end state and tangent.
+    """
+    lam = total / elapsed if elapsed > 0 else math.nan
+    z, tangent = run.final, run.tangent
+    for _ in range(EXTRA_LYAPUNOV):
+        if not 0 < lam * elapsed <= CHAOS_MARGIN:
+            break
+        more = shooter.iterate(z, samples, tangent=_kernels.TANGENT_VECTOR, tangent_init=tangent)
+        total += more.lyapunov_sum[0]
+        elapsed += more.lyapunov_sum[1]
+        lam = total / elapsed
+        z, tangent = more.final, more.tangent
+    return lam, bool(lam * elapsed > CHAOS_MARGIN)
 
 
 def classify_attractor(shooter: Shooter, z: NDArray[np.float64], settle: int, samples: int,
@@ -174,9 +207,9 @@ def classify_attractor(shooter: Shooter, z: NDArray[np.float64], settle: int, sa
     """Settle ``settle`` periods from ``z``, sample ``samples`` periods, and say what the motion is.
 
     ``hint`` (e.g. the period found at the previous frequency) is tried early.
-    A motion that is neither periodic nor clearly chaotic after the samples
-    -- next to a bifurcation, where the transient decays slowly -- settles
-    for ``4 max(settle, samples)`` more periods, at most ``extra_rounds`` times.
+    A motion that contracts (negative exponent) but is not yet periodic --
+    next to a bifurcation, where the transient decays slowly -- settles for
+    ``4 max(settle, samples)`` more periods, at most ``extra_rounds`` times.
     """
     start = shooter.iterate(z, settle).final if settle > 0 else np.asarray(z, float)
     tangent = np.column_stack([_TANGENT_START, np.zeros((8, 7))])
@@ -193,10 +226,9 @@ def classify_attractor(shooter: Shooter, z: NDArray[np.float64], settle: int, sa
                              multipliers=orbit.multipliers, n_events=orbit.n_events, airborne=orbit.airborne,
                              final=run.final.copy())
         total, elapsed = run.lyapunov_sum
-        lam = total / elapsed if elapsed > 0 else math.nan
-        chaotic = bool(lam * elapsed > CHAOS_MARGIN)
-        if chaotic or attempt == extra_rounds:
-            break
+        lam, chaotic = _exponent(shooter, run, total, elapsed, samples)
+        if not lam < 0 or attempt == extra_rounds:
+            break  # only a contracting motion may be a periodic orbit still settling
         start = shooter.iterate(run.final, 4 * max(settle, samples)).final
     return Attractor(period=None, lyapunov=lam, chaotic=chaotic, samples=states,
                      period_peaks=run.stop_peaks, orbit=np.empty((0, 8)),

@@ -135,6 +135,18 @@ class BranchTracer:
                 return orbit
         return None
 
+    def same_sheet(self, history: list[tuple[float, NDArray]], orbit: PeriodicOrbit) -> bool:
+        """Whether ``orbit`` continues the branch through ``history`` (not another orbit at its omega)."""
+        if not history:
+            return False
+        w = orbit.road.omega
+        if len(history) >= 2:
+            (wa, za), (wb, zb) = history[-2], history[-1]
+            guess = zb + (zb - za) * (w - wb) / (wb - wa)
+        else:
+            guess = history[-1][1]
+        return self._close(orbit.state, guess, w)
+
     def _close(self, z: NDArray, guess: NDArray, omega: float) -> bool:
         """Newton stayed on the branch (did not jump to another orbit)."""
         return bool(np.max(np.abs(z - guess) / self.sigma(omega)) < 0.5)
@@ -241,15 +253,21 @@ class BranchTracer:
 
     def _fold(self, u: NDArray, t: NDArray, ds: float, s_ref: NDArray, omega0: float,
               before: PeriodicOrbit | None, after: PeriodicOrbit) -> Bifurcation:
-        """The turning point inside a step: bisection on the step length for ``d omega / ds = 0``.
+        """The turning point inside a step: ``d omega / ds = 0`` by regula falsi (Illinois) on the step.
 
         omega is stationary there, so an arclength error ``e`` moves it by ~e^2:
-        30 halvings locate it far below ``OMEGA_TOL``.
+        a bracket of 1e-5 of the step locates it far below ``OMEGA_TOL``.
         """
         lo, hi = 0.0, ds
+        f_lo = float(t[8])
+        t_hi = self._tangent(after.state, after.road.omega, t)
+        f_hi = float(t_hi[8]) if t_hi is not None else -f_lo
         best = after
-        for _ in range(30):
-            mid = 0.5 * (lo + hi)
+        side = 0
+        for _ in range(40):
+            mid = (lo * f_hi - hi * f_lo) / (f_hi - f_lo) if f_hi != f_lo else 0.5 * (lo + hi)
+            if not lo < mid < hi:
+                mid = 0.5 * (lo + hi)
             found = self._correct(u + mid * t, t, omega0)
             if found is None:
                 break
@@ -258,10 +276,19 @@ class BranchTracer:
             if t_mid is None:
                 break
             best = orbit
-            if (t_mid[8] > 0) == (t[8] > 0):
-                lo = mid
+            f_mid = float(t_mid[8])
+            if (f_mid > 0) == (f_lo > 0):
+                lo, f_lo = mid, f_mid
+                if side == -1:
+                    f_hi *= 0.5
+                side = -1
             else:
-                hi = mid
+                hi, f_hi = mid, f_mid
+                if side == 1:
+                    f_lo *= 0.5
+                side = 1
+            if hi - lo < 1e-5 * ds or abs(f_mid) < 1e-9:
+                break
         mu = best.multipliers[np.argmin(np.abs(best.multipliers - 1.0))]
         stable_before = before.stable if before is not None else not after.stable
         return Bifurcation(kind="fold", omega=float(best.road.omega), period=self.n, multiplier=complex(mu),

@@ -50,6 +50,17 @@ UNIT_TOL = 1e-9
 REPEAT_TOL = 0.5
 #: Most candidate periods Newton is tried on when the period is not given.
 MAX_CANDIDATES = 6
+#: What the compiled Newton's status codes mean.
+_NEWTON_MESSAGES = (
+    "converged in {it} Newton iterations",
+    "event budget exceeded",
+    "the monodromy has a multiplier at 1: Newton cannot step",
+    "Newton stalled (no step reduces the residual)",
+    "no convergence in {it} Newton iterations (residual {res:.1e})",
+)
+_NO_EVENTS = np.empty(0)
+_NO_WHEELS = np.empty(0, np.int64)
+_NO_STATES = np.empty((0, 8))
 
 
 def classify_multipliers(multipliers: NDArray[np.complex128]) -> str | None:
@@ -215,38 +226,34 @@ class Shooter:
 
     def newton(self, z0: NDArray[np.float64], n: int, *, tol: float = RESIDUAL_TOL,
                max_iter: int = 30) -> NewtonResult:
-        """Newton on ``P^n(z) - z = 0`` from ``z0``, damped by halving when the residual grows."""
-        z = np.array(z0, dtype=float)
-        out = self.iterate(z, n, tangent=_kernels.TANGENT_MATRIX, period_peaks=True)
-        F = out.final - z
-        res = float(np.abs(F).max())
-        for it in range(max_iter + 1):
-            if res <= tol:
-                return NewtonResult(z, out, res, it, True, f"converged in {it} Newton iterations")
-            if it == max_iter or not math.isfinite(res):
-                break
-            J = out.tangent - np.eye(8)
-            try:
-                step = np.linalg.solve(J, -F)
-            except np.linalg.LinAlgError:
-                return NewtonResult(z, out, res, it, False,
-                                    "the monodromy has a multiplier at 1: Newton cannot step")
-            lam = 1.0
-            while True:
-                trial = z + lam * step
-                if np.all(np.isfinite(trial)) and np.abs(trial).max() < 1e3:
-                    out_t = self.iterate(trial, n, tangent=_kernels.TANGENT_MATRIX, period_peaks=True)
-                    F_t = out_t.final - trial
-                    res_t = float(np.abs(F_t).max())
-                    if res_t < res or lam < 1.0 / 64:
-                        break
-                lam *= 0.5
-                if lam < 1.0 / 64:
-                    return NewtonResult(z, out, res, it, False,
-                                        "Newton stalled (no step reduces the residual)")
-            z, out, F, res = trial, out_t, F_t, res_t
-        return NewtonResult(z, out, res, max_iter, False,
-                            f"no convergence in {max_iter} Newton iterations (residual {res:.1e})")
+        """Newton on ``P^n(z) - z = 0`` from ``z0``, damped by halving when the residual grows.
+
+        The whole iteration runs compiled (:func:`halfcar._kernels.shoot`);
+        the result carries the exact run of ``n`` periods from the last iterate.
+        """
+        flow = self.flow
+        z = np.empty(8)
+        rec_w = np.empty((n + 1, 8))
+        rec_mode = np.empty(n + 1, np.int64)
+        tan = np.empty((8, 8))
+        peaks = np.empty(6)
+        stop_peaks = np.empty((n, 4))
+        air = np.empty(2)
+        out = np.empty(6)
+        _kernels.shoot(self.omega, flow.systems.A, flow.forcing, flow.systems.b_const, flow.E, flow.cE,
+                       self.level, float(flow.steps[self.level]), flow.nt, flow.apow, flow.systems.road,
+                       flow.x_T, np.ascontiguousarray(z0, dtype=float), n, self.period, tol, max_iter,
+                       self.options.max_events, z, rec_w, rec_mode, tan, peaks, stop_peaks, air, out)
+        code, it, res = int(out[0]), int(out[1]), float(out[2])
+        run = RunResult(
+            states=rec_w, modes=rec_mode, event_t=_NO_EVENTS, event_wheel=_NO_WHEELS, event_kind=_NO_WHEELS,
+            event_states=_NO_STATES, tangent=tan, lyapunov_sum=(0.0, 0.0), peaks=peaks[:4],
+            extension=peaks[4:],
+            stop_peaks=stop_peaks, airborne=air, status=_kernels.STATUS_EVENT_BUDGET if code == 1 else 0,
+            n_steps=int(out[4]), n_events=int(out[3]),
+        )
+        self._check(run)
+        return NewtonResult(z, run, res, it, code == 0, _NEWTON_MESSAGES[code].format(it=it, res=res))
 
     def orbit(self, result: NewtonResult, n: int, message: str | None = None) -> PeriodicOrbit:
         """The :class:`PeriodicOrbit` of a converged Newton result (least period, multipliers, peaks)."""

@@ -21,7 +21,9 @@ computed as orbits rather than read off a short window:
 from __future__ import annotations
 
 import math
+import threading
 import time
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
@@ -37,6 +39,11 @@ from .linear import as_omegas, frequency_grid, linear_response
 from .orbits import PeriodicOrbit
 
 __all__ = ["Branch", "SteadySweep", "grazing_omegas", "steady_sweep"]
+
+#: Deep in an unstable stretch (|mu|max above COARSE_ABOVE) the period-1 branch is computed at
+#: every COARSE-th grid point only: it is drawn, dashed, but nothing there is the steady response.
+COARSE = 4
+COARSE_ABOVE = 1.2
 
 
 @dataclass(frozen=True)
@@ -184,7 +191,7 @@ def steady_sweep(
     omega: ArrayLike | None = None,
     *,
     settle: int = 60,
-    samples: int = 32,
+    samples: int = 64,
     options: SolverOptions = DEFAULT_OPTIONS,
 ) -> SteadySweep:
     """The steady-state frequency response with wheel-road separation.
@@ -227,17 +234,35 @@ def steady_sweep(
 
     found: list[Bifurcation] = [Bifurcation("grazing", w, 1, complex(math.nan, math.nan), gain=not rising)
                                 for w, _, rising in grazing_omegas(vehicle, y01, y02, omegas)]
-    branch = _PeriodOneBranch(tracer(1), omegas, found)
+    # The period-1 branch runs in a thread of its own (the kernel releases the
+    # GIL); the attractor below waits for it only where it uses its orbits.
+    onset = min((b.omega for b in found if not b.gain), default=math.inf)
+    branch = _PeriodOneBranch(BranchTracer(flow, vehicle, y01, y02, 1, d_omega, options), omegas, onset)
+    with ThreadPoolExecutor(max_workers=1) as pool:
+        running = pool.submit(branch.run)
+        rows = _follow_attractor(omegas, branch, tracer, found, settle, samples)
+        running.result()
+    for item in branch.found:
+        _add(found, item)
+    bifurcations = tuple(sorted(found, key=lambda b: b.omega))
+    return _assemble(vehicle, y01, y02, omegas, lin.amplitude, rows, branch.orbits, bifurcations, start)
+
+
+def _follow_attractor(omegas, branch, tracer, found, settle, samples) -> list:
+    """The attractor of an upward sweep at each frequency: a stable orbit, or an :class:`Attractor`."""
     rows: list = []
     att: PeriodicOrbit | None = None  # the attractor's orbit at the previous frequency, if periodic
     att_hist: list[tuple[float, NDArray]] = []
     state: NDArray | None = None  # the motion's state at the previous frequency
     hint: int | None = None
-    for w in map(float, omegas):
-        orbit1 = branch.advance(w)
+    for i, w in enumerate(map(float, omegas)):
+        orbit1 = branch.at(i)
         attractor = None
         if att is None and state is None:
             attractor = orbit1 if orbit1 is not None and orbit1.stable else None
+        elif att is not None and att.period == 1 and orbit1 is not None and orbit1.stable and \
+                tracer(1).same_sheet(att_hist, orbit1):
+            attractor = orbit1
         elif att is not None:
             cand = tracer(att.period).step(w, att_hist)
             if cand is not None and cand.stable:
@@ -259,13 +284,12 @@ def steady_sweep(
             att = tracer(motion.period).solve(w, motion.orbit[0])
             if att is not None and att.stable:
                 att_hist = [(w, att.state)]
+                state = att.state  # continue from the orbit, not from samples still on their way to it
                 rows.append(att)
                 continue
             att = None
         rows.append(motion)
-
-    bifurcations = tuple(sorted(found, key=lambda b: b.omega))
-    return _assemble(vehicle, y01, y02, omegas, lin.amplitude, rows, branch.orbits, bifurcations, start)
+    return rows
 
 
 def _add(found: list[Bifurcation], item: Bifurcation | None) -> None:
@@ -279,14 +303,52 @@ def _add(found: list[Bifurcation], item: Bifurcation | None) -> None:
 
 
 class _PeriodOneBranch:
-    """The period-1 branch over the grid: natural continuation, pseudo-arclength past obstacles."""
+    """The period-1 branch over the grid: natural continuation, pseudo-arclength past obstacles.
 
-    def __init__(self, tracer: BranchTracer, omegas: NDArray[np.float64], found: list[Bifurcation]):
-        self.tracer, self.found = tracer, found
+    :meth:`run` (in a thread) fills :meth:`at` frequency by frequency.
+    """
+
+    def __init__(self, tracer: BranchTracer, omegas: NDArray[np.float64], onset: float = math.inf):
+        self.tracer, self.omegas, self.onset = tracer, omegas, onset
         self.omega_min, self.omega_max = float(omegas[0]), float(omegas[-1])
+        self.found: list[Bifurcation] = []
         self.orbits: list[PeriodicOrbit] = []
         self.history: list[tuple[float, NDArray]] = []
         self.alive = True
+        self._at: list[PeriodicOrbit | None] = []
+        self._error: BaseException | None = None
+        self._ready = threading.Condition()
+
+    def run(self) -> None:
+        """Advance over every grid frequency, publishing each result as it comes."""
+        try:
+            for w in map(float, self.omegas):
+                orbit = self.advance(w)
+                with self._ready:
+                    self._at.append(orbit)
+                    self._ready.notify_all()
+        except BaseException as exc:  # re-raised in the waiting thread
+            with self._ready:
+                self._error = exc
+                self._ready.notify_all()
+            raise
+
+    def at(self, i: int) -> PeriodicOrbit | None:
+        """The branch's orbit at grid point ``i`` (waits for :meth:`run` to get there)."""
+        with self._ready:
+            self._ready.wait_for(lambda: len(self._at) > i or self._error is not None)
+            if self._error is not None:
+                raise RuntimeError("the period-1 continuation failed") from self._error
+            return self._at[i]
+
+    def _coarse(self, w: float) -> bool:
+        """Skip this grid point: deep in an unstable stretch every COARSE-th point draws the branch."""
+        if not self.orbits or self.orbits[-1].stable:
+            return False
+        if float(np.abs(self.orbits[-1].multipliers).max()) < COARSE_ABOVE:
+            return False
+        i = int(np.searchsorted(self.omegas, w))
+        return i % COARSE != 0 and i != self.omegas.size - 1
 
     def _append(self, orbit: PeriodicOrbit, across_fold: bool = False) -> None:
         # Across a fold the stability change is the fold itself (a multiplier through +1).
@@ -298,11 +360,14 @@ class _PeriodOneBranch:
         """The branch's orbit at grid frequency ``w`` (None where the branch is elsewhere or lost)."""
         if not self.alive:
             return None
-        if not self.history:
+        if not self.history or (w < self.onset and self.history[-1][0] < self.onset):
+            # Below the grazing onset the orbit is the linear steady state: Newton only confirms it.
             try:
                 orbit = self.tracer.solve(w, linear_steady_state(self.tracer.flow.systems, w))
             except ValueError:
                 orbit = None
+        elif self._coarse(w):
+            return None
         else:
             orbit = self.tracer.step(w, self.history)
         if orbit is not None:
