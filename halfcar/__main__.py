@@ -1,4 +1,6 @@
-"""Command line: ``python -m halfcar {simulate,sweep,onset,speed,figures} ...`` (SI units).
+"""Command line: ``python -m halfcar <command> ...`` (SI units).
+
+Commands: simulate, sweep, periodic, bifurcation, onset, speed, figures, warmup.
 
 Every number goes through the same validated parameter classes as the
 Python API.  Bad input ends with exit status 2 and one line on stderr that
@@ -15,9 +17,19 @@ from collections.abc import Callable, Sequence
 from typing import NoReturn, TextIO
 
 import numpy as np
+from tqdm import tqdm
 
 from . import __version__
-from .analysis import WAVELENGTHS, frequency_grid, liftoff_onset, sweep, vehicle_speed
+from .analysis import (
+    WAVELENGTHS,
+    bifurcation_diagram,
+    frequency_grid,
+    liftoff_onset,
+    periodic_orbit,
+    rest_onset,
+    sweep,
+    vehicle_speed,
+)
 from .params import TRACK_WIDTH, Road, VehicleParams, check_real
 from .solver import simulate, warm_up
 from .tables import to_csv
@@ -44,12 +56,14 @@ UNITS = {
     "x_dot": "m/s", "phi_dot": "rad/s", "x1_dot": "m/s", "x2_dot": "m/s",
     "xr1": "m", "xr2": "m", "I1": "-", "I2": "-",
     "omega": "rad/s", "airborne1": "-", "airborne2": "-",
-    "y0_onset": "m", "first_wheel": "1=left, 2=right",
+    "y0_onset": "m", "first_wheel": "1=left, 2=right", "y0_rest": "m", "first_wheel_rest": "1=left, 2=right",
+    "period": "road periods (0: none)", "stable": "1 = stable", "point": "-", "sample": "-", "direction": "-",
     "wavelength": "m", "speed_kmh": "km/h",
 }
 for _name, _unit in (("x", "m"), ("phi", "rad"), ("x1", "m"), ("x2", "m")):
     UNITS[f"{_name}_linear"] = _unit
     UNITS[f"{_name}_separation"] = _unit
+_STATE = ("x", "phi", "x1", "x2", "x_dot", "phi_dot", "x1_dot", "x2_dot")
 
 
 class InputError(Exception):
@@ -143,21 +157,98 @@ def _cmd_sweep(args: argparse.Namespace, out: TextIO) -> None:
     vehicle = _vehicle(args)
     y01, y02 = _amplitudes(args, default=0.1)
     grid = frequency_grid(args.omega_min, args.omega_max, args.points)
-    result = sweep(vehicle, y01, y02, grid, t_min=args.t_min, periods=args.periods, initial=args.initial)
-    extra = {
-        "compute_seconds": result.compute_seconds,
-        "separation_omega": result.separation_omega,
-        "y01": y01,
-        "y02": y02,
-    }
+    result = sweep(vehicle, y01, y02, grid, t_min=args.t_min, periods=args.periods, initial=args.initial,
+                   response=args.response)
+    extra: dict = {"compute_seconds": result.compute_seconds, "y01": y01, "y02": y02,
+                   "response": args.response}
+    if args.response == "steady":
+        extra["steady_onset"] = result.steady_onset
+        extra["bifurcations"] = [
+            {"kind": b.kind, "omega": b.omega, "period": b.period, "gain": b.gain,
+             "multiplier": _complex(b.multiplier)} for b in result.bifurcations
+        ]
+    else:
+        extra["separation_omega"] = result.separation_omega
     _emit(result.columns(), args.format, out, extra)
+
+
+def _complex(z: complex) -> list[float] | None:
+    """A complex number as JSON ``[re, im]`` (None when undefined)."""
+    return None if not np.isfinite(z) else [float(z.real), float(z.imag)]
+
+
+def _cmd_periodic(args: argparse.Namespace, out: TextIO) -> None:
+    vehicle = _vehicle(args)
+    y01, y02 = _amplitudes(args, default=0.1)
+    road = Road(y01=y01, y02=y02, omega=check_real("omega", args.omega))
+    start = time.perf_counter()
+    orbit = periodic_orbit(vehicle, road, args.period, settle=args.settle, max_period=args.max_period)
+    seconds = time.perf_counter() - start
+    if args.format == "csv":
+        _emit({"point": np.arange(orbit.points.shape[0], dtype=np.int64),
+               **{name: orbit.points[:, i] for i, name in enumerate(_STATE)}}, "csv", out)
+        if not orbit.found:
+            print(f"halfcar periodic: {orbit.message}", file=sys.stderr)
+        return
+    doc = {
+        "period": orbit.period,
+        "state": orbit.state.tolist() if orbit.found else None,
+        "multipliers": [_complex(m) for m in orbit.multipliers] if orbit.found else None,
+        "stable": orbit.stable,
+        "instability": orbit.instability,
+        "amplitude": ({name: float(orbit.amplitude[i]) for i, name in enumerate(_STATE[:4])}
+                      if orbit.found else None),
+        "airborne": orbit.airborne.tolist() if orbit.found else None,
+        "n_events": orbit.n_events,
+        "residual": orbit.residual if orbit.found else None,
+        "message": orbit.message,
+        "omega": road.omega, "y01": y01, "y02": y02,
+        "units": {"state": "m, rad, m, m, m/s, rad/s, m/s, m/s", "amplitude": "m, rad, m, m",
+                  "residual": "m, m/s"},
+        "compute_seconds": seconds,
+    }
+    json.dump(doc, out, allow_nan=False)
+    out.write("\n")
+
+
+def _cmd_bifurcation(args: argparse.Namespace, out: TextIO) -> None:
+    vehicle = _vehicle(args)
+    y01, y02 = _amplitudes(args, default=0.1)
+    grid = frequency_grid(args.omega_min, args.omega_max, args.points)
+    bar = None if args.quiet else tqdm(total=len(grid) * (2 if args.direction == "both" else 1),
+                                       unit="ω", desc="bifurcation", file=sys.stderr, leave=False)
+
+    def progress(done: int, total: int) -> None:
+        if bar is not None:
+            bar.update(done - bar.n)
+
+    try:
+        diagram = bifurcation_diagram(vehicle, y01, y02, grid, settle=args.settle, samples=args.samples,
+                                      direction=args.direction, progress=progress)
+    finally:
+        if bar is not None:
+            bar.close()
+    assert diagram is not None  # never cancelled here
+    if args.format == "json":
+        doc = {"points": diagram.points(), "compute_seconds": diagram.compute_seconds, "settle": args.settle,
+               "samples": args.samples, "y01": y01, "y02": y02,
+               "units": {"omega": "rad/s", "period": "road periods", "lyapunov": "1/s"}}
+        json.dump(doc, out, allow_nan=False)
+        out.write("\n")
+        return
+    cols = diagram.columns()
+    cols["direction"] = np.array(diagram.directions)[cols["direction"] if len(diagram.directions) == 2
+                                                   else np.zeros_like(cols["direction"])]
+    out.write(to_csv(cols))
 
 
 def _cmd_onset(args: argparse.Namespace, out: TextIO) -> None:
     vehicle = _vehicle(args)
     grid = frequency_grid(args.omega_min, args.omega_max, args.points)
-    onset = liftoff_onset(vehicle, grid)
-    _emit(onset.columns(), args.format, out)
+    steady = liftoff_onset(vehicle, grid)
+    rest = rest_onset(vehicle, grid)
+    _emit({**steady.columns(), "y0_rest": rest.y0_rest, "first_wheel_rest": rest.first_wheel},
+          args.format, out)
 
 
 def _cmd_speed(args: argparse.Namespace, out: TextIO) -> None:
@@ -215,11 +306,53 @@ def build_parser() -> argparse.ArgumentParser:
                      help="road periods per run at least (default 20)")
     swp.add_argument("--initial", choices=("rest", "steady"), default="rest",
                      help="start at rest (paper) or on the linear steady orbit")
+    swp.add_argument("--response", choices=("window", "steady"), default="window",
+                     help="window: the paper's peak over the second half of a short run; steady: the "
+                          "steady state orbit by orbit, with columns period (0 = not periodic) and stable "
+                          "(default window)")
     _add_format(swp)
     swp.set_defaults(run=_cmd_sweep)
 
+    per = sub.add_parser("periodic", help="periodic orbit by shooting, with Floquet multipliers",
+                         description="Newton on the stroboscopic map with the exact monodromy. Without "
+                                     "--period the motion settles and the least period 1..--max-period of a "
+                                     "stable orbit is found (period null when there is none). JSON: period, "
+                                     "state (at t = 0 mod nT), multipliers ([re, im]), stable, amplitude, "
+                                     "residual; CSV: the orbit's Poincare points.")
+    _add_vehicle(per)
+    proad = per.add_argument_group("road (default y0 = 0.1 m)")
+    _add_amplitudes(proad)
+    proad.add_argument("--omega", type=_number, required=True, metavar="W", help="road frequency [rad/s]")
+    per.add_argument("--period", type=_count, metavar="N", help="look for this period [road periods]")
+    per.add_argument("--max-period", type=_count, default=16, metavar="N",
+                     help="longest period searched (default 16)")
+    per.add_argument("--settle", type=_count, default=200, metavar="N",
+                     help="road periods settled before the search (default 200)")
+    per.add_argument("--format", choices=("csv", "json"), default="json", help="output (default json)")
+    per.set_defaults(run=_cmd_periodic)
+
+    bif = sub.add_parser("bifurcation", help="stroboscopic samples against omega, swept up and down",
+                         description="For each omega: settle (continuing the state from the previous "
+                                     "omega), then record Poincare samples w(kT). CSV: one row per sample, "
+                                     "omega,direction,sample,x,phi,x1,x2; JSON: per (omega, direction) the "
+                                     "period (null: not periodic) and the Lyapunov exponent [1/s].")
+    _add_vehicle(bif)
+    _add_amplitudes(bif.add_argument_group("road amplitude (default y0 = 0.1 m)"))
+    _add_grid(bif)
+    bif.add_argument("--settle", type=_count, default=200, metavar="N",
+                     help="road periods to settle (default 200)")
+    bif.add_argument("--samples", type=_count, default=64, metavar="M",
+                     help="Poincare samples per omega (default 64)")
+    bif.add_argument("--direction", choices=("up", "down", "both"), default="both",
+                     help="sweep direction (default both)")
+    bif.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
+    _add_format(bif)
+    bif.set_defaults(run=_cmd_bifurcation)
+
     ons = sub.add_parser("onset", help="road amplitude at which a wheel starts to leave the road",
-                         description="Linear steady-state lift-off onset y0*(omega) = min_i x_Ti/|H_i - 1|.")
+                         description="Two boundaries: y0_onset, the steady-state (grazing) onset "
+                                     "y0*(omega) = min_i x_Ti/|H_i - 1|; y0_rest, the smallest amplitude at "
+                                     "which a run from rest (the paper's window) lifts a wheel.")
     _add_vehicle(ons)
     _add_grid(ons)
     _add_format(ons)

@@ -64,7 +64,7 @@ def test_sweep_csv_and_json():
 def test_onset_and_speed():
     proc = run("onset", "--points", "5", "--omega-min", "10", "--omega-max", "90")
     header, data = parse_csv(proc.stdout)
-    assert proc.returncode == 0 and header == ["omega", "y0_onset", "first_wheel"]
+    assert proc.returncode == 0 and header[:3] == ["omega", "y0_onset", "first_wheel"]
     assert np.all(data[:, 1] > 0) and set(data[:, 2]) <= {1.0, 2.0}
     proc = run("speed", "--omega", "6", "--wavelength", "8")
     header, data = parse_csv(proc.stdout)
@@ -116,3 +116,67 @@ def test_defaults_are_table_1():
     _, data = parse_csv(proc.stdout)
     api = simulate(TABLE1, Road.equal(0.05, 12.0), 1.0, 6)
     np.testing.assert_array_equal(data[:, 1:5], api.q)  # repr() round-trips floats exactly
+
+
+def test_periodic_json_is_the_orbit():
+    proc = run("periodic", "--omega", "45", "--y0", "0.1")
+    assert proc.returncode == 0, proc.stderr
+    doc = json.loads(proc.stdout)
+    assert doc["period"] == 2 and doc["stable"] is True
+    assert len(doc["state"]) == 8 and len(doc["multipliers"]) == 8
+    assert all(len(m) == 2 for m in doc["multipliers"])
+    assert max(math.hypot(*m) for m in doc["multipliers"]) < 1
+    assert set(doc["amplitude"]) == {"x", "phi", "x1", "x2"} and doc["residual"] <= 1e-10
+    from reference import reference
+
+    back = reference(TABLE1, 0.1, 0.1, 45.0, 2 * 2 * math.pi / 45.0, 2, y_init=doc["state"]).y[-1]
+    assert np.abs(back - np.array(doc["state"])).max() <= 1e-8
+
+
+def test_periodic_reports_when_there_is_none():
+    proc = run("periodic", "--omega", "70", "--y0", "0.1", "--format", "json")
+    assert proc.returncode == 0, proc.stderr
+    doc = json.loads(proc.stdout)
+    assert doc["period"] is None and doc["state"] is None and "no stable periodic orbit" in doc["message"]
+
+
+def test_periodic_csv_lists_the_poincare_points():
+    proc = run("periodic", "--omega", "80", "--format", "csv")
+    header, data = parse_csv(proc.stdout)
+    assert header == ["point", "x", "phi", "x1", "x2", "x_dot", "phi_dot", "x1_dot", "x2_dot"]
+    assert data.shape == (4, 9)
+
+
+def test_bifurcation_csv_and_json():
+    args = ("bifurcation", "--omega-min", "40", "--omega-max", "80", "--points", "3", "--settle", "100",
+            "--samples", "8", "--quiet")
+    proc = run(*args)
+    assert proc.returncode == 0, proc.stderr
+    rows = list(csv.reader(io.StringIO(proc.stdout)))
+    assert rows[0] == ["omega", "direction", "sample", "x", "phi", "x1", "x2"]
+    assert len(rows) == 1 + 2 * 3 * 8
+    assert {r[1] for r in rows[1:]} == {"up", "down"}
+    proc = run(*args, "--format", "json", "--direction", "up")
+    doc = json.loads(proc.stdout)
+    assert [p["period"] for p in doc["points"]] == [1, 2, None]
+    assert doc["points"][2]["lyapunov"] > 0 and doc["points"][0]["lyapunov"] is None
+    assert doc["compute_seconds"] > 0
+
+
+def test_steady_sweep_columns():
+    proc = run("sweep", "--response", "steady", "--omega-min", "5", "--omega-max", "50", "--points", "10")
+    assert proc.returncode == 0, proc.stderr
+    header, data = parse_csv(proc.stdout)
+    assert header == [*SWEEP_COLUMNS, "period", "stable"]
+    assert list(data[:, -2].astype(int)) == [1] * 8 + [2, 2]
+    proc = run("sweep", "--response", "steady", "--points", "40", "--format", "json")
+    doc = json.loads(proc.stdout)
+    kinds = {b["kind"] for b in doc["bifurcations"]}
+    assert {"grazing", "period doubling"} <= kinds and 10 < doc["steady_onset"] < 30
+
+
+def test_onset_has_both_boundaries():
+    proc = run("onset", "--points", "5", "--omega-min", "10", "--omega-max", "50")
+    header, data = parse_csv(proc.stdout)
+    assert header == ["omega", "y0_onset", "first_wheel", "y0_rest", "first_wheel_rest"]
+    assert np.all(data[:, 3] > 0)
