@@ -325,6 +325,7 @@ def build_flow(
     phases: tuple[float, float] = (0.0, 0.0),
     omega_max: float = 0.0,
     steps_per_period: int = 8,
+    systems: ModeSystems | None = None,
 ) -> ExactFlow:
     """The exact flow for ``vehicle`` on the road ``x_ri = y0i sin(omega t + phase_i)``.
 
@@ -342,8 +343,10 @@ def build_flow(
         fastest road frequency the flow will be run at [rad/s].
     steps_per_period : int
         steps per shortest period (detection resolution, not accuracy).
+    systems : ModeSystems, optional
+        the mode systems, when the caller has them already (same road).
     """
-    systems = mode_systems(vehicle, y01, y02, *phases)
+    systems = mode_systems(vehicle, y01, y02, *phases) if systems is None else systems
     rate = fastest_rate(systems)
     if steps is None:
         steps, _ = dyadic_levels(rate, np.array([max(omega_max, 1e-300)]), steps_per_period)
@@ -352,11 +355,10 @@ def build_flow(
     # frequency (see `level_for`); the worst product sets the Taylor order.
     nt = _taylor_order(max(float(np.max(steps)) * rate, float(np.min(steps)) * omega_max))
     apow = np.empty((4, nt, 8, 8))
-    for m in range(4):
-        power = np.eye(8)
-        for n in range(nt):
-            apow[m, n] = power / math.factorial(n + 1)
-            power = power @ systems.A[m]
+    power = np.broadcast_to(np.eye(8), (4, 8, 8))
+    for n in range(nt):
+        apow[:, n] = power / math.factorial(n + 1)
+        power = power @ systems.A
     E, cE = _propagators(systems, steps)
     return ExactFlow(systems=systems, x_T=np.array(vehicle.static_compressions), rate=rate, steps=steps,
                      E=E, cE=cE, nt=nt, apow=apow, forcing=systems.forcing)

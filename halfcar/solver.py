@@ -347,7 +347,8 @@ def simulate(
     omega = road.omega
     spacing = t_end / (samples - 1)
     phases = road.wheel_phases(road_phase)
-    rate = fastest_rate(mode_systems(vehicle, road.y01, road.y02))
+    systems = mode_systems(vehicle, road.y01, road.y02, *phases)
+    rate = fastest_rate(systems)
     h_max = 2.0 * math.pi / (options.steps_per_period * max(rate, omega))
     substeps = max(1, math.ceil(spacing / h_max * (1.0 - 1e-12)))
     h = spacing / substeps
@@ -357,7 +358,8 @@ def simulate(
             f"`t_end` = {t_end:g} s needs {n_steps} steps at omega = {omega:g} rad/s, "
             f"over the budget of {options.max_steps}"
         )
-    flow = build_flow(vehicle, road.y01, road.y02, np.array([h]), phases=phases, omega_max=omega)
+    flow = build_flow(vehicle, road.y01, road.y02, np.array([h]), phases=phases, omega_max=omega,
+                      systems=systems)
     label, w_init = _initial_state(initial, flow.systems, omega)
     stops = spacing * np.arange(1, samples)
     stops[-1] = t_end
@@ -387,9 +389,11 @@ def sweep_flow(vehicle: VehicleParams, y01: float, y02: float, omegas: NDArray[n
     Steps are ``h_base / 2^level`` (:func:`halfcar.flow.dyadic_levels`), so
     the sweep needs a handful of exponentials whatever its length.
     """
-    rate = fastest_rate(mode_systems(vehicle, y01, y02))
+    systems = mode_systems(vehicle, y01, y02, *phases)
+    rate = fastest_rate(systems)
     steps, levels = dyadic_levels(rate, omegas, options.steps_per_period)
-    flow = build_flow(vehicle, y01, y02, steps, phases=phases, omega_max=float(np.max(omegas)))
+    flow = build_flow(vehicle, y01, y02, steps, phases=phases, omega_max=float(np.max(omegas)),
+                      systems=systems)
     return flow, levels
 
 
