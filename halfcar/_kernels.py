@@ -754,10 +754,14 @@ def _contact_mode(w, road, xT, omega):
 
 @njit(cache=True, nogil=True)
 def shoot(omega, A, B, bc, E, cE, level, h, nt, Apow, road, xT, z0, n_periods, period, tol, max_iter,
-          max_events, z, rec_w, rec_mode, tan, peaks, stop_peaks, air, out):
+          max_events, J_guess, use_guess, z, rec_w, rec_mode, tan, peaks, stop_peaks, air, out):
     """Newton on ``P^n(z) - z = 0`` with the exact monodromy, damped by halving: all in one call.
 
-    ``z`` (8,) returns the last iterate; ``rec_w``, ``rec_mode``, ``tan``,
+    With ``use_guess``, chord steps with the monodromy ``J_guess`` (e.g. the
+    orbit's at the previous frequency of a continuation) come first, on runs
+    that carry no tangent (three times cheaper); as soon as one does not
+    shrink the residual fourfold, or once converged, the exact monodromy is
+    computed and Newton finishes.  ``z`` (8,) returns the last iterate; ``rec_w``, ``rec_mode``, ``tan``,
     ``peaks``, ``stop_peaks`` (n, 4), ``air`` hold the run of ``n_periods``
     road periods from it (states at every period, monodromy, peaks).
     ``out`` (6,): status (0 converged, 1 event budget, 2 singular Jacobian,
@@ -786,22 +790,49 @@ def shoot(omega, A, B, bc, E, cE, level, h, nt, Apow, road, xT, z0, n_periods, p
     for i in range(8):
         z[i] = z0[i]
 
-    def one(zz, rw, rm, tn, pk, sp, ar):
+    def one(zz, rw, rm, tn, pk, sp, ar, tangent):
         for r in range(8):
             for c in range(8):
                 tn[r, c] = 1.0 if r == c else 0.0
         integrate(omega, A, B, bc, E, cE, level, h, nt, Apow, R, G, road, xT, zz,
                   _contact_mode(zz, road, xT, omega), 0.0, stops, True, rw, rm, ev_t, ev_wheel, ev_kind,
-                  ev_w, max_events, TANGENT_MATRIX, tn, 0, lyap, pk, sp, ar, info)
+                  ev_w, max_events, tangent, tn, 0, lyap, pk, sp, ar, info)
         return info[0], info[1], info[2]
 
-    status, steps, events = one(z, rec_w, rec_mode, tan, peaks, stop_peaks, air)
+    it = 0
+    if use_guess:
+        Jc = J_guess - np.eye(8)
+        status, steps, events = one(z, rec_w, rec_mode, tan, peaks, stop_peaks, air, TANGENT_NONE)
+        total += steps
+        res = 0.0
+        for i in range(8):
+            F[i] = rec_w[n_periods, i] - z[i]
+            res = max(res, abs(F[i]))
+        while status == STATUS_OK and res > tol and it < max_iter and math.isfinite(res):
+            try:
+                step = np.linalg.solve(Jc, -F)
+            except Exception:
+                break
+            for i in range(8):
+                trial[i] = z[i] + step[i]
+            status_t, steps_t, events_t = one(trial, t_rec, t_mode, t_tan, t_peaks, t_sp, t_air, TANGENT_NONE)
+            total += steps_t
+            res_t = 0.0
+            for i in range(8):
+                res_t = max(res_t, abs(t_rec[n_periods, i] - trial[i]))
+            if status_t != STATUS_OK or not res_t < 0.25 * res:
+                break
+            it += 1
+            res = res_t
+            for i in range(8):
+                z[i] = trial[i]
+                F[i] = t_rec[n_periods, i] - trial[i]
+    status, steps, events = one(z, rec_w, rec_mode, tan, peaks, stop_peaks, air, TANGENT_MATRIX)
     total += steps
     res = 0.0
     for i in range(8):
         F[i] = rec_w[n_periods, i] - z[i]
         res = max(res, abs(F[i]))
-    it = 0
     code = 4
     while True:
         if status != STATUS_OK:
@@ -828,7 +859,8 @@ def shoot(omega, A, B, bc, E, cE, level, h, nt, Apow, road, xT, z0, n_periods, p
                 if not (abs(trial[i]) < 1e3):
                     ok = False
             if ok:
-                status_t, steps_t, events_t = one(trial, t_rec, t_mode, t_tan, t_peaks, t_sp, t_air)
+                status_t, steps_t, events_t = one(trial, t_rec, t_mode, t_tan, t_peaks, t_sp, t_air,
+                                                  TANGENT_MATRIX)
                 total += steps_t
                 res_t = 0.0
                 for i in range(8):

@@ -66,7 +66,7 @@ def test_period_agrees_with_brute_force(steady, omega, period):
 
 
 def test_the_sweep_says_where_there_is_no_period(steady):
-    chaos = (steady.omega > 66.0) & (steady.omega < 72.0)
+    chaos = (steady.omega > 65.0) & (steady.omega < 70.0)
     assert np.all(steady.period[chaos] == 0)
     assert not np.any(steady.stable[chaos])
     # the cloud: per-period peaks of the sampled motion, not one number

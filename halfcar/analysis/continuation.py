@@ -90,20 +90,28 @@ class BranchTracer:
         self.options = options
         self.sigma_omega = d_omega
         self.y_scale = max(y01, y02, 1e-4)
+        self._monodromy: NDArray[np.float64] | None = None  # of the last orbit solved: a chord Jacobian
 
     # --- single orbits ------------------------------------------------------------------------
 
     def shooter(self, omega: float) -> Shooter:
         return Shooter(self.flow, self.vehicle, Road(self.y01, self.y02, omega), 0.0, self.options)
 
-    def solve(self, omega: float, guess: NDArray[np.float64], max_iter: int = 15) -> PeriodicOrbit | None:
-        """The period-n orbit at ``omega`` from ``guess``, or None if Newton fails."""
+    def solve(self, omega: float, guess: NDArray[np.float64], max_iter: int = 15,
+              jacobian: NDArray[np.float64] | None = None) -> PeriodicOrbit | None:
+        """The period-n orbit at ``omega`` from ``guess``, or None if Newton fails.
+
+        ``jacobian``: a neighbouring orbit's monodromy for the first (chord) steps.
+        """
         sh = self.shooter(omega)
-        result = sh.newton(guess, self.n, max_iter=max_iter)
+        result = sh.newton(guess, self.n, max_iter=max_iter, jacobian=jacobian)
         if not result.converged:
             return None
         orbit = sh.orbit(result, self.n)
-        return orbit if orbit.period == self.n else None
+        if orbit.period != self.n:
+            return None
+        self._monodromy = orbit.monodromy
+        return orbit
 
     def sigma(self, omega: float) -> NDArray[np.float64]:
         """Scale of the state components: road amplitude for positions, times omega for rates."""
@@ -124,7 +132,7 @@ class BranchTracer:
                     guess = zb + (zb - za) * (w - wb) / (wb - wa)
                 else:
                     guess = pts[-1][1]
-                orbit = self.solve(w, guess)
+                orbit = self.solve(w, guess, jacobian=self._monodromy)
                 if orbit is None and len(pts) >= 2:
                     orbit = self.solve(w, pts[-1][1])
                 if orbit is None or not self._close(orbit.state, guess, w):

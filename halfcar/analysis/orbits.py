@@ -58,6 +58,7 @@ _NEWTON_MESSAGES = (
     "Newton stalled (no step reduces the residual)",
     "no convergence in {it} Newton iterations (residual {res:.1e})",
 )
+_EYE = np.eye(8)
 _NO_EVENTS = np.empty(0)
 _NO_WHEELS = np.empty(0, np.int64)
 _NO_STATES = np.empty((0, 8))
@@ -225,11 +226,14 @@ class Shooter:
         ))
 
     def newton(self, z0: NDArray[np.float64], n: int, *, tol: float = RESIDUAL_TOL,
-               max_iter: int = 30) -> NewtonResult:
+               max_iter: int = 30, jacobian: NDArray[np.float64] | None = None) -> NewtonResult:
         """Newton on ``P^n(z) - z = 0`` from ``z0``, damped by halving when the residual grows.
 
         The whole iteration runs compiled (:func:`halfcar._kernels.shoot`);
         the result carries the exact run of ``n`` periods from the last iterate.
+        ``jacobian``, a monodromy close to the answer's (a neighbour's in a
+        continuation), lets the first steps skip the tangent dynamics; the
+        monodromy returned is always the exact one at the result.
         """
         flow = self.flow
         z = np.empty(8)
@@ -243,7 +247,8 @@ class Shooter:
         _kernels.shoot(self.omega, flow.systems.A, flow.forcing, flow.systems.b_const, flow.E, flow.cE,
                        self.level, float(flow.steps[self.level]), flow.nt, flow.apow, flow.systems.road,
                        flow.x_T, np.ascontiguousarray(z0, dtype=float), n, self.period, tol, max_iter,
-                       self.options.max_events, z, rec_w, rec_mode, tan, peaks, stop_peaks, air, out)
+                       self.options.max_events, _EYE if jacobian is None else jacobian, jacobian is not None,
+                       z, rec_w, rec_mode, tan, peaks, stop_peaks, air, out)
         code, it, res = int(out[0]), int(out[1]), float(out[2])
         run = RunResult(
             states=rec_w, modes=rec_mode, event_t=_NO_EVENTS, event_wheel=_NO_WHEELS, event_kind=_NO_WHEELS,
