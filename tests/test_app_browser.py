@@ -230,10 +230,7 @@ def test_csv_downloads_have_the_expected_columns(dash_duo):
         "I2",
     ]
     assert len(lines) == 1 + 2001  # full resolution: 5 s at 400 samples per second
-    dash_duo.find_element(f"#{ids.DOWNLOAD_SWEEP_BTN}").click()
-    path = WebDriverWait(dash_duo.driver, TIMEOUT).until(_downloaded(folder, "halfcar_sweep"))
-    lines = path.read_text().splitlines()
-    assert lines[0].split(",") == [
+    window = [
         "omega",
         "x_linear",
         "phi_linear",
@@ -246,7 +243,14 @@ def test_csv_downloads_have_the_expected_columns(dash_duo):
         "airborne1",
         "airborne2",
     ]
-    assert len(lines) == 1 + 400
+    dash_duo.find_element(f"#{ids.DOWNLOAD_WINDOW_BTN}").click()
+    path = WebDriverWait(dash_duo.driver, TIMEOUT).until(_downloaded(folder, "halfcar_window_sweep"))
+    lines = path.read_text().splitlines()
+    assert lines[0].split(",") == window and len(lines) == 1 + 400
+    dash_duo.find_element(f"#{ids.DOWNLOAD_SWEEP_BTN}").click()  # the steady state: two more columns
+    path = WebDriverWait(dash_duo.driver, TIMEOUT).until(_downloaded(folder, "halfcar_steady_sweep"))
+    lines = path.read_text().splitlines()
+    assert lines[0].split(",") == [*window, "period", "stable"] and len(lines) == 1 + 400
     assert dash_duo.get_logs() == []
 
 
@@ -268,4 +272,66 @@ def test_invalid_input_is_reported_not_crashed(dash_duo):
     box.send_keys("820", Keys.ENTER)
     # the state answer carries the views too, so wait for it (not for the invalid state still on screen)
     assert wait_views(dash_duo, other_than=invalid) == token  # back to Table 1
+    assert dash_duo.get_logs() == []
+
+
+def _legend(dash_duo, graph: str) -> str:
+    return dash_duo.find_element(f"#{graph} .legend").text
+
+
+def test_frequency_view_shows_the_steady_state_and_overlays_the_window_on_request(dash_duo):
+    dash_duo.start_server(app)
+    open_page(dash_duo, "?y0=0.1&omega=41.5")
+    show(dash_duo, ids.FIG_FREQ)
+    WebDriverWait(dash_duo.driver, TIMEOUT).until(
+        lambda _d: "Steady-state frequency response" in dash_duo.find_element(f"#{ids.FIG_FREQ} .gtitle").text
+    )
+    legend = _legend(dash_duo, ids.FIG_FREQ)
+    for entry in ("linear (wheels on the road)", "steady state, period 1", "period 2",
+                  "period-1 orbit, unstable", "chaotic: peak in each road period", "period doubling", "fold"):
+        assert entry in legend, entry
+    assert "window measurement" not in legend
+    wait_status(dash_duo, r"steady onset: ω = 16\.\d rad/s")
+    caption = dash_duo.find_element(".card .caption").text
+    assert caption.startswith("What you see")
+    # the dashed unstable branch is drawn dashed in the browser too
+    dashes = dash_duo.driver.execute_script(
+        "var gd = document.querySelector('#fig-freq .js-plotly-plot');"
+        "return gd.data.filter(function (t) { return t.name === 'period-1 orbit, unstable'; })"
+        ".map(function (t) { return t.line.dash; });")
+    assert dashes == ["dash"] * 4
+    box = dash_duo.find_element(f"#{ids.WINDOW} input")
+    dash_duo.driver.execute_script("arguments[0].scrollIntoView({block: 'center'});", box)
+    box.click()
+    WebDriverWait(dash_duo.driver, TIMEOUT).until(
+        lambda _d: "paper's window measurement" in _legend(dash_duo, ids.FIG_FREQ))
+    assert "window=1" in dash_duo.driver.current_url
+    assert dash_duo.get_logs() == []
+
+
+def test_steady_start_runs_on_the_orbit_and_the_url_carries_it(dash_duo):
+    dash_duo.start_server(app)
+    token = open_page(dash_duo, "?y0=0.1&omega=41.5")
+    wait_status(dash_duo, r"start: from rest")
+    dash_duo.find_element(f"#{ids.START} input[value='steady']").click()
+    wait_views(dash_duo, other_than=token)
+    wait_status(dash_duo, r"start: on the stable period-2 orbit")
+    assert "start=steady" in dash_duo.driver.current_url
+    assert "on the period-2 orbit" in dash_duo.find_element(f"#{ids.FIG_TIME} .gtitle").text
+    assert dash_duo.get_logs() == []
+
+
+def test_a_steady_state_preset_brings_its_view_into_sight(dash_duo):
+    dash_duo.start_server(app)
+    open_page(dash_duo)
+    _preset(dash_duo, "Fold ω≈25.76").click()
+    def in_sight(_d):
+        top = dash_duo.driver.execute_script(
+            "return document.getElementById(arguments[0]).getBoundingClientRect().top;", ids.FIG_FREQ)
+        return 0 <= top < 400
+    WebDriverWait(dash_duo.driver, TIMEOUT).until(in_sight)
+    wait_views(dash_duo)
+    assert slider_value(dash_duo, ids.OMEGA) == pytest.approx(25.76)
+    assert dash_duo.find_element("#omega-value").text == "25.76 rad/s"
+    assert dash_duo.find_element(f"#{ids.START} input[value='steady']").is_selected()
     assert dash_duo.get_logs() == []

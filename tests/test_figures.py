@@ -183,6 +183,132 @@ def test_frequency_response_reports_an_off_scale_rollover_band_and_no_separation
     assert "no wheel leaves the road" in fig.layout.title.text
 
 
+# --- the steady-state frequency response --------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def steady():
+    """Table 1 at y0 = 0.1 m: period 1, a fold pair, period doubling, a cascade into chaos and back."""
+    return halfcar.steady_sweep(halfcar.TABLE1, 0.1)
+
+
+@pytest.fixture(scope="module")
+def window():
+    return halfcar.sweep(halfcar.TABLE1, 0.1)
+
+
+def _named(fig, name):
+    return [tr for tr in fig.data if tr.name == name]
+
+
+def _xy(tr):
+    x = np.array([np.nan if v is None else v for v in tr.x], dtype=float)
+    y = np.array([np.nan if v is None else v for v in tr.y], dtype=float)
+    return x, y
+
+
+def test_steady_response_draws_stable_orbits_solid_and_the_unstable_branch_dashed(steady, window):
+    fig = figures.steady_response_figure(steady, window, halfcar.TABLE1, omega_now=41.5)
+    _assert_units_on_every_axis(fig)
+    lin = _named(fig, "linear (wheels on the road)")
+    assert len(lin) == 4 and all(tr.line.dash is None for tr in lin)  # the paper's convention: solid
+    assert float(lin[0].y[0]) == pytest.approx(steady.linear[0, 0] / 0.1, rel=1e-6)
+    # the unstable period-1 orbit: dashed, in branch order, every interior point of a dashed piece unstable
+    br = steady.branch
+    dashed = _named(fig, "period-1 orbit, unstable")
+    assert len(dashed) == 4 and all(tr.line.dash == "dash" for tr in dashed)
+    x, _ = _xy(dashed[0])
+    pieces = np.split(np.arange(x.size), np.flatnonzero(np.isnan(x)))
+    for piece in pieces:
+        piece = piece[~np.isnan(x[piece])]
+        for k in piece[1:-1]:  # the ends join the stable neighbours
+            j = int(np.flatnonzero((br.omega == np.float32(x[k])) | np.isclose(br.omega, x[k], rtol=1e-6))[0])
+            assert not br.stable[j]
+    assert np.any(np.diff(x[~np.isnan(x)]) < 0)  # the backward part between the folds is there
+    folds = [b.omega for b in steady.bifurcations if b.kind == "fold"]
+    assert len(folds) == 2 and any(min(folds) - 1e-3 <= v <= max(folds) + 1e-3 for v in x[~np.isnan(x)])
+    # the stable attractor: solid, one trace per period, period 1 red, and cut at the jump of the fold
+    for n in (1, 2, 4):
+        name = "steady state, period 1" if n == 1 else f"period {n}"
+        (trace, *_others) = _named(fig, name)
+        assert trace.line.dash is None and trace.line.color == figures.frequency.period_color(n)
+        x, _ = _xy(trace)
+        on = np.isin(np.round(steady.omega, 6), np.round(x[~np.isnan(x)], 6))
+        assert on.any() and np.all(steady.period[on] == n)
+    x, _ = _xy(_named(fig, "steady state, period 1")[0])
+    k = int(np.searchsorted(x, max(folds)))
+    assert np.isnan(x[k]) or np.isnan(x[k - 1])  # no line across the jump
+    # period n >= 2: the peak in each of the n road periods, as dots
+    dots = _named(fig, "period 2: peak in each road period")[0]
+    at = np.isclose(dots.x, steady.omega[np.flatnonzero(steady.period == 2)[0]], rtol=1e-6)
+    assert at.sum() == 2
+
+
+def test_steady_response_draws_the_non_periodic_band_as_a_cloud(steady, window):
+    fig = figures.steady_response_figure(steady, window, halfcar.TABLE1)
+    clouds = [tr for tr in fig.data if (tr.name or "").endswith("peak in each road period")
+              and (tr.name.startswith("chaotic") or tr.name.startswith("non-periodic"))]
+    nonper = np.flatnonzero(steady.period == 0)
+    assert nonper.size > 10 and clouds
+    in_panel = [tr for tr in clouds if tr.xaxis == "x"]
+    total = sum(len(tr.x) for tr in in_panel)
+    most = figures.frequency.CLOUD_POINTS
+    assert total == sum(min(len(steady.period_peaks[k]), most) for k in nonper)  # thinned for display
+    ys = np.concatenate([np.asarray(tr.y, dtype=float) for tr in in_panel])
+    peaks = np.concatenate([steady.period_peaks[k][:, 0] for k in nonper]) / 0.1
+    assert ys.max() == pytest.approx(peaks.max(), rel=1e-6)
+    assert ys.min() == pytest.approx(peaks.min(), rel=1e-6)
+    assert all(tr.mode == "markers" for tr in clouds)
+    xs = np.concatenate([np.asarray(tr.x, dtype=float) for tr in in_panel])
+    assert np.allclose(np.unique(xs.astype(np.float32)), steady.omega[nonper], rtol=1e-6)
+    assert all("Lyapunov exponent" in tr.hovertemplate for tr in clouds)
+    # the chaotic band of Table 1 lies between the cascade and the reverse cascade
+    assert 63.0 < xs.min() and xs.max() < 80.0
+
+
+def test_steady_response_marks_and_names_the_bifurcations_S_and_the_onset(steady, window):
+    fig = figures.steady_response_figure(steady, window, halfcar.TABLE1, omega_now=41.5)
+    kinds = {b.kind for b in steady.bifurcations}
+    assert {"grazing", "fold", "period doubling"} <= kinds
+    for kind in kinds:
+        marks = _named(fig, kind)
+        assert len(marks) == 4  # one per panel
+        located = sorted(b.omega for b in steady.bifurcations if b.kind == kind)
+        assert sorted(marks[0].x) == pytest.approx(located)
+        assert marks[0].mode == "markers"
+        for text, b in zip(marks[0].text, [b for b in steady.bifurcations if b.kind == kind], strict=True):
+            assert kind in text and f"ω = {b.omega:.4f} rad/s" in text and f"period {b.period}" in text
+            assert b.kind == "grazing" or "multiplier" in text
+    # a period doubling of the period-1 orbit sits on the branch where it loses stability
+    pd = next(b for b in steady.bifurcations if b.kind == "period doubling" and b.period == 1)
+    mark = _named(fig, "period doubling")[0]
+    k = int(np.argmin(np.abs(np.asarray(mark.x) - pd.omega)))
+    br = steady.branch
+    near = np.argmin(np.abs(br.omega - pd.omega))
+    assert mark.y[k] == pytest.approx(br.amplitude[near, 0] / 0.1, rel=0.05)
+    # S from the window sweep (first lift-off from rest), the steady onset (first grazing), current omega
+    S, onset = window.separation_omega, steady.steady_onset
+    assert S is not None and onset is not None and S < onset
+    shapes = fig.layout.shapes
+    for i in figures.FREQ_OMEGA_SHAPES:
+        assert shapes[i].x0 == 41.5
+    assert sum(1 for s in shapes if s.type == "line" and s.x0 == pytest.approx(S)) == 4
+    assert sum(1 for s in shapes if s.type == "line" and s.x0 == pytest.approx(onset)) == 4
+    labels = [a.text for a in fig.layout.annotations]
+    assert labels.count("<b>S</b>") == 4 and labels.count("<b>onset</b>") == 4
+    assert f"ω = {S:.1f}" in fig.layout.title.text and f"ω = {onset:.1f}" in fig.layout.title.text
+
+
+def test_steady_response_overlays_the_paper_window_measurement_only_when_asked(steady, window):
+    name = "paper's window measurement (peak, 2nd half of a run from rest)"
+    assert not _named(figures.steady_response_figure(steady, window, halfcar.TABLE1), name)
+    fig = figures.steady_response_figure(steady, window, halfcar.TABLE1, show_window=True)
+    over = _named(fig, name)
+    assert len(over) == 4 and all(tr.line.dash == "dot" for tr in over)
+    assert np.allclose(np.asarray(over[1].y, dtype=float), window.separation[:, 1] / 0.1, rtol=1e-6)
+    assert json.loads(fig.to_json())["data"]
+
+
 def test_resonance_speed_figure_labels_every_line_once_with_both_resonance_speeds():
     v = halfcar.TABLE1
     lin = halfcar.linear_response(v, GRID)
@@ -212,16 +338,32 @@ def test_resonance_speed_figure_labels_every_line_once_with_both_resonance_speed
     assert sum(1 for s in fig.layout.shapes if s.type == "rect") == len(bands.omega)
 
 
-def test_liftoff_map_marks_the_current_point_and_shades_the_region():
+def test_liftoff_map_marks_the_current_point_and_shows_both_boundaries():
     on = halfcar.liftoff_onset(halfcar.TABLE1, GRID)
+    rest = halfcar.rest_onset(halfcar.TABLE1, GRID)
     speeds = halfcar.vehicle_speed(GRID, 8.0)
-    fig = figures.liftoff_map_figure(on, 0.05, 20.0, speeds, float(halfcar.vehicle_speed(20.0, 8.0)), 8.0)
+    speed_now = float(halfcar.vehicle_speed(20.0, 8.0))
+    fig = figures.liftoff_map_figure(on, rest, 0.05, 20.0, speeds, speed_now, 8.0)
     _assert_units_on_every_axis(fig)
     now = [tr for tr in fig.data if tr.name == "current (ω, y0)"]
     assert [float(tr.x[0]) for tr in now] == pytest.approx([20.0, 3.6 * 8 * 20 / (2 * math.pi)])
     assert [float(tr.y[0]) for tr in now] == pytest.approx([0.05, 0.05])
-    assert any(tr.fill == "tonexty" for tr in fig.data)
+    assert [fig.data[i].name for i in figures.LIFTOFF_MARKER_TRACES] == ["current (ω, y0)"] * 2
     assert fig.layout.yaxis.type == "log"
+    # both boundaries, named, in both plots: the steady onset per wheel and the first lift-off from rest
+    steady = [tr for tr in fig.data if (tr.name or "").startswith("y0* steady onset")]
+    from_rest = [tr for tr in fig.data if (tr.name or "").startswith("y0_rest")]
+    assert len(steady) == 4 and len(from_rest) == 2
+    assert np.allclose(from_rest[0].y, np.minimum(rest.y0_rest, 1.0), rtol=1e-6)
+    assert from_rest[0].line.dash == "dot"
+    # shaded: the steady region above y0*, and the band between y0_rest and y0* (the transient from rest)
+    fills = [tr for tr in fig.data if tr.fill == "tonexty"]
+    names = {"lifts a wheel in the steady state", "lifts a wheel from rest only (the transient)"}
+    assert {tr.name for tr in fills} == names
+    band = next(tr for tr in fills if "from rest" in tr.name)
+    below = fig.data[list(fig.data).index(band) - 1]  # the band fills down to the trace before it
+    assert np.all(np.asarray(below.y) <= np.asarray(band.y) * (1 + 1e-6))
+    assert "y0_rest" in fig.layout.title.text and "y0*" in fig.layout.title.text
 
 
 def test_message_figure_is_never_blank():

@@ -15,7 +15,7 @@ from halfcar import figures
 from halfcar.cache import ResultCache
 from halfcar.ui import callbacks as cb
 from halfcar.ui import compute, ids, state, views
-from halfcar.ui.views.freq import freq_view, sweep_csv
+from halfcar.ui.views.freq import freq_view, sweep_csv, window_csv
 from halfcar.ui.views.liftoff import liftoff_view
 from halfcar.ui.views.phase import phase_view
 from halfcar.ui.views.speed import speed_view
@@ -204,7 +204,7 @@ def test_invalid_input_gives_a_message_in_status_and_every_view(key, value, matc
         "Invalid input"
         in liftoff_view(_sub(store, "vehicle"), _sub(store, "point"), 8.0).layout.annotations[0].text
     )
-    assert time_csv(store) is None and sweep_csv(store) is None
+    assert time_csv(store) is None and sweep_csv(store) is None and window_csv(store) is None
 
 
 def test_a_store_not_yet_written_shows_a_waiting_message():
@@ -334,13 +334,19 @@ def test_time_csv_has_the_cli_columns_at_full_resolution():
     assert set(np.unique(data[:, 11])) <= {0.0, 0.05} and set(np.unique(data[:, 12])) <= {0.0, -0.05}
 
 
-def test_sweep_csv_has_the_cli_columns():
+def test_sweep_csvs_have_the_cli_columns():
     store = _store("?y0=0.1")
-    download = sweep_csv(store)
+    download = window_csv(store)  # the paper's window measurement: `sweep` of the CLI
     header, data = _csv(download)
     assert header == SWEEP_COLUMNS
     assert data.shape == (compute.OMEGA_POINTS, len(SWEEP_COLUMNS))
-    assert download["filename"].endswith(".csv")
+    assert download["filename"].endswith(".csv") and "window" in download["filename"]
+    download = sweep_csv(store)  # the steady state: `sweep --response steady`
+    header, data = _csv(download)
+    assert header == [*SWEEP_COLUMNS, "period", "stable"]
+    assert data.shape == (compute.OMEGA_POINTS, len(SWEEP_COLUMNS) + 2)
+    assert set(np.unique(data[:, -1])) <= {0.0, 1.0} and (data[:, -2] >= 0).all()
+    assert "steady" in download["filename"]
 
 
 # --- partial updates ------------------------------------------------------------------------------
@@ -395,3 +401,101 @@ def test_a_store_that_went_through_json_is_recognised_as_unchanged():
     out = cb.sync_state(ids.OMEGA, "", widgets, back)
     assert out["subs"]["sweep"] is no_update and out["subs"]["vehicle"] is no_update
     assert out["subs"]["point"]["omega"] == 9.0
+
+
+# --- the steady state: URL keys, presets, the steady start, the frequency view ---------------------------
+
+
+def test_new_controls_round_trip_through_the_url_and_bad_values_are_reported():
+    values, warnings = state.parse_query("?y0=0.1&start=steady&window=1&coord=phi")
+    assert warnings == []
+    assert values[ids.START] == "steady" and values[ids.WINDOW] is True and values[ids.BIF_COORD] == "phi"
+    assert state.encode_query(values) == "?y0=0.1&window=1&start=steady&coord=phi"
+    assert state.parse_query(state.encode_query(values))[0] == values
+    values, warnings = state.parse_query("?start=later&coord=z&window=maybe")
+    assert values[ids.START] == "rest" and values[ids.BIF_COORD] == "x" and values[ids.WINDOW] is False
+    text = " ".join(warnings)
+    assert "start=later" in text and "coord=z" in text and "window=maybe" in text
+    # a forged widget value is an input error, not a crash
+    store = state.assemble({**state.DEFAULTS, ids.START: ["steady"]})
+    assert "`start` must be one of rest, steady" in store["error"]
+
+
+def test_the_start_is_part_of_the_time_store_only():
+    rest = state.split(_store("?y0=0.1&omega=41.5"))
+    steady = state.split(_store("?y0=0.1&omega=41.5&start=steady"))
+    assert rest["time"]["start"] == "rest" and steady["time"]["start"] == "steady"
+    assert rest["time"]["token"] != steady["time"]["token"]
+    assert all(rest[k] == steady[k] for k in ("sweep", "vehicle", "point"))  # nothing else recomputes
+    assert state.restore(steady["time"], "time").start == "steady"
+
+
+@pytest.mark.parametrize(("name", "omega", "view"), [
+    ("fold", 25.76, "freq"), ("doubling", 41.5, "bifurcation"), ("period4", 62.3, "phase"),
+    ("chaos", 70.0, "bifurcation"), ("reverse", 88.0, "freq"),
+])
+def test_steady_state_presets_start_on_the_orbit_at_their_place(name, omega, view):
+    out = cb.sync_state({"type": ids.PRESET, "index": name}, "", {}, None)
+    assert out["store"]["road"]["omega"] == omega and out["store"]["y0"] == 0.1
+    assert out["store"]["start"] == "steady"
+    assert state.preset_view(name) == view and f"view={view}" in out["search"]
+
+
+def test_the_preset_places_are_what_the_steady_sweep_finds():
+    st = compute.steady_sweep(halfcar.TABLE1, 0.1, 0.1).result
+    near = {w: int(np.argmin(np.abs(st.omega - w))) for w in (41.5, 62.3, 70.0, 88.0)}
+    assert st.period[near[41.5]] == 2 and st.period[near[62.3]] == 4 and st.period[near[88.0]] == 2
+    assert st.period[near[70.0]] == 0 and st.chaotic[near[70.0]]
+    folds = sorted(b.omega for b in st.bifurcations if b.kind == "fold")
+    assert folds[0] < 25.76 < folds[1]
+
+
+def test_time_view_starts_on_the_converged_orbit():
+    store = _store("?y0=0.1&omega=41.5&start=steady")
+    fig, status = time_view(_sub(store, "time"))
+    assert "start: on the stable period-2 orbit" in _text(status)
+    assert "on the period-2 orbit" in fig.layout.title.text
+    orbit = compute.start_orbit(state.vehicle_of(store), state.road_of(store)).result
+    resp = compute.time_response(state.vehicle_of(store), state.road_of(store), 5.0, "steady").result
+    assert np.allclose(resp.q[0], orbit.state[:4], atol=1e-12)  # it starts on the orbit
+    one = compute.orbit_run(state.vehicle_of(store), state.road_of(store)).result  # one orbit, two periods
+    assert one.t[-1] == pytest.approx(2 * 2 * math.pi / 41.5)
+    assert np.allclose(one.q[-1], orbit.state[:4], atol=1e-8) and np.allclose(one.q_dot[-1], orbit.state[4:],
+                                                                                atol=1e-7)
+    phase = phase_view(_sub(store, "time"), "wheels")
+    heads = [a.text for a in phase.layout.annotations]
+    assert any("one period-2 orbit" in h for h in heads) and any("on the period-2 orbit" in h for h in heads)
+    # from rest as before, and it says so
+    fig, status = time_view(_sub(_store("?y0=0.1&omega=41.5"), "time"))
+    assert "start: from rest" in _text(status) and "from rest" in fig.layout.title.text
+
+
+def test_time_view_says_so_where_no_periodic_orbit_is_found():
+    store = _store("?y0=0.1&omega=70&start=steady")
+    orbit = compute.start_orbit(state.vehicle_of(store), state.road_of(store)).result
+    assert orbit.period is None
+    fig, status = time_view(_sub(store, "time"))
+    assert "no stable periodic orbit found" in _text(status) and "settled motion" in _text(status)
+    assert "from the settled motion" in fig.layout.title.text
+    resp = compute.time_response(state.vehicle_of(store), state.road_of(store), 5.0, "steady").result
+    assert np.allclose(resp.q[0], orbit.state[:4])  # the settled state the search ended on
+    heads = [a.text for a in phase_view(_sub(store, "time"), "body").layout.annotations]
+    assert any("t ≥ 0 s" in h for h in heads)  # the whole run is settled
+
+
+def test_freq_view_shows_the_steady_response_and_the_status_names_both_onsets():
+    store = _store("?y0=0.1&omega=20")
+    fig, status = freq_view(_sub(store, "sweep"), _sub(store, "point"))
+    st = compute.steady_sweep(state.vehicle_of(store), 0.1, 0.1).result
+    assert fig.layout.title.text.startswith("Steady-state frequency response")
+    assert f"steady onset: ω = {st.steady_onset:.1f} rad/s" in _text(status)
+    assert "first lift-off from rest" in _text(status)
+    names = {tr.name for tr in fig.data}
+    assert {"period-1 orbit, unstable", "steady state, period 1", "period 2", "period doubling"} <= names
+    assert "paper's window measurement (peak, 2nd half of a run from rest)" not in names
+    over, _ = freq_view(_sub(store, "sweep"), _sub(store, "point"), show_window=["on"])
+    assert "paper's window measurement (peak, 2nd half of a run from rest)" in {tr.name for tr in over.data}
+    # off screen: the status only, from the window sweep; the steady sweep is not computed for it
+    other = _store("?y0=0.1&omega=20&m=430")
+    fig, status = freq_view(_sub(other, "sweep"), _sub(other, "point"), draw=False)
+    assert fig is no_update and "steady" not in _text(status) and "separation point S" in _text(status)

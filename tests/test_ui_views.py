@@ -10,6 +10,7 @@ from dash import no_update
 from halfcar.cache import ResultCache
 from halfcar.ui import callbacks, compute, ids, state, views
 from halfcar.ui.layout import build_layout
+from halfcar.ui.views.bifurcation import bif_view
 from halfcar.ui.views.freq import freq_view
 from halfcar.ui.views.liftoff import liftoff_view
 from halfcar.ui.views.phase import phase_view
@@ -36,7 +37,8 @@ def _walk(component):
 def test_every_registered_key_is_a_module_with_its_view():
     assert tuple(v.key for v in views.VIEWS) == ids.VIEWS
     assert tuple(v.figure_id for v in views.VIEWS) == ids.FIGURES
-    assert ids.FIGURES == (ids.FIG_TIME, ids.FIG_PHASE, ids.FIG_FREQ, ids.FIG_SPEED, ids.FIG_LIFTOFF)
+    assert ids.FIGURES == (ids.FIG_TIME, ids.FIG_PHASE, ids.FIG_FREQ, ids.FIG_BIF, ids.FIG_SPEED,
+                           ids.FIG_LIFTOFF)
     for v in views.VIEWS:
         assert v.label and set(v.stores) <= set(state.SUBSTORES)
 
@@ -72,6 +74,7 @@ def test_each_view_carries_the_token_its_registry_entry_expects():
         "time": time_view(subs["time"])[0],
         "phase": phase_view(subs["time"]),
         "freq": freq_view(subs["sweep"], subs["point"])[0],
+        "bifurcation": bif_view(subs["sweep"], subs["point"])[0],
         "speed": speed_view(subs["vehicle"], 1.2)[0],
         "liftoff": liftoff_view(subs["vehicle"], subs["point"], 8.0),
     }
@@ -93,4 +96,6 @@ def test_the_state_answer_draws_only_the_views_whose_stores_changed():
     drawn = callbacks.state_views(out["_values"], out["_subs"], out["_old"], on_screen)
     assert drawn["speed"] is not no_update and drawn["bands"] is not no_update
     assert drawn["status_time"] is not no_update and drawn["status_sweep"] is not no_update  # always current
-    assert all(drawn[k] is no_update for k in ("time", "phase", "freq", "liftoff"))  # off screen
+    off_screen = ("time", "phase", "freq", "bifurcation", "liftoff")
+    assert all(drawn[k] is no_update for k in off_screen)
+    assert drawn["bif_request"] is no_update  # no job for a view off screen

@@ -8,7 +8,8 @@ dense traces for the browser (min/max per bucket, so peaks survive).  Exports
 keep the full resolution; they never go through these figures.
 
 One module per view: :mod:`.time` (Figs. 2-4), :mod:`.phase` (Figs. 5-6),
-:mod:`.frequency` (Figs. 7, 9-12), :mod:`.speed` (Fig. 8), :mod:`.liftoff`
+:mod:`.frequency` (the steady-state response; Figs. 7, 9-12), :mod:`.bifurcation`
+(stroboscopic samples against omega), :mod:`.speed` (Fig. 8), :mod:`.liftoff`
 (the lift-off map), :mod:`.studies` (Figs. 13-15, design studies).  They share
 :mod:`.theme` (sizes, colours, template, the final assembly), :mod:`.grid`
 (subplot grids), :mod:`.traces` (lines, shaded intervals, reference lines)
@@ -18,12 +19,14 @@ and :mod:`.decimate`.  The builders are re-exported here:
 
 from __future__ import annotations
 
+from .bifurcation import BIF_OMEGA_SHAPES, bifurcation_figure, bifurcation_placeholder_figure
 from .decimate import MAX_POINTS, MAX_POINTS_3D, decimate_indices
 from .frequency import (
     FREQ_OMEGA_SHAPES,
     frequency_response_figure,
     frequency_response_panel_figure,
     linear_response_figure,
+    steady_response_figure,
 )
 from .liftoff import LIFTOFF_MARKER_TRACES, liftoff_map_figure
 from .phase import phase_portrait_figure
@@ -39,6 +42,7 @@ from .theme import NORMAL, PRESENTATION, Theme, message_figure
 from .time import time_response_figure
 
 __all__ = [
+    "BIF_OMEGA_SHAPES",
     "FREQ_OMEGA_SHAPES",
     "LIFTOFF_MARKER_TRACES",
     "MAX_POINTS",
@@ -48,6 +52,8 @@ __all__ = [
     "STUDY_PARAMETERS",
     "Theme",
     "amplitude_study_figure",
+    "bifurcation_figure",
+    "bifurcation_placeholder_figure",
     "decimate_indices",
     "frequency_response_figure",
     "frequency_response_panel_figure",
@@ -59,5 +65,6 @@ __all__ = [
     "resonance_speed_figure",
     "roll_study_figure",
     "roll_time_series_figure",
+    "steady_response_figure",
     "time_response_figure",
 ]

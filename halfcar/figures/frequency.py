@@ -1,14 +1,23 @@
-"""Frequency-response figures: with and without separation, one coordinate, linear (Figs. 7, 9-13).
+"""Frequency-response figures: steady state, the paper's window measurement, one coordinate, linear.
 
-The dashboard's view has all four coordinates (Figs. 9-12); the paper's single
-panels (Figs. 10-12) and the linear response alone (Fig. 7) are for
-:mod:`halfcar.reproduce`.  Ratios are to the left road amplitude ``y01``; the
-separation point S, the static compressions and the rollover band are marked
-from the results.
+* :func:`steady_response_figure` -- the dashboard's view: the steady-state
+  response with lift-off (:class:`~halfcar.analysis.SteadySweep`) in the four
+  coordinates, stable periodic orbits solid (coloured by period), the
+  unstable period-1 orbit dashed, the non-periodic motion as a cloud of
+  per-period peaks, the bifurcations marked, and the paper's window
+  measurement as an optional overlay;
+* :func:`frequency_response_figure` -- Figs. 9-12 as the paper measures them
+  (peak over the second half of a run from rest), for :mod:`halfcar.reproduce`;
+* :func:`frequency_response_panel_figure` (Figs. 10-12) and
+  :func:`linear_response_figure` (Fig. 7).
+
+Ratios are to the left road amplitude ``y01``; the separation point S, the
+static compressions and the rollover band are marked from the results.
 """
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Sequence
 
@@ -16,14 +25,15 @@ import numpy as np
 import plotly.graph_objects as go
 from numpy.typing import NDArray
 
-from ..analysis import LinearResponse, SweepResult
+from ..analysis import Bifurcation, LinearResponse, SteadySweep, SweepResult
 from ..params import VehicleParams
-from .grid import axis_key, axis_title, grid
+from .grid import Grid, axis_key, axis_title, grid
 from .theme import COLORS, LIFT, NORMAL, Theme, figure, message_figure
-from .traces import band_note, hline, line, vline, zone_shape
+from .traces import band_note, f32, hline, line, vline, zone_shape
 
-__all__ = ["COORDS", "FREQ_OMEGA_SHAPES", "frequency_response_figure", "frequency_response_panel_figure",
-           "linear_response_figure"]
+__all__ = ["BIFURCATION_SYMBOLS", "COORDS", "FREQ_OMEGA_SHAPES", "PERIOD_COLORS", "frequency_response_figure",
+           "frequency_response_panel_figure", "linear_response_figure", "period_color",
+           "steady_response_figure"]
 
 #: Indices of the current-omega lines in the frequency-response shapes (for partial updates).
 FREQ_OMEGA_SHAPES = (0, 1, 2, 3)
@@ -34,73 +44,62 @@ COORDS = (
     ("left wheel x1", "x1/y0", "-"),
     ("right wheel x2", "x2/y0", "-"),
 )
+#: Colour of a stable periodic orbit by its period [road periods]; other periods: :func:`period_color`.
+PERIOD_COLORS = {1: COLORS[1], 2: COLORS[3], 4: COLORS[4], 8: COLORS[5], 16: COLORS[6]}
+#: Marker symbol of each bifurcation kind.
+BIFURCATION_SYMBOLS = {"grazing": "diamond", "fold": "square", "period doubling": "triangle-down",
+                       "torus": "star"}
+#: Most points of a non-periodic cloud drawn per frequency and panel (quantiles of its per-period peaks,
+#: the extremes kept): thousands of SVG markers are what makes the figure slow to draw.
+CLOUD_POINTS = 24
+#: The paper's window measurement (overlay) and the non-periodic clouds.
+WINDOW_COLOR = "#4d4d4d"
+CHAOS_COLOR = "rgba(40, 40, 40, 0.55)"
+QUASI_COLOR = "rgba(120, 120, 120, 0.45)"
+
+_TITLES = (
+    "body bounce x/y0 (Figs. 9, 11)",
+    "roll φ/y0 (Figs. 12\u201313)",
+    "left wheel x1/y0 (Fig. 10)",
+    "right wheel x2/y0",
+)
+_UNITS = ("x/y0 [-]", "φ/y0 [rad/m]", "x1/y0 [-]", "x2/y0 [-]")
+_CELLS = ((1, 1), (1, 2), (2, 1), (2, 2))
 
 
-def frequency_response_figure(
-    sw: SweepResult,
+def period_color(n: int) -> str:
+    """The colour of a stable period-``n`` orbit (the cascade's periods have their own)."""
+    return PERIOD_COLORS.get(int(n), COLORS[7])
+
+
+def _frame(
+    g: Grid,
     vehicle: VehicleParams,
-    omega_now: float | None = None,
-    theme: Theme = NORMAL,
-    rollover_deg: tuple[float, float] = (7.0, 10.0),
-) -> go.Figure:
-    """Figs. 9-12: ``x/y0, phi/y0, x1/y0, x2/y0`` vs omega, linear (solid) and with separation (dashed).
+    y0: float,
+    omega_now: float | None,
+    theme: Theme,
+    rollover_deg: tuple[float, float],
+    tops: Sequence[float],
+    marks: Sequence[tuple[float, str, str, str]],
+) -> None:
+    """Everything of the four panels but the data, into ``g.layout``.
 
-    Marks the separation point S, the static compressions ``x_Ti/y0`` on the
-    wheel plots (Fig. 10), the rollover band ``rollover_deg`` as ``phi/y0`` on
-    the roll plot (Fig. 12) and the current frequency ``omega_now``.
-    Ratios are to the left road amplitude ``y01``.
+    The current-omega lines come first in the shapes (:data:`FREQ_OMEGA_SHAPES`),
+    then per panel the vertical ``marks`` ``(omega [rad/s], label, dash, side of
+    the label)``, the static compressions ``x_Ti/y0`` (wheel panels), the
+    rollover band as ``phi/y0`` (roll panel); panel heads, axis titles with
+    units, and ranges from ``tops`` (the largest plotted value per panel).
     """
-    y0 = sw.y01
-    if y0 <= 0:
-        return message_figure("The road amplitude y0 is 0: no ratio to show.", "Frequency response", theme)
-    g = grid(2, 2, hspace=0.1, vspace=0.15, shared_x=True)
     lay = g.layout
-    data: list[dict] = []
-    omega_lines: list[dict] = []  # first in the shapes: FREQ_OMEGA_SHAPES
+    omega_lines: list[dict] = []
     shapes: list[dict] = []
     annotations: list[dict] = []
-    titles = (
-        "body bounce x/y0 (Figs. 9, 11)",
-        "roll φ/y0 (Figs. 12\u201313)",
-        "left wheel x1/y0 (Fig. 10)",
-        "right wheel x2/y0",
-    )
-    units = ("x/y0 [-]", "φ/y0 [rad/m]", "x1/y0 [-]", "x2/y0 [-]")
-    cells = ((1, 1), (1, 2), (2, 1), (2, 2))
-    lin = sw.linear / y0
-    sep = sw.separation / y0
-    S = sw.separation_omega
-    for i, cell in enumerate(cells):
+    for i, cell in enumerate(_CELLS):
         xref, yref = g.xy[cell]
-        first = i == 0
-        data.append(
-            line(
-                sw.omega,
-                lin[:, i],
-                xref,
-                yref,
-                name="linear (wheels on the road)",
-                legendgroup="lin",
-                showlegend=first,
-                line={"color": COLORS[0], "width": theme.line},
-            )
-        )
-        data.append(
-            line(
-                sw.omega,
-                sep[:, i],
-                xref,
-                yref,
-                name="with separation",
-                legendgroup="sep",
-                showlegend=first,
-                line={"color": COLORS[1], "width": theme.line, "dash": "dash"},
-            )
-        )
-        top = float(np.nanmax(np.concatenate([lin[:, i], sep[:, i]])))
+        top = float(tops[i])
         x_dom, y_dom = g.domains[cell]
         head = {
-            "text": f"<b>{titles[i]}</b>",
+            "text": f"<b>{_TITLES[i]}</b>",
             "x": x_dom[0],
             "y": y_dom[1],
             "xref": "paper",
@@ -110,19 +109,19 @@ def frequency_response_figure(
             "showarrow": False,
         }
         annotations.append(head)
-        if S is not None:
-            shapes.append(vline(S, xref, yref, color="#444", width=1.2, dash="dot"))
+        for w, label, dash, side in marks:
+            shapes.append(vline(w, xref, yref, color="#444", width=1.2, dash=dash))
             annotations.append(
                 {
-                    "text": "<b>S</b>",
-                    "x": S,
+                    "text": f"<b>{label}</b>",
+                    "x": w,
                     "xref": xref,
                     "y": 1.0,
                     "yref": f"{yref} domain",
                     "showarrow": False,
-                    "xanchor": "right",
+                    "xanchor": "right" if side == "left" else "left",
                     "yanchor": "top",
-                    "xshift": -2,
+                    "xshift": -2 if side == "left" else 2,
                 }
             )
         now = vline(
@@ -183,30 +182,360 @@ def frequency_response_figure(
                 top = max(top, hi_b)
             else:
                 head["text"] = (
-                    f"<b>{titles[i]}</b>; {rollover_deg[0]:g}°\u2013{rollover_deg[1]:g}° band "
+                    f"<b>{_TITLES[i]}</b>; {rollover_deg[0]:g}°\u2013{rollover_deg[1]:g}° band "
                     f"≥ {lo_b:.3g}, off scale"
                 )
-        lay[axis_key(yref)].update(title=axis_title(units[i]), range=[0, 1.08 * top if top > 0 else 1.0])
+        lay[axis_key(yref)].update(title=axis_title(_UNITS[i]), range=[0, 1.08 * top if top > 0 else 1.0])
         if cell[0] == 2:
             lay[axis_key(xref)]["title"] = axis_title("road frequency ω [rad/s]")
+    lay.update(shapes=omega_lines + shapes, annotations=annotations)
+
+
+def _top(*arrays) -> float:
+    """The largest finite value of the arrays (0 if none)."""
+    values = [np.asarray(a, dtype=float).ravel() for a in arrays]
+    values = [v[np.isfinite(v)] for v in values if v.size]
+    values = [v for v in values if v.size]
+    return float(max(v.max() for v in values)) if values else 0.0
+
+
+def frequency_response_figure(
+    sw: SweepResult,
+    vehicle: VehicleParams,
+    omega_now: float | None = None,
+    theme: Theme = NORMAL,
+    rollover_deg: tuple[float, float] = (7.0, 10.0),
+) -> go.Figure:
+    """Figs. 9-12: ``x/y0, phi/y0, x1/y0, x2/y0`` vs omega, linear (solid) and with separation (dashed).
+
+    The paper's measurement: the peak over the second half of a run from rest.
+    Marks the separation point S, the static compressions ``x_Ti/y0`` on the
+    wheel plots (Fig. 10), the rollover band ``rollover_deg`` as ``phi/y0`` on
+    the roll plot (Fig. 12) and the current frequency ``omega_now``.
+    Ratios are to the left road amplitude ``y01``.
+    """
+    y0 = sw.y01
+    if y0 <= 0:
+        return message_figure("The road amplitude y0 is 0: no ratio to show.", "Frequency response", theme)
+    g = grid(2, 2, hspace=0.1, vspace=0.15, shared_x=True)
+    lay = g.layout
+    data: list[dict] = []
+    lin = sw.linear / y0
+    sep = sw.separation / y0
+    S = sw.separation_omega
+    tops = []
+    for i, cell in enumerate(_CELLS):
+        xref, yref = g.xy[cell]
+        first = i == 0
+        data.append(
+            line(
+                sw.omega,
+                lin[:, i],
+                xref,
+                yref,
+                name="linear (wheels on the road)",
+                legendgroup="lin",
+                showlegend=first,
+                line={"color": COLORS[0], "width": theme.line},
+            )
+        )
+        data.append(
+            line(
+                sw.omega,
+                sep[:, i],
+                xref,
+                yref,
+                name="with separation",
+                legendgroup="sep",
+                showlegend=first,
+                line={"color": COLORS[1], "width": theme.line, "dash": "dash"},
+            )
+        )
+        tops.append(float(np.nanmax(np.concatenate([lin[:, i], sep[:, i]]))))
+    marks = [(S, "S", "dot", "left")] if S is not None else []
+    _frame(g, vehicle, y0, omega_now, theme, rollover_deg, tops, marks)
     lay.update(
-        shapes=omega_lines + shapes,
-        annotations=annotations,
         hovermode="x unified",
-        legend={
-            "orientation": "h",
-            "x": 1.0,
-            "xanchor": "right",
-            "y": 1.0,
-            "yanchor": "bottom",
-            "yref": "container" if False else "paper",
-        },
+        legend={"orientation": "h", "x": 1.0, "xanchor": "right", "y": 1.06, "yanchor": "bottom",
+                "yref": "paper"},
     )
-    lay["legend"]["y"] = 1.06
     s_text = f"S at ω = {S:.1f} rad/s" if S is not None else "no wheel leaves the road on 1\u2013100 rad/s"
     y02 = "" if sw.y02 == y0 else f", y02 = {sw.y02:g} m"
     title = f"Frequency response — y0 = {y0:g} m{y02}; {s_text}; green line: current ω"
     return figure(data, lay, title, theme, 660, top=95)
+
+
+# --- the steady-state response ---------------------------------------------------------------------
+
+
+def _runs(mask: NDArray[np.bool_]) -> list[tuple[int, int]]:
+    """``[start, stop)`` index ranges where ``mask`` is True."""
+    m = np.concatenate([[False], np.asarray(mask, dtype=bool), [False]])
+    edges = np.flatnonzero(np.diff(m.astype(np.int8)))
+    return list(zip(edges[::2].tolist(), edges[1::2].tolist(), strict=True))
+
+
+def _joined(x: NDArray, y: NDArray, ranges: Sequence[tuple[int, int]]) -> tuple[list, list]:
+    """The pieces ``x[a:b], y[a:b]`` in one trace, separated by gaps (None)."""
+    xs: list = []
+    ys: list = []
+    for a, b in ranges:
+        if xs:
+            xs.append(None)
+            ys.append(None)
+        xs += [float(v) for v in x[a:b]]
+        ys += [float(v) for v in y[a:b]]
+    return xs, ys
+
+
+def _breaks(omega: NDArray, bifurcations: Sequence[Bifurcation]) -> NDArray[np.bool_]:
+    """Per grid interval ``(omega_k, omega_k+1)``, whether the attractor jumps there (a fold inside it)."""
+    out = np.zeros(max(len(omega) - 1, 0), dtype=bool)
+    for b in bifurcations:
+        if b.kind == "fold":
+            k = int(np.searchsorted(omega, b.omega)) - 1
+            if 0 <= k < out.size:
+                out[k] = True
+    return out
+
+
+def _period_ranges(period: NDArray, n: int, jumps: NDArray[np.bool_]) -> list[tuple[int, int]]:
+    """Index ranges where the attractor has period ``n``, cut where it jumps."""
+    out = []
+    for a, b in _runs(period == n):
+        cut = [a] + [k + 1 for k in range(a, b - 1) if jumps[k]] + [b]
+        out += list(itertools.pairwise(cut))
+    return out
+
+
+def _thin(values: NDArray, most: int) -> NDArray:
+    """At most ``most`` of ``values`` for display: evenly spaced quantiles, the smallest and largest kept."""
+    v = np.sort(np.asarray(values, dtype=float))
+    if v.size <= most:
+        return v
+    return v[np.unique(np.round(np.linspace(0, v.size - 1, most)).astype(int))]
+
+
+def _trace(mode: str, x, y, xref: str, yref: str, **kw) -> dict:
+    """A scatter trace of ``mode`` ("lines", "markers"); ``kw`` are its other properties."""
+    return {"type": "scatter", "mode": mode, "x": x, "y": y, "xaxis": xref, "yaxis": yref, **kw}
+
+
+def _bifurcation_height(steady: SteadySweep, b: Bifurcation, i: int) -> float:
+    """Where to draw the marker of ``b`` in coordinate ``i``: on the curve it belongs to [m or rad].
+
+    A bifurcation of the period-1 orbit sits on the branch, at the branch point
+    nearest in omega among those where the stability changes (a fold has two
+    sheets there); grazing anywhere on the branch; one of a period-n orbit on
+    the attractor's curve of that period.
+    """
+    br = steady.branch
+    if b.period == 1 and br.omega.size:
+        idx = np.arange(br.omega.size)
+        if b.kind != "grazing" and br.omega.size > 1:
+            change = np.flatnonzero(br.stable[1:] != br.stable[:-1])
+            if change.size:
+                idx = np.unique(np.concatenate([change, change + 1]))
+        j = idx[np.argmin(np.abs(br.omega[idx] - b.omega))]
+        return float(br.amplitude[j, i])
+    idx = np.flatnonzero(steady.period == b.period)
+    if not idx.size:
+        idx = np.arange(steady.omega.size)
+    k = idx[np.argmin(np.abs(steady.omega[idx] - b.omega))]
+    return float(steady.amplitude[k, i])
+
+
+def _multiplier_text(mu: complex) -> str:
+    if not (math.isfinite(mu.real) and math.isfinite(mu.imag)):
+        return ""
+    if abs(mu.imag) < 1e-9 * max(1.0, abs(mu)):
+        return f"<br>critical multiplier μ = {mu.real:+.6f}"
+    return f"<br>critical multiplier μ = {mu.real:+.4f} {mu.imag:+.4f}i (|μ| = {abs(mu):.6f})"
+
+
+def _bifurcation_text(b: Bifurcation) -> str:
+    """The hover text of a bifurcation marker: kind, omega, period, multiplier."""
+    if b.kind == "grazing":
+        what = ("grazing: the period-1 orbit stops lifting a wheel" if b.gain
+                else "grazing: the period-1 orbit starts to lift a wheel")
+    else:
+        change = "gains" if b.gain else "loses"
+        what = f"{b.kind}: the period-{b.period} orbit {change} stability"
+    return f"<b>{what}</b><br>ω = {b.omega:.4f} rad/s<br>period {b.period}{_multiplier_text(b.multiplier)}"
+
+
+def steady_response_figure(
+    steady: SteadySweep,
+    window: SweepResult | None,
+    vehicle: VehicleParams,
+    omega_now: float | None = None,
+    theme: Theme = NORMAL,
+    rollover_deg: tuple[float, float] = (7.0, 10.0),
+    show_window: bool = False,
+) -> go.Figure:
+    """The steady-state frequency response with lift-off: ``x/y0, phi/y0, x1/y0, x2/y0`` vs omega.
+
+    Line language (the same in every panel):
+
+    * blue solid -- linear, the wheels on the road (the paper's Fig. 7);
+    * solid, coloured by period (:data:`PERIOD_COLORS`, period 1 red) -- the
+      stable periodic orbit a slow upward sweep settles on: its peak, and for
+      period n >= 2 dots at the peak within each of its n road periods; cut
+      where the sweep jumps (at a fold).  The stable period-1 branch is drawn
+      thin in red too (between the folds: the coexisting sheet);
+    * red dashed -- the period-1 orbit where it is unstable, in branch order
+      (the backward part between two folds included);
+    * dark / light grey dots -- no periodic attractor: the peak within each
+      sampled road period (at most :data:`CLOUD_POINTS` per frequency: its
+      quantiles, extremes kept), chaotic (Lyapunov exponent > 0) / not;
+    * black symbols (:data:`BIFURCATION_SYMBOLS`) -- the located bifurcations
+      (hover: kind, omega, period, multiplier);
+    * grey dotted (``show_window``) -- the paper's window measurement (peak over
+      the second half of a run from rest, ``window``).
+
+    Vertical lines: **S**, the first lift-off from rest (``window.separation_omega``,
+    dotted), and the steady onset (first grazing of the period-1 orbit,
+    dash-dotted); the green line is ``omega_now``.
+
+    Parameters
+    ----------
+    steady : SteadySweep
+    window : SweepResult or None
+        the paper's window sweep on the same road: its separation point S, and
+        the overlay.
+    vehicle : VehicleParams
+        for the static compressions ``x_Ti`` [m] on the wheel panels.
+    omega_now : float, optional
+        the current frequency [rad/s].
+    rollover_deg : (float, float)
+        the rollover band [deg], drawn as ``phi/y0`` on the roll panel.
+    show_window : bool
+        overlay the window measurement.
+    """
+    y0 = steady.y01
+    if y0 <= 0:
+        return message_figure("The road amplitude y0 is 0: no ratio to show.", "Frequency response", theme)
+    g = grid(2, 2, hspace=0.1, vspace=0.15, shared_x=True)
+    lay = g.layout
+    data: list[dict] = []
+    omega = steady.omega
+    lw = theme.line
+    br = steady.branch
+    jumps = _breaks(omega, steady.bifurcations)
+    periods = sorted(int(n) for n in np.unique(steady.period) if n > 0)
+    nonper = np.flatnonzero(steady.period == 0)
+    chaotic = [k for k in nonper if steady.chaotic[k]]
+    quasi = [k for k in nonper if not steady.chaotic[k]]
+    kinds = [k for k in BIFURCATION_SYMBOLS if any(b.kind == k for b in steady.bifurcations)]
+    tops = []
+    for i, cell in enumerate(_CELLS):
+        xref, yref = g.xy[cell]
+        first = i == 0
+        _, label, unit = COORDS[i]
+        unit_txt = "" if unit == "-" else f" {unit}"
+        hover = f"ω = %{{x:.3f}} rad/s<br>{label} = %{{y:.4g}}{unit_txt}"
+        lin = steady.linear[:, i] / y0
+        data.append(line(omega, lin, xref, yref, name="linear (wheels on the road)", legendgroup="lin",
+                         showlegend=first, line={"color": COLORS[0], "width": lw},
+                         hovertemplate=hover + "<br>linear, wheels on the road<extra></extra>"))
+        plotted = [lin]
+        # the period-1 branch: stable thin solid, unstable dashed (each unstable piece joined to its ends)
+        amp_b = br.amplitude[:, i] / y0 if br.omega.size else np.zeros(0)
+        if br.omega.size:
+            plotted.append(amp_b)
+            xs, ys = _joined(br.omega, amp_b, _runs(br.stable))
+            if xs:
+                data.append(_trace("lines", xs, ys, xref, yref, name="period-1 orbit, stable (branch)",
+                                   legendgroup="p1", showlegend=False,
+                                   line={"color": period_color(1), "width": max(1.0, 0.6 * lw)},
+                                   hovertemplate=hover + "<br>period-1 orbit, stable<extra></extra>"))
+            unstable = [(max(a - 1, 0), min(b + 1, br.omega.size)) for a, b in _runs(~br.stable)]
+            xs, ys = _joined(br.omega, amp_b, unstable)
+            if xs:
+                data.append(_trace("lines", xs, ys, xref, yref, name="period-1 orbit, unstable",
+                                   legendgroup="p1u", showlegend=first,
+                                   line={"color": period_color(1), "width": lw, "dash": "dash"},
+                                   hovertemplate=hover + "<br>period-1 orbit, unstable<extra></extra>"))
+        # the attractor of the upward sweep, by period
+        amp = steady.amplitude[:, i] / y0
+        for n in periods:
+            ranges = _period_ranges(steady.period, n, jumps)
+            xs, ys = _joined(omega, amp, ranges)
+            color = period_color(n)
+            name = f"steady state, period {n}" if n == 1 else f"period {n}"
+            data.append(_trace("lines", xs, ys, xref, yref, name=name, legendgroup=f"p{n}", showlegend=first,
+                               line={"color": color, "width": lw},
+                               hovertemplate=hover + f"<br>stable period-{n} orbit (peak)<extra></extra>"))
+            if n >= 2:
+                ks = [k for a, b in ranges for k in range(a, b)]
+                px = np.concatenate([np.full(len(steady.period_peaks[k]), omega[k]) for k in ks])
+                py = np.concatenate([steady.period_peaks[k][:, i] for k in ks]) / y0
+                plotted.append(py)
+                data.append(_trace("markers", f32(px), f32(py), xref, yref,
+                                   name=f"period {n}: peak in each road period", legendgroup=f"p{n}",
+                                   showlegend=False,
+                                   marker={"color": color, "size": max(3, theme.marker - 3)},
+                                   hovertemplate=hover + f"<br>period {n}: peak in one of its road periods"
+                                                         "<extra></extra>"))
+        plotted.append(amp[steady.period > 0])
+        # no periodic attractor: the cloud of per-period peaks
+        for ks, name, color, group, note in (
+            (chaotic, "chaotic: peak in each road period", CHAOS_COLOR, "chaos", "chaotic"),
+            (quasi, "non-periodic, not chaotic: peak in each road period", QUASI_COLOR, "quasi",
+             "non-periodic, not chaotic"),
+        ):
+            if not ks:
+                continue
+            cloud = [_thin(steady.period_peaks[k][:, i], CLOUD_POINTS) for k in ks]
+            pairs = list(zip(ks, cloud, strict=True))
+            px = np.concatenate([np.full(c.size, omega[k]) for k, c in pairs])
+            py = np.concatenate(cloud) / y0
+            lam = np.concatenate([np.full(c.size, steady.lyapunov[k]) for k, c in pairs])
+            plotted.append(py)
+            data.append(_trace("markers", f32(px), f32(py), xref, yref, customdata=f32(lam), name=name,
+                               legendgroup=group, showlegend=first,
+                               marker={"color": color, "size": max(2, theme.marker - 4)},
+                               hovertemplate=hover + f"<br>{note}: Lyapunov exponent "
+                                                     "λ = %{customdata:.3f} 1/s<extra></extra>"))
+        if show_window and window is not None:
+            sep = window.separation[:, i] / window.y01
+            plotted.append(sep)
+            data.append(line(window.omega, sep, xref, yref, legendgroup="window", showlegend=first,
+                             name="paper's window measurement (peak, 2nd half of a run from rest)",
+                             line={"color": WINDOW_COLOR, "width": max(1.0, 0.8 * lw), "dash": "dot"},
+                             hovertemplate=hover + "<br>paper's window measurement<extra></extra>"))
+        for kind in kinds:
+            items = [b for b in steady.bifurcations if b.kind == kind]
+            data.append(_trace("markers", [b.omega for b in items],
+                               [_bifurcation_height(steady, b, i) / y0 for b in items], xref, yref,
+                               text=[_bifurcation_text(b) for b in items], name=kind,
+                               legendgroup=f"bif-{kind}", showlegend=first,
+                               marker={"color": "black", "symbol": BIFURCATION_SYMBOLS[kind],
+                                       "size": theme.marker + 2, "line": {"color": "white", "width": 1}},
+                               hovertemplate="%{text}<extra></extra>"))
+        tops.append(_top(*plotted))
+    S = window.separation_omega if window is not None else None
+    onset = steady.steady_onset
+    marks = []
+    if S is not None:
+        marks.append((S, "S", "dot", "left"))
+    if onset is not None:
+        marks.append((onset, "onset", "dashdot", "right"))
+    _frame(g, vehicle, y0, omega_now, theme, rollover_deg, tops, marks)
+    lay.update(
+        hovermode="closest",
+        legend={"orientation": "h", "x": 0.0, "xanchor": "left", "y": -0.09, "yanchor": "top",
+                "yref": "paper", "font": {"size": theme.font}},
+    )
+    parts = [f"S (first lift-off from rest) ω = {S:.1f}" if S is not None else "no lift-off from rest",
+             f"steady onset ω = {onset:.1f} rad/s" if onset is not None
+             else "the steady orbit never lifts a wheel on this range"]
+    y02 = "" if steady.y02 == y0 else f", y02 = {steady.y02:g} m"
+    title = f"Steady-state frequency response — y0 = {y0:g} m{y02}; " + "; ".join(parts)
+    fig = figure(data, lay, title, theme, 760, top=60)
+    fig.layout.margin.b = 120
+    return fig
+
 
 def linear_response_figure(lin: LinearResponse, theme: Theme = NORMAL) -> go.Figure:
     """Fig. 7: the linear (in-contact) frequency response ``x/y0, φ/y0, x1/y0, x2/y0``.

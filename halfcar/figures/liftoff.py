@@ -1,4 +1,14 @@
-"""The lift-off map: the onset amplitude y0*(omega) per wheel, against frequency and against speed."""
+"""The lift-off map: where the wheels leave the road, against frequency and against speed.
+
+Two boundaries, both against the road frequency and the vehicle speed:
+
+* the **steady grazing onset** ``y0*(omega)`` per wheel (:class:`~halfcar.analysis.OnsetResult`):
+  above it the steady motion lifts a wheel (shaded red);
+* the **first lift-off from rest** ``y0_rest(omega)`` (:class:`~halfcar.analysis.RestOnset`):
+  above it a run from rest lifts a wheel within the paper's window.  The
+  transient from rest overshoots the steady state, so ``y0_rest <= y0*``; the
+  band between them (shaded orange) lifts a wheel only while the motion settles.
+"""
 
 from __future__ import annotations
 
@@ -8,19 +18,22 @@ import numpy as np
 import plotly.graph_objects as go
 from numpy.typing import NDArray
 
-from ..analysis import OnsetResult
+from ..analysis import OnsetResult, RestOnset
 from .grid import axis_key, axis_title, grid
-from .theme import COLORS, LIFT, NORMAL, Theme, figure
+from .theme import AIR, COLORS, LIFT, NORMAL, Theme, figure
 from .traces import line
 
 __all__ = ["LIFTOFF_MARKER_TRACES", "liftoff_map_figure"]
 
 #: Indices of the current-point markers in the lift-off map's traces (for partial updates).
-LIFTOFF_MARKER_TRACES = (4, 9)
+LIFTOFF_MARKER_TRACES = (6, 13)
+#: The first lift-off from rest.
+REST_COLOR = "#222222"
 
 
 def liftoff_map_figure(
     onset: OnsetResult,
+    rest: RestOnset,
     y0: float,
     omega_now: float,
     speeds: NDArray[np.float64],
@@ -29,11 +42,14 @@ def liftoff_map_figure(
     theme: Theme = NORMAL,
     y_range: tuple[float, float] = (1e-3, 1.0),
 ) -> go.Figure:
-    """Lift-off map: onset amplitude ``y0*(omega)`` per wheel, and against speed on one wavelength.
+    """Lift-off map: ``y0*(omega)`` per wheel and ``y0_rest(omega)``, against omega and speed.
 
     Parameters
     ----------
     onset : OnsetResult
+        the steady grazing onset per wheel.
+    rest : RestOnset
+        the first lift-off from rest, on the same frequencies.
     y0, omega_now : float
         the current road amplitude [m] and frequency [rad/s], marked.
     speeds : ndarray, shape (n,)
@@ -45,12 +61,15 @@ def liftoff_map_figure(
     y_range : (float, float)
         displayed amplitude range [m] (log axis); curves are clipped to it.
     """
+    if rest.omega.shape != onset.omega.shape or not np.allclose(rest.omega, onset.omega, rtol=1e-12):
+        raise ValueError("`rest` and `onset` must be on the same frequencies")
     g = grid(1, 2, hspace=0.1)
     lay = g.layout
     data: list[dict] = []
     annotations: list[dict] = []
     top = y_range[1]
     floor = np.minimum(onset.y0_onset, top)
+    rest_floor = np.minimum(np.minimum(rest.y0_rest, onset.y0_onset), top)
     subtitles = (
         "onset amplitude vs road frequency",
         f"onset amplitude vs speed on a {wavelength:g} m wavelength",
@@ -61,7 +80,22 @@ def liftoff_map_figure(
     ):
         first = col == 1
         xref, yref = g.xy[(1, col)]
-        data.append(line(x, floor, xref, yref, line={"width": 0}, showlegend=False, hoverinfo="skip"))
+        data.append(line(x, rest_floor, xref, yref, line={"width": 0}, showlegend=False, hoverinfo="skip"))
+        data.append(
+            line(
+                x,
+                floor,
+                xref,
+                yref,
+                line={"width": 0},
+                fill="tonexty",
+                fillcolor=AIR,
+                name="lifts a wheel from rest only (the transient)",
+                legendgroup="transient",
+                showlegend=first,
+                hoverinfo="skip",
+            )
+        )
         data.append(
             line(
                 x,
@@ -71,13 +105,14 @@ def liftoff_map_figure(
                 line={"width": 0},
                 fill="tonexty",
                 fillcolor=LIFT,
-                name="a wheel leaves the road",
+                name="lifts a wheel in the steady state",
                 legendgroup="region",
                 showlegend=first,
                 hoverinfo="skip",
             )
         )
         for wheel in (0, 1):
+            side = "left" if wheel == 0 else "right"
             data.append(
                 line(
                     x,
@@ -86,15 +121,30 @@ def liftoff_map_figure(
                     yref,
                     legendgroup=f"w{wheel}",
                     showlegend=first,
-                    name=f"y0* {'left' if wheel == 0 else 'right'} wheel",
+                    name=f"y0* steady onset, {'left' if wheel == 0 else 'right'} wheel",
                     line={
                         "color": COLORS[wheel],
                         "width": theme.line,
                         "dash": "solid" if wheel == 0 else "dash",
                     },
-                    hovertemplate="y0* = %{y:.4g} m<extra></extra>",
+                    hovertemplate=f"y0* = %{{y:.4g}} m: the steady orbit of the {side} wheel grazes the road"
+                    "<extra></extra>",
                 )
             )
+        data.append(
+            line(
+                x,
+                np.minimum(rest.y0_rest, top),
+                xref,
+                yref,
+                legendgroup="rest",
+                showlegend=first,
+                name="y0_rest first lift-off from rest",
+                line={"color": REST_COLOR, "width": theme.line, "dash": "dot"},
+                hovertemplate="y0_rest = %{y:.4g} m: a run from rest lifts a wheel within the paper's "
+                "window<extra></extra>",
+            )
+        )
         data.append(
             {
                 "type": "scatter",
@@ -132,9 +182,12 @@ def liftoff_map_figure(
     lay.update(
         annotations=annotations,
         hovermode="closest",
-        legend={"orientation": "h", "x": 1.0, "xanchor": "right", "y": 1.08, "yanchor": "bottom"},
+        legend={"orientation": "h", "x": 0.0, "xanchor": "left", "y": -0.2, "yanchor": "top"},
     )
     title = (
-        "Lift-off map — linear steady state: above y0* a wheel leaves the road (from rest a little earlier)"
+        "Lift-off map — a wheel leaves the road above y0* in the steady state, above y0_rest already in the "
+        "run from rest"
     )
-    return figure(data, lay, title, theme, 460, top=95)
+    fig = figure(data, lay, title, theme, 540, top=70)
+    fig.layout.margin.b = 110
+    return fig

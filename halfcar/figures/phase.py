@@ -1,4 +1,4 @@
-"""Phase portraits (Figs. 5-6): q-dot against q over the steady window, and 3-D helices from rest."""
+"""Phase portraits (Figs. 5-6): q-dot against q over the steady window, and 3-D helices from the start."""
 
 from __future__ import annotations
 
@@ -28,16 +28,27 @@ def phase_portrait_figure(
     theme: Theme = NORMAL,
     max_points: int = MAX_POINTS,
     max_points_3d: int = MAX_POINTS_3D,
+    start: str = "from rest",
+    window_from: float | None = None,
+    orbit: TimeResponse | None = None,
+    orbit_label: str = "one orbit",
 ) -> go.Figure:
     """Figs. 5-6: (a, b) 2-D phase portraits over the steady window, (c, d) 3-D helices from the start.
-
-    The steady window is the second half of the simulation, as for the sweep.
 
     Parameters
     ----------
     resp : TimeResponse
     pair : {"wheels", "body"}
         ``x1, x2`` (Fig. 5) or ``x, phi`` (Fig. 6).
+    start : str
+        how the run starts, for the helices' titles ("from rest", "on the period-2 orbit").
+    window_from : float, optional
+        start of the steady window of (a, b) [s]; default the second half of
+        the run, as for the sweep (a run started on its orbit is steady from 0).
+    orbit : TimeResponse, optional
+        a run over exactly one periodic orbit, finely sampled: then (a, b) show
+        it whole instead of a window of ``resp`` (a sampled window aliases a
+        closed curve into a bundle); ``orbit_label`` names it in their titles.
     """
     if pair not in _PAIRS:
         raise ValueError(f"`pair` must be one of {sorted(_PAIRS)}, got {pair!r}")
@@ -47,12 +58,15 @@ def phase_portrait_figure(
     data: list[dict] = []
     annotations: list[dict] = []
     t = resp.t
-    t_half = 0.5 * float(t[-1])
+    t_half = 0.5 * float(t[-1]) if window_from is None else float(window_from)
     steady = t >= t_half
     stride = max(1, math.ceil(len(t) / max_points_3d))
     for j, (i, name, unit, label) in enumerate(coords):
         q, v = resp.q[:, i], resp.q_dot[:, i]
-        qs, vs = q[steady], v[steady]
+        if orbit is None:
+            qs, vs = q[steady], v[steady]
+        else:
+            qs, vs = orbit.q[:, i], orbit.q_dot[:, i]
         idx = decimate_indices(np.column_stack([qs, vs]), max_points)
         xref, yref = g.xy[(1, j + 1)]
         data.append(
@@ -95,8 +109,9 @@ def phase_portrait_figure(
             camera={"eye": {"x": 0.9, "y": -2.9, "z": 1.3}},  # far enough to keep the axes in view
         )
         for row, text in (
-            (1, f"({'ab'[j]}) {label}: d{name}/dt vs {name}, t ≥ {t_half:g} s"),
-            (2, f"({'cd'[j]}) {label}: helix (t, {name}, d{name}/dt) from rest"),
+            (1, f"({'ab'[j]}) {label}: d{name}/dt vs {name}, "
+                + (f"t ≥ {t_half:g} s" if orbit is None else orbit_label)),
+            (2, f"({'cd'[j]}) {label}: helix (t, {name}, d{name}/dt) {start}"),
         ):
             x_dom, y_dom = g.domains[(row, j + 1)]
             annotations.append(

@@ -15,14 +15,15 @@ __all__ = ["time_response_figure"]
 
 
 def time_response_figure(
-    resp: TimeResponse, theme: Theme = NORMAL, max_points: int = MAX_POINTS
+    resp: TimeResponse, theme: Theme = NORMAL, max_points: int = MAX_POINTS, start: str | None = None
 ) -> go.Figure:
     """Fig. 4: three stacked planes -- left wheel, right wheel, body and roll.
 
     Planes 1 and 2: wheel hop ``x_i`` [m], road ``xr_i`` [m] and indicator
     ``I_i`` [-] (eqs. 11-12); airborne intervals shaded from the located
     events.  Plane 3: body bounce ``x`` [m] (left axis) and roll ``phi`` [rad]
-    (right axis).
+    (right axis).  ``start`` says in the title how the run starts (e.g.
+    "from rest", "on the period-2 orbit"); none by default.
     """
     g = grid(3, 1, vspace=0.11, secondary=[(3, 1)], shared_x=True, right=1.0)
     lay = g.layout
@@ -110,8 +111,9 @@ def time_response_figure(
         }
     lay["hovermode"] = "x"
     road = resp.road
+    how = f", {start}" if start else ""
     title = (
-        f"Time response — y01 = {road.y01:g} m, y02 = {road.y02:g} m, ω = {road.omega:g} rad/s "
+        f"Time response — y01 = {road.y01:g} m, y02 = {road.y02:g} m, ω = {road.omega:g} rad/s{how} "
         f"(planes as in Fig. 4; shaded: wheel in the air)"
     )
     return figure(data, lay, title, theme, 660, top=70, right=75)

@@ -62,8 +62,11 @@ CONTROL_IDS = (
     ids.THRESHOLD,
     ids.PRESENT,
     ids.VIEW,
+    ids.START,
+    ids.WINDOW,
+    ids.BIF_COORD,
 )
-_CHECKS = (ids.UNEQUAL, ids.PRESENT)
+_CHECKS = (ids.UNEQUAL, ids.PRESENT, ids.WINDOW)
 
 
 def to_widgets(values: dict[str, Any]) -> dict[str, Any]:
@@ -186,7 +189,8 @@ def state_views(
     vis = visibility(visible)
     draw = {v: vis.draws(v, False) for v in ids.VIEWS}
     fresh = {v: draw[v] and v not in vis.stale for v in ids.VIEWS}  # drawn at the previous step
-    change = Change(values, subs, frozenset(changed), draw, fresh)
+    on_screen = {v: vis.visible is not None and v in vis.visible for v in ids.VIEWS}
+    change = Change(values, subs, frozenset(changed), draw, fresh, on_screen)
     for view in VIEWS:
         out.update(view.update(change))
     return out
@@ -249,7 +253,13 @@ def _register_value_labels() -> None:
         clientside_callback(
             f"""function(drag, value) {{
                 var v = (drag === undefined || drag === null) ? value : drag;
-                return (v === undefined || v === null) ? '' : Number(v).toFixed({decimals}) + '{unit}';
+                if (v === undefined || v === null) {{ return ''; }}
+                var s = Number(v).toFixed({decimals});
+                // a value off the step (a preset, a click on a figure) shows its own digits
+                if (Math.abs(Number(s) - Number(v)) > 1e-9) {{
+                    s = String(Number(Number(v).toFixed({decimals + 2})));
+                }}
+                return s + '{unit}';
             }}""",
             Output(value_label_id(key), "children"),
             Input(key, "drag_value"),
@@ -258,3 +268,24 @@ def _register_value_labels() -> None:
 
 
 _register_value_labels()
+
+
+# --- presets bring their view into sight (client side) ------------------------------------------
+
+clientside_callback(
+    """function(clicks) {
+        var trig = window.dash_clientside.callback_context.triggered_id;
+        var map = document.getElementById('""" + ids.PRESET_VIEWS + """');
+        var views = map && map.textContent ? JSON.parse(map.textContent) : {};
+        var view = trig && typeof trig === 'object' ? views[trig.index] : null;
+        var graph = view ? document.getElementById('fig-' + view) : null;
+        var card = graph ? graph.closest('.card') : null;
+        if (card && !document.querySelector('.app.present')) {
+            card.scrollIntoView({block: 'start', behavior: 'smooth'});
+        }
+        return window.dash_clientside.no_update;
+    }""",
+    Output(ids.PRESET_SCROLL, "data"),
+    Input({"type": ids.PRESET, "index": ALL}, "n_clicks"),
+    prevent_initial_call=True,
+)

@@ -32,6 +32,9 @@ WAVELENGTH = "T"  # dropdown: wavelength of the lift-off map's speed axis [m]
 THRESHOLD = "thr"  # number: x/y0 above which a speed band is to be avoided
 PRESENT = "present"  # checklist: presentation mode
 VIEW = "view"  # radio: which view presentation mode shows
+START = "start"  # radio: a run starts "rest" (the paper) | "steady" (on the converged orbit)
+WINDOW = "window"  # checklist: overlay the paper's window measurement on the steady frequency response
+BIF_COORD = "coord"  # radio: coordinate of the bifurcation diagram, "x" | "phi" | "x1" | "x2"
 
 # --- structure -----------------------------------------------------------------
 URL = "url"
@@ -45,6 +48,8 @@ VIEW_TOKENS = "view-tokens"  # hidden: JSON of the token each view will carry on
 #: Written by assets/visibility.js: {"visible": [views on screen], "stale": [of those, not up to date]}.
 VISIBLE = "visible-views"
 PRESET = "preset"  # pattern-matching id type: {"type": PRESET, "index": name}
+PRESET_VIEWS = "preset-views"  # hidden: JSON {preset: view} of the view each preset brings into sight
+PRESET_SCROLL = "preset-scroll"  # store written by the client-side scroll to a preset's view (unused data)
 RESET = "reset"
 MORE_DETAILS = "more-details"
 ROOT = "root"
@@ -53,7 +58,7 @@ ROOT = "root"
 #: The registry of the views, in display order: the keys are the card indices, the values of
 #: the presentation-mode selector and of the URL's ``view=``; each names its module
 #: ``halfcar/ui/views/<key>.py``.  Adding a view is adding its key here (and its modules).
-VIEWS = ("time", "phase", "freq", "speed", "liftoff")
+VIEWS = ("time", "phase", "freq", "bifurcation", "speed", "liftoff")
 
 
 def figure_id(view: str) -> str:
@@ -64,6 +69,7 @@ def figure_id(view: str) -> str:
 FIG_TIME = "fig-time"
 FIG_PHASE = "fig-phase"
 FIG_FREQ = "fig-freq"
+FIG_BIF = "fig-bifurcation"
 FIG_SPEED = "fig-speed"
 FIG_LIFTOFF = "fig-liftoff"
 FIGURES = tuple(figure_id(v) for v in VIEWS)
@@ -80,6 +86,19 @@ DOWNLOAD_TIME_BTN = "download-time-btn"
 DOWNLOAD_SWEEP_BTN = "download-sweep-btn"
 DOWNLOAD_TIME = "download-time"
 DOWNLOAD_SWEEP = "download-sweep"
+DOWNLOAD_WINDOW_BTN = "download-window-btn"  # the paper's window sweep (the steady one is DOWNLOAD_SWEEP)
+DOWNLOAD_WINDOW = "download-window"
+DOWNLOAD_BIF_BTN = "download-bif-btn"
+DOWNLOAD_BIF = "download-bif"
+#: Pattern-matching id type of the views' "what you see" lines: {"type": CAPTION, "index": view}.
+CAPTION = "caption"
+
+# --- bifurcation view (halfcar/ui/views/bifurcation.py) --------------------------------------------
+BIF_RUN = "bif-run"  # button: compute the diagram (background job)
+BIF_CANCEL = "bif-cancel"
+BIF_PROGRESS = "bif-progress"  # html.Progress: value = frequencies done, max = frequencies in all
+BIF_PROGRESS_TEXT = "bif-progress-text"
+BIF_REQUEST = "bif-request"  # store: {"token": ...} written when the view on screen needs the job run
 
 # --- design studies panel (halfcar/ui/studies.py) ------------------------------------
 STUDY_PANEL = "study-panel"

@@ -12,7 +12,7 @@ from collections.abc import Sequence
 from dash import dcc, html
 
 from . import ids
-from .state import DEFAULTS, MORE_SPECS, PRESETS, SLIDER_SPECS, Control
+from .state import DEFAULTS, MORE_SPECS, PRESETS, SLIDER_SPECS, Control, preset_view
 from .studies import studies_panel
 from .views import VIEWS, figure_ids
 
@@ -111,6 +111,21 @@ def controls_panel() -> html.Aside:
             className="checklist",
         ),
         _slider(SLIDER_SPECS[ids.Y02]),
+        html.Div(
+            className="control start",
+            children=[
+                html.Label("Time response and phase portraits start", htmlFor=ids.START),
+                dcc.RadioItems(
+                    id=ids.START,
+                    value=DEFAULTS[ids.START],
+                    options=[
+                        {"label": " from rest (the paper)", "value": "rest"},
+                        {"label": " on the steady state (converged orbit)", "value": "steady"},
+                    ],
+                    className="radio",
+                ),
+            ],
+        ),
     ]
     more = html.Details(
         id=ids.MORE_DETAILS,
@@ -180,6 +195,9 @@ def build_layout() -> html.Div:
             *[dcc.Store(id=i) for i in (ids.STORE_TIME, ids.STORE_SWEEP, ids.STORE_VEHICLE, ids.STORE_POINT)],
             html.Div(id=ids.VIEW_TOKENS, hidden=True),
             html.Div(json.dumps(figure_ids()), id=ids.VIEW_FIGURES, hidden=True),
+            html.Div(json.dumps({name: preset_view(name) for name in PRESETS}), id=ids.PRESET_VIEWS,
+                     hidden=True),
+            dcc.Store(id=ids.PRESET_SCROLL),
             dcc.Store(id=ids.VISIBLE),
             header,
             html.Div(className="body", children=[controls_panel(), views_panel()]),

@@ -73,6 +73,10 @@ MORE_SPECS: dict[str, Control] = {
 NUMERIC_SPECS: dict[str, Control] = {**SLIDER_SPECS, **MORE_SPECS}
 
 PHASE_PAIRS = ("wheels", "body")
+#: How a run starts: from rest (the paper), or on the converged steady state (:func:`halfcar.periodic_orbit`).
+STARTS = ("rest", "steady")
+#: The coordinates of the bifurcation diagram (URL ``coord=``), in the order of the state vector.
+BIF_COORDS = ("x", "phi", "x1", "x2")
 DEFAULT_THRESHOLD = 1.2
 #: Rollover band drawn on the roll view [deg] (Fig. 12 discussion: 7-10 degrees).
 ROLLOVER_DEG = (7.0, 10.0)
@@ -86,6 +90,9 @@ DEFAULTS: dict[str, Any] = {
     ids.THRESHOLD: DEFAULT_THRESHOLD,
     ids.PRESENT: False,
     ids.VIEW: "time",
+    ids.START: "rest",
+    ids.WINDOW: False,
+    ids.BIF_COORD: "x",
 }
 
 
@@ -145,8 +152,49 @@ PRESETS: dict[str, Preset] = {
             "low anti-roll stiffness kR = 1000 N m/rad, y0 = 0.1 m",
             {ids.Y0: 0.1, ids.KR: 1000.0, ids.OMEGA: 25.0, ids.VIEW: "freq"},
         ),
+        # The steady states of Table 1 at y0 = 0.1 m (halfcar.steady_sweep): each run starts on the attractor.
+        Preset(
+            "fold",
+            "Fold ω≈25.76",
+            "hysteresis: between the folds at 25.742 and 25.775 rad/s two stable period-1 orbits coexist; "
+            "a slow upward sweep jumps to the upper one at 25.775 (y0 = 0.1 m, steady start)",
+            {ids.Y0: 0.1, ids.OMEGA: 25.76, ids.START: "steady", ids.VIEW: "freq"},
+        ),
+        Preset(
+            "doubling",
+            "Period 2 ω≈41.5",
+            "just past the first period doubling (41.425 rad/s): the orbit repeats every second road period "
+            "(y0 = 0.1 m, steady start)",
+            {ids.Y0: 0.1, ids.OMEGA: 41.5, ids.START: "steady", ids.VIEW: "bifurcation"},
+        ),
+        Preset(
+            "period4",
+            "Period 4 ω≈62.3",
+            "inside the cascade (61.70 -> period 4, 62.58 -> period 8): four loops in the phase portrait "
+            "(y0 = 0.1 m, steady start)",
+            {ids.Y0: 0.1, ids.OMEGA: 62.3, ids.START: "steady", ids.VIEW: "phase"},
+        ),
+        Preset(
+            "chaos",
+            "Chaos ω≈70",
+            "no periodic attractor, positive Lyapunov exponent (chaotic band 64-75 rad/s; y0 = 0.1 m, "
+            "started on the settled motion)",
+            {ids.Y0: 0.1, ids.OMEGA: 70.0, ids.START: "steady", ids.VIEW: "bifurcation"},
+        ),
+        Preset(
+            "reverse",
+            "Period 2 ω≈88",
+            "the reverse cascade: period 8, 4, 2 back down to period 1 at 93.03 rad/s "
+            "(y0 = 0.1 m, steady start)",
+            {ids.Y0: 0.1, ids.OMEGA: 88.0, ids.START: "steady", ids.VIEW: "freq"},
+        ),
     )
 }
+
+
+def preset_view(name: str) -> str:
+    """The view preset ``name`` brings into sight (the one presentation mode shows)."""
+    return PRESETS[name].values.get(ids.VIEW, DEFAULTS[ids.VIEW])
 
 
 def preset_controls(name: str) -> dict[str, Any]:
@@ -179,6 +227,10 @@ def _in_range(spec: Control, v: float) -> bool:
 
 #: Longest URL query parsed [characters] (the longest real one is ~200).
 _MAX_QUERY = 4000
+
+
+#: The text controls with a fixed set of values (besides ``phase`` and ``view``).
+_CHOICES = {ids.START: STARTS, ids.BIF_COORD: BIF_COORDS}
 
 
 def parse_query(search: str | None) -> tuple[dict[str, Any], list[str]]:
@@ -215,7 +267,7 @@ def parse_query(search: str | None) -> tuple[dict[str, Any], list[str]]:
                 )
                 continue
             values[key] = v
-        elif key in (ids.UNEQUAL, ids.PRESENT):
+        elif key in (ids.UNEQUAL, ids.PRESENT, ids.WINDOW):
             if raw.lower() in _BOOL:
                 values[key] = _BOOL[raw.lower()]
             else:
@@ -230,6 +282,12 @@ def parse_query(search: str | None) -> tuple[dict[str, Any], list[str]]:
                 values[key] = raw
             else:
                 warnings.append(f"`{key}={raw}` must be one of {', '.join(ids.VIEWS)}; using time")
+        elif key in _CHOICES:
+            if raw in _CHOICES[key]:
+                values[key] = raw
+            else:
+                choices = ", ".join(_CHOICES[key])
+                warnings.append(f"`{key}={raw}` must be one of {choices}; using {DEFAULTS[key]}")
         elif key == ids.WAVELENGTH:
             try:
                 v = float(raw)
@@ -274,10 +332,10 @@ def encode_query(values: dict[str, Any]) -> str:
             continue
         if key == ids.Y02 or not _same(v, spec.default):
             out.append((key, _num(v)))
-    for key in (ids.UNEQUAL, ids.PRESENT):
+    for key in (ids.UNEQUAL, ids.PRESENT, ids.WINDOW):
         if bool(values.get(key)) != DEFAULTS[key]:
             out.append((key, "1" if values.get(key) else "0"))
-    for key in (ids.PHASE_PAIR, ids.VIEW, ids.WAVELENGTH, ids.THRESHOLD):
+    for key in (ids.PHASE_PAIR, ids.VIEW, ids.WAVELENGTH, ids.THRESHOLD, ids.START, ids.BIF_COORD):
         v = values.get(key)
         if v is not None and v != DEFAULTS[key]:
             out.append((key, _num(v) if isinstance(v, float | int) else str(v)))
@@ -308,13 +366,15 @@ def assemble(values: dict[str, Any]) -> dict[str, Any]:
     -------
     dict
         ``{"vehicle": asdict(VehicleParams), "road": asdict(Road), "t_end": s,
-        "y0": m, "token": str, "error": None}``, or ``{"error": message, ...}``
-        with ``vehicle``/``road`` set to None when an input is invalid.
+        "start": "rest" | "steady", "y0": m, "token": str, "error": None}``, or
+        ``{"error": message, ...}`` with ``vehicle``/``road`` set to None when an
+        input is invalid.
     """
     store: dict[str, Any] = {
         "vehicle": None,
         "road": None,
         "t_end": None,
+        "start": None,
         "y0": None,
         "token": None,
         "error": None,
@@ -345,12 +405,21 @@ def assemble(values: dict[str, Any]) -> dict[str, Any]:
         spec = MORE_SPECS[ids.T_END]
         if not spec.lo <= t_end <= spec.hi:
             raise ValueError(f"`t_end` must be in [{spec.lo:g}, {spec.hi:g}] [s], got {t_end!r}")
+        start = check_start(values.get(ids.START, DEFAULTS[ids.START]))
     except ValueError as exc:
         store["error"] = str(exc)
         return store
-    store.update(vehicle=dataclasses.asdict(vehicle), road=dataclasses.asdict(road), t_end=t_end, y0=y0)
-    store["token"] = token([store["vehicle"], store["road"], t_end])
+    store.update(vehicle=dataclasses.asdict(vehicle), road=dataclasses.asdict(road), t_end=t_end,
+                 start=start, y0=y0)
+    store["token"] = token([store["vehicle"], store["road"], t_end, start])
     return store
+
+
+def check_start(value: Any) -> str:
+    """How a run starts, one of :data:`STARTS`, else ValueError."""
+    if not isinstance(value, str) or value not in STARTS:
+        raise ValueError(f"`start` must be one of {', '.join(STARTS)}, got {str(value)[:40]!r}")
+    return value
 
 
 def _floats(obj: Any) -> Any:
@@ -376,7 +445,7 @@ SUBSTORES = ("time", "sweep", "vehicle", "point")
 def split(store: dict[str, Any]) -> dict[str, dict[str, Any]]:
     """The params store cut by dependency, so that a view recomputes only when its inputs change.
 
-    ``time``: vehicle, road, t_end (time response, phase portraits); ``sweep``:
+    ``time``: vehicle, road, t_end, start (time response, phase portraits); ``sweep``:
     vehicle, y01, y02 (frequency response); ``vehicle``: vehicle (resonance
     speeds, lift-off curves); ``point``: y0, omega (the markers of the current
     point).  Each has a ``token`` and an ``error`` (the same for all when the
@@ -387,7 +456,7 @@ def split(store: dict[str, Any]) -> dict[str, dict[str, Any]]:
         return {k: dict(bad) for k in SUBSTORES}
     v, r = store["vehicle"], store["road"]
     subs = {
-        "time": {"vehicle": v, "road": r, "t_end": store["t_end"]},
+        "time": {"vehicle": v, "road": r, "t_end": store["t_end"], "start": store["start"]},
         "sweep": {"vehicle": v, "y01": r["y01"], "y02": r["y02"]},
         "vehicle": {"vehicle": v},
         "point": {"y0": store["y0"], "omega": r["omega"]},
@@ -422,11 +491,11 @@ _T_END_LIMITS = (MORE_SPECS[ids.T_END].lo, True, MORE_SPECS[ids.T_END].hi, True,
 _Y0_LIMITS = (0.0, False, FIELD_LIMITS["y0"][2], True, "m")
 #: The data keys of each store kind (besides ``token`` and ``error``).
 STORE_KEYS = {
-    "time": ("vehicle", "road", "t_end"),
+    "time": ("vehicle", "road", "t_end", "start"),
     "sweep": ("vehicle", "y01", "y02"),
     "vehicle": ("vehicle",),
     "point": ("y0", "omega"),
-    "store": ("vehicle", "road", "t_end", "y0"),
+    "store": ("vehicle", "road", "t_end", "start", "y0"),
 }
 _MAX_ERROR = 300
 WAITING = "Waiting for the parameters\u2026"
@@ -459,6 +528,8 @@ class Restored:
     road : Road or None
     t_end : float or None
         simulated duration [s].
+    start : str or None
+        how the run starts, one of :data:`STARTS`.
     y01, y02 : float or None
         road amplitudes of the sweep [m].
     y0 : float or None
@@ -472,6 +543,7 @@ class Restored:
     vehicle: VehicleParams | None = None
     road: Road | None = None
     t_end: float | None = None
+    start: str | None = None
     y01: float | None = None
     y02: float | None = None
     y0: float | None = None
@@ -494,6 +566,8 @@ def _restore_value(key: str, value: Any) -> Any:
         return check_real("t_end", value, _T_END_LIMITS)
     if key == "y0":
         return check_real("y0", value, _Y0_LIMITS)
+    if key == "start":
+        return check_start(value)
     return check_real(key, value)  # y01, y02, omega: their FIELD_LIMITS
 
 
@@ -542,7 +616,8 @@ def restore(sub: Any, kind: str) -> Restored:
     except ValueError as exc:
         raise StoreError(f"Invalid input: {str(exc)[:_MAX_ERROR]}", "malformed") from None
     plain = {k: dataclasses.asdict(v) if dataclasses.is_dataclass(v) else v for k, v in values.items()}
-    tok = token([plain["vehicle"], plain["road"], plain["t_end"]]) if kind == "store" else token(plain)
+    tok = (token([plain["vehicle"], plain["road"], plain["t_end"], plain["start"]]) if kind == "store"
+           else token(plain))
     return Restored(kind=kind, token=tok, **values)
 
 

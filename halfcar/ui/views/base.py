@@ -10,6 +10,7 @@ stale one.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
@@ -17,21 +18,25 @@ from typing import Any
 from dash import ctx, dcc, html
 
 from ...figures.theme import NORMAL, PRESENTATION, Figure, Theme, message_figure
-from .. import ids
-from ..state import Restored, StoreError, checked, restore, visibility
+from .. import compute, ids
+from ..state import SLIDER_SPECS, Restored, StoreError, checked, restore, visibility
 
 __all__ = [
     "DASH",
     "GRAPH_CONFIG",
     "VISIBLE_PROP",
     "Change",
+    "Start",
     "View",
     "cache_text",
+    "caption",
     "draws",
     "export_name",
     "message_for",
     "ms",
+    "omega_of_click",
     "restore_all",
+    "run_start",
     "status_error",
     "tag",
     "theme_of",
@@ -63,6 +68,10 @@ class Change:
         per view key, whether the view is to be drawn (on screen, :class:`.state.Visibility`).
     fresh : dict
         per view key, whether it is drawn and was up to date before (so a patch will do).
+    on_screen : dict, optional
+        per view key, whether the page has reported it on screen (False for
+        every view until the page has measured it: then all are drawn, but a
+        view may want to wait before starting a long job).
     """
 
     values: dict[str, Any]
@@ -70,6 +79,11 @@ class Change:
     changed: frozenset[str]
     draw: dict[str, bool]
     fresh: dict[str, bool]
+    on_screen: dict[str, bool] | None = None
+
+    def seen(self, view: str) -> bool:
+        """Whether the page has reported ``view`` on screen."""
+        return bool(self.on_screen and self.on_screen.get(view))
 
     @property
     def present(self) -> Any:
@@ -224,3 +238,64 @@ def export_name(r: Restored) -> str:
     """The part of a CSV file name that says which inputs it holds."""
     road = r.road
     return f"y01-{road.y01:g}_y02-{road.y02:g}_omega-{road.omega:g}_{r.token}"
+
+
+def caption(view: str, text: str) -> html.P:
+    """A view's one-line "what you see" caption (under its figure)."""
+    return html.P(text, id={"type": ids.CAPTION, "index": view}, className="caption")
+
+
+def omega_of_click(click: Any) -> float | None:
+    """The frequency of a clicked point (``clickData`` of a graph), to 0.01 rad/s, or None.
+
+    Anything but a point with a finite ``x`` inside the omega slider's range
+    (the browser may send anything) gives None.
+    """
+    points = click.get("points") if isinstance(click, dict) else None
+    if not isinstance(points, list) or not points or not isinstance(points[0], dict):
+        return None
+    x = points[0].get("x")
+    if isinstance(x, bool) or not isinstance(x, int | float) or not math.isfinite(x):
+        return None
+    spec = SLIDER_SPECS[ids.OMEGA]
+    x = round(float(x), 2)
+    return x if spec.lo <= x <= spec.hi else None
+
+
+@dataclass(frozen=True)
+class Start:
+    """How the run of a ``time`` store starts, in words.
+
+    Parameters
+    ----------
+    label : str
+        for the figures: "from rest", "on the period-2 orbit", ...
+    status : str
+        for the status line.
+    detail : str
+        the orbit search's own message (a tooltip), or "".
+    steady : bool
+        the whole run is steady (it starts on the orbit or on the settled motion).
+    period : int or None
+        the period of the orbit it starts on [road periods], if it does.
+    """
+
+    label: str
+    status: str
+    detail: str = ""
+    steady: bool = False
+    period: int | None = None
+
+
+def run_start(r: Restored) -> Start:
+    """How the run of the ``time`` store ``r`` starts (its orbit from the cache for a steady start)."""
+    if r.start != "steady":
+        return Start("from rest", "start: from rest")
+    orbit = compute.start_orbit(r.vehicle, r.road).result
+    if orbit.period is not None:
+        n = orbit.period
+        return Start(f"on the period-{n} orbit", f"start: on the stable period-{n} orbit (steady state)",
+                     orbit.message, True, n)
+    return Start("from the settled motion (no periodic orbit found)",
+                 "start: no stable periodic orbit found — from the settled motion instead",
+                 orbit.message, True)

@@ -1,7 +1,14 @@
-"""The frequency-response view (Figs. 9-13): its card, its figure and status line, its CSV export.
+"""The frequency-response view: the steady state with lift-off, its card, status line and CSV exports.
 
-When only the current point moves, the figure gets a :class:`dash.Patch`
-moving its current-omega lines instead of a new figure.
+The figure is :func:`~halfcar.figures.frequency.steady_response_figure`: the
+attractor of a slow upward sweep per frequency (:func:`halfcar.steady_sweep`),
+the unstable period-1 orbit, the non-periodic clouds and the bifurcations;
+the paper's window measurement (:func:`halfcar.sweep`, which also gives the
+separation point S) is an optional overlay (``window=1`` in the URL).  The
+steady sweep is computed only when the view is drawn; the status line always
+has the window sweep's S.  Clicking the figure sets omega.  When only the
+current point moves, the figure gets a :class:`dash.Patch` moving its
+current-omega lines instead of a new figure.
 """
 
 from __future__ import annotations
@@ -10,20 +17,22 @@ from typing import Any
 
 from dash import Input, Output, Patch, State, callback, dcc, html, no_update
 
-from ...figures.frequency import FREQ_OMEGA_SHAPES, frequency_response_figure
+from ...figures.frequency import FREQ_OMEGA_SHAPES, steady_response_figure
 from ...figures.theme import message_figure
 from .. import compute, ids
 from ..export import columns_to_csv
-from ..state import ROLLOVER_DEG, StoreError, restore
+from ..state import DEFAULTS, ROLLOVER_DEG, StoreError, checked, restore
 from .base import (
     DASH,
     Change,
     View,
     cache_text,
+    caption,
     draws,
     export_name,
     message_for,
     ms,
+    omega_of_click,
     restore_all,
     status_error,
     tag,
@@ -31,7 +40,18 @@ from .base import (
     token_of,
 )
 
-__all__ = ["VIEW", "freq_view", "on_download_sweep", "on_freq", "sweep_csv"]
+__all__ = ["CAPTION", "VIEW", "freq_view", "on_download_sweep", "on_download_window", "on_freq",
+           "on_freq_click", "sweep_csv", "window_csv"]
+
+#: The line language of the figure, said once under it.
+CAPTION = (
+    "What you see: blue — linear, wheels on the road; solid — the stable periodic steady state a slow "
+    "upward sweep settles on (red period 1, orange 2, purple 4, brown 8, pink 16; dots: the peak in each "
+    "of its road periods); red dashed — the period-1 orbit where it is unstable; grey dots — no periodic "
+    "steady state (peak in each road period; dark: chaotic); black symbols — bifurcations (hover for "
+    "details); S — first lift-off from rest, onset — the steady orbit first grazes the road. "
+    "Click to set ω."
+)
 
 
 def freq_view(
@@ -40,12 +60,15 @@ def freq_view(
     present: Any = False,
     point_only: bool = False,
     draw: bool = True,
+    show_window: Any = False,
 ) -> tuple[Any, Any]:
-    """The frequency-response figure (Figs. 9-13) and the sweep part of the status line.
+    """The steady-state frequency-response figure and the sweep part of the status line.
 
     With ``point_only`` (only the current point moved) the answer is a
     :class:`dash.Patch` moving the current-omega lines, and no status change;
-    with ``draw`` False only the status (the figure is ``no_update``).
+    with ``draw`` False only the status (the figure is ``no_update``, and the
+    steady sweep is not computed).  ``show_window`` (a checklist value or a
+    bool) overlays the paper's window measurement.
     """
     theme = theme_of(present)
     pairs = ((sweep_sub, "sweep"), (point, "point"))
@@ -71,52 +94,93 @@ def freq_view(
         ]
     sw = got.result
     S = sw.separation_omega
-    parts = [
-        html.Span(
-            f"Sweep ({len(sw.omega)} frequencies): {ms(got.seconds)}, {cache_text(got.hit)}",
-            className="item",
-        ),
-        html.Span(
-            f"separation point S: ω = {S:.1f} rad/s"
-            if S is not None
-            else f"no separation on 1{DASH}100 rad/s",
-            className="item",
-        ),
-    ]
+    head = f"Sweep ({len(sw.omega)} frequencies): window {ms(got.seconds)}"
+    s_part = html.Span(
+        f"separation point S (first lift-off from rest): ω = {S:.1f} rad/s"
+        if S is not None
+        else f"no separation on 1{DASH}100 rad/s",
+        className="item",
+    )
     if not draw:
-        return no_update, parts
-    fig = frequency_response_figure(sw, sw_in.vehicle, omega, theme, ROLLOVER_DEG)
+        return no_update, [html.Span(f"{head}, {cache_text(got.hit)}", className="item"), s_part]
+    try:
+        st = compute.steady_sweep(sw_in.vehicle, sw_in.y01, sw_in.y02)
+    except ValueError as exc:
+        msg = f"Steady-state response not computed: {exc}"
+        return tag(message_figure(msg, "Frequency response", theme), tok), [
+            html.Span(f"{head}, {cache_text(got.hit)}", className="item"), s_part,
+            html.Span(msg, className="item error"),
+        ]
+    onset = st.result.steady_onset
+    parts = [
+        html.Span(f"{head}, steady state {ms(st.seconds)}, {cache_text(got.hit and st.hit)}",
+                  className="item"),
+        s_part,
+        html.Span(f"steady onset: ω = {onset:.1f} rad/s" if onset is not None
+                  else f"the steady orbit stays on the road on 1{DASH}100 rad/s", className="item"),
+    ]
+    fig = steady_response_figure(st.result, sw, sw_in.vehicle, omega, theme, ROLLOVER_DEG,
+                                 show_window=checked(show_window))
     return tag(fig, tok), parts
 
 
 def sweep_csv(store: dict | None) -> dict | None:
-    """The current sweep as a CSV download, or None if invalid."""
+    """The current steady-state sweep as a CSV download (``SteadySweep.columns()``), or None if invalid."""
     try:
         r = restore(store, "store")
     except StoreError:
         return None
-    sw = compute.sweep(r.vehicle, r.road.y01, r.road.y02).result
-    return dcc.send_string(columns_to_csv(sw.columns()), f"halfcar_sweep_{export_name(r)}.csv")
+    try:
+        st = compute.steady_sweep(r.vehicle, r.road.y01, r.road.y02).result
+    except ValueError:
+        return None
+    return dcc.send_string(columns_to_csv(st.columns()), f"halfcar_steady_sweep_{export_name(r)}.csv")
+
+
+def window_csv(store: dict | None) -> dict | None:
+    """The paper's window sweep as a CSV download (``SweepResult.columns()``), or None if invalid."""
+    try:
+        r = restore(store, "store")
+        sw = compute.sweep(r.vehicle, r.road.y01, r.road.y02).result
+    except ValueError:  # StoreError is one
+        return None
+    return dcc.send_string(columns_to_csv(sw.columns()), f"halfcar_window_sweep_{export_name(r)}.csv")
 
 
 def _update(change: Change) -> dict[str, Any]:
     """A new sweep: the status always, the figure when on screen; a new point alone: a patch if it will do."""
     subs = change.subs
+    window = change.values.get(ids.WINDOW)
     if "sweep" in change.changed:
-        fig, status = freq_view(subs["sweep"], subs["point"], change.present, draw=change.draw["freq"])
+        fig, status = freq_view(subs["sweep"], subs["point"], change.present, draw=change.draw["freq"],
+                                show_window=window)
         return {"freq": fig, "status_sweep": status}
     if "point" in change.changed and change.draw["freq"]:
         point_only = change.fresh["freq"]
-        return {"freq": freq_view(subs["sweep"], subs["point"], change.present, point_only=point_only)[0]}
+        fig, _ = freq_view(subs["sweep"], subs["point"], change.present, point_only=point_only,
+                           show_window=window)
+        return {"freq": fig}
     return {}
 
 
 def _tools() -> list:
-    return [html.Button("Download sweep (CSV)", id=ids.DOWNLOAD_SWEEP_BTN, n_clicks=0, className="download")]
+    return [
+        dcc.Checklist(
+            id=ids.WINDOW,
+            options=[{"label": " overlay the paper's window measurement", "value": "on"}],
+            value=["on"] if DEFAULTS[ids.WINDOW] else [],
+            className="checklist",
+        ),
+        html.Button("Download steady sweep (CSV)", id=ids.DOWNLOAD_SWEEP_BTN, n_clicks=0,
+                    className="download"),
+        html.Button("Download window sweep (CSV)", id=ids.DOWNLOAD_WINDOW_BTN, n_clicks=0,
+                    className="download"),
+    ]
 
 
 def _extra() -> list:
-    return [dcc.Download(id=ids.DOWNLOAD_SWEEP)]
+    return [caption("freq", CAPTION), dcc.Download(id=ids.DOWNLOAD_SWEEP),
+            dcc.Download(id=ids.DOWNLOAD_WINDOW)]
 
 
 VIEW = View(
@@ -135,17 +199,32 @@ VIEW = View(
     Output(ids.FIG_FREQ, "figure"),
     Output(ids.STATUS_SWEEP, "children"),
     Input(ids.PRESENT, "value"),
+    Input(ids.WINDOW, "value"),
     Input(ids.VISIBLE, "data"),
     State(ids.STORE_SWEEP, "data"),
     State(ids.STORE_POINT, "data"),
     prevent_initial_call=True,
 )
-def on_freq(present, visible, sweep_sub, point):
-    """Redraw on a theme change or when the view comes into view out of date (the state draws the rest)."""
+def on_freq(present, window, visible, sweep_sub, point):
+    """Redraw on a theme or overlay change, or when the view comes into view out of date.
+
+    (The state callback draws the rest.)
+    """
     (draw,) = draws(visible, "freq")
     if not draw:
         return no_update, no_update
-    return freq_view(sweep_sub, point, present)
+    return freq_view(sweep_sub, point, present, show_window=window)
+
+
+@callback(
+    Output(ids.OMEGA, "value", allow_duplicate=True),
+    Input(ids.FIG_FREQ, "clickData"),
+    prevent_initial_call=True,
+)
+def on_freq_click(click):
+    """A click on the figure sets omega (the state callback follows the slider)."""
+    omega = omega_of_click(click)
+    return no_update if omega is None else omega
 
 
 @callback(
@@ -156,3 +235,14 @@ def on_freq(present, visible, sweep_sub, point):
 )
 def on_download_sweep(_n, store):
     return sweep_csv(store) or no_update
+
+
+
+@callback(
+    Output(ids.DOWNLOAD_WINDOW, "data"),
+    Input(ids.DOWNLOAD_WINDOW_BTN, "n_clicks"),
+    State(ids.STORE, "data"),
+    prevent_initial_call=True,
+)
+def on_download_window(_n, store):
+    return window_csv(store) or no_update

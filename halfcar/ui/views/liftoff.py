@@ -1,7 +1,10 @@
-"""The lift-off map view: its card with the wavelength of the speed axis, and its figure.
+"""The lift-off map view: its card with the wavelength of the speed axis, its figure and caption.
 
-When only the current point moves, the figure gets a :class:`dash.Patch`
-moving its markers instead of a new figure.
+Two boundaries: the steady grazing onset ``y0*(omega)`` (:func:`halfcar.liftoff_onset`)
+and the first lift-off from rest ``y0_rest(omega)`` (:func:`halfcar.rest_onset`);
+the caption (:data:`CAPTION`) says why they differ.  When only the current
+point moves, the figure gets a :class:`dash.Patch` moving its markers
+instead of a new figure.
 """
 
 from __future__ import annotations
@@ -14,9 +17,17 @@ from ... import WAVELENGTHS, vehicle_speed
 from ...figures.liftoff import LIFTOFF_MARKER_TRACES, liftoff_map_figure
 from .. import compute, ids
 from ..state import DEFAULTS, StoreError, check_wavelength
-from .base import Change, View, draws, message_for, restore_all, tag, theme_of, token_of
+from .base import Change, View, caption, draws, message_for, restore_all, tag, theme_of, token_of
 
-__all__ = ["VIEW", "liftoff_view", "on_liftoff"]
+__all__ = ["CAPTION", "VIEW", "liftoff_view", "on_liftoff"]
+
+#: Where the two boundaries differ, and why (under the figure).
+CAPTION = (
+    "Two boundaries: above y0* (solid, dashed: left, right wheel) the steady motion lifts a wheel; above "
+    "y0_rest (dotted) a run from rest already does, within the paper's window. The transient from rest "
+    "overshoots the steady state, so a wheel leaves the road from rest at a smaller y0 — and, for a fixed "
+    "y0, at a lower ω (the paper's separation point S) — than once the motion has settled (orange band)."
+)
 
 
 def liftoff_view(
@@ -48,7 +59,8 @@ def liftoff_view(
         patch["layout"]["meta"] = {"token": tok}
         return patch
     onset = compute.onset(veh.vehicle).result
-    fig = liftoff_map_figure(onset, y0, omega, vehicle_speed(onset.omega, T), speed, T, theme)
+    rest = compute.rest_onset(veh.vehicle).result
+    fig = liftoff_map_figure(onset, rest, y0, omega, vehicle_speed(onset.omega, T), speed, T, theme)
     return tag(fig, tok)
 
 
@@ -84,6 +96,10 @@ def _tools() -> list:
     ]
 
 
+def _extra() -> list:
+    return [caption("liftoff", CAPTION)]
+
+
 VIEW = View(
     key="liftoff",
     label="Lift-off map",
@@ -91,6 +107,7 @@ VIEW = View(
     outputs={"liftoff": (ids.FIG_LIFTOFF, "figure")},
     update=_update,
     tools=_tools,
+    extra=_extra,
 )
 
 

@@ -2,6 +2,8 @@
 
 The figure is redrawn by :func:`.time.on_time`, in the same request as the
 time response: both show the same simulation (the ``time`` sub-store).
+With a steady start on a periodic orbit, (a, b) show that one orbit, finely
+sampled (:func:`..compute.orbit_run`), and the helices the run.
 """
 
 from __future__ import annotations
@@ -14,7 +16,7 @@ from ...figures.phase import phase_portrait_figure
 from ...figures.theme import message_figure
 from .. import compute, ids
 from ..state import DEFAULTS, PHASE_PAIRS, StoreError
-from .base import Change, View, message_for, restore_all, tag, theme_of, token_of
+from .base import Change, View, message_for, restore_all, run_start, tag, theme_of, token_of
 
 __all__ = ["VIEW", "phase_view"]
 
@@ -29,11 +31,17 @@ def phase_view(sub: dict | None, pair: str = "wheels", present: Any = False):
         return message_for(exc, pairs, "Phase portraits", theme)
     tok = token_of(r)
     try:
-        resp = compute.time_response(r.vehicle, r.road, r.t_end).result
+        start = run_start(r)
+        resp = compute.time_response(r.vehicle, r.road, r.t_end, r.start).result
     except ValueError as exc:
         return tag(message_figure(f"Not computed: {exc}", "Phase portraits", theme), tok)
     pair = pair if pair in PHASE_PAIRS else "wheels"
-    return tag(phase_portrait_figure(resp, pair, theme), tok)
+    window_from = 0.0 if start.steady else None  # a run started on its steady state is steady from t = 0
+    one = compute.orbit_run(r.vehicle, r.road) if start.period is not None else None
+    orbit = one.result if one is not None else None
+    fig = phase_portrait_figure(resp, pair, theme, start=start.label, window_from=window_from, orbit=orbit,
+                                orbit_label=f"one period-{start.period} orbit")
+    return tag(fig, tok)
 
 
 def _update(change: Change) -> dict[str, Any]:

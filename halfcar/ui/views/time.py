@@ -1,7 +1,10 @@
 """The time-response view (Figs. 2-4): its card, its figure and status line, its CSV export.
 
-Its redraw callback :func:`on_time` also draws the phase portraits
-(:mod:`.phase`): both show the same simulation, so they come in one request.
+A run starts from rest (the paper) or, with ``start=steady``, on the
+converged steady state (:func:`halfcar.periodic_orbit`; where no periodic
+orbit is found, on the settled motion, and the status line says so).  Its
+redraw callback :func:`on_time` also draws the phase portraits (:mod:`.phase`):
+both show the same simulation, so they come in one request.
 """
 
 from __future__ import annotations
@@ -25,6 +28,7 @@ from .base import (
     message_for,
     ms,
     restore_all,
+    run_start,
     status_error,
     tag,
     theme_of,
@@ -52,7 +56,8 @@ def time_view(sub: dict | None, present: Any = False, draw: bool = True) -> tupl
         return message_for(exc, pairs, "Time response", theme), status_error(exc)
     tok = token_of(r)
     try:
-        got = compute.time_response(r.vehicle, r.road, r.t_end)
+        start = run_start(r)
+        got = compute.time_response(r.vehicle, r.road, r.t_end, r.start)
     except ValueError as exc:
         msg = f"Time response not computed: {exc}"
         return tag(message_figure(msg, "Time response", theme), tok), [
@@ -65,6 +70,7 @@ def time_view(sub: dict | None, present: Any = False, draw: bool = True) -> tupl
         html.Span(
             f"Time response ({resp.t[-1]:g} s): {ms(got.seconds)}, {cache_text(got.hit)}", className="item"
         ),
+        html.Span(start.status, title=start.detail, className="item start"),
         html.Span(f"lift-offs: left {n1}, right {n2}", className="item lift" if n1 + n2 else "item"),
         html.Span(f"airborne: left {a1:.1%}, right {a2:.1%}", className="item"),
     ]
@@ -72,7 +78,7 @@ def time_view(sub: dict | None, present: Any = False, draw: bool = True) -> tupl
         parts.append(html.Span("both wheels stay on the road", className="item ok"))
     if not draw:
         return no_update, parts
-    return tag(time_response_figure(resp, theme, max_points=SCREEN_POINTS), tok), parts
+    return tag(time_response_figure(resp, theme, max_points=SCREEN_POINTS, start=start.label), tok), parts
 
 
 def time_csv(store: dict | None) -> dict | None:
@@ -81,7 +87,10 @@ def time_csv(store: dict | None) -> dict | None:
         r = restore(store, "store")
     except StoreError:
         return None
-    resp = compute.time_response(r.vehicle, r.road, r.t_end).result
+    try:
+        resp = compute.time_response(r.vehicle, r.road, r.t_end, r.start).result
+    except ValueError:
+        return None
     return dcc.send_string(columns_to_csv(resp.columns()), f"halfcar_time_{export_name(r)}.csv")
 
 

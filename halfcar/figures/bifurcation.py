@@ -1,0 +1,167 @@
+"""The bifurcation diagram: stroboscopic (Poincaré) samples of one coordinate against the road frequency.
+
+The samples come from :class:`~halfcar.analysis.BifurcationDiagram`: at each
+frequency the motion settled, then ``M`` states ``w(kT)`` were recorded, in
+an upward and a downward sweep.  A period-n attractor shows as n points
+(its samples repeat: only the first n are drawn), a non-periodic one as a
+cloud of all ``M``.  Upward sweep filled blue dots, downward sweep open red
+circles, so that where the two reach different attractors (hysteresis) both
+show.  Hover: the frequency, the sample, the period (or the Lyapunov
+exponent where the motion is not periodic).  The current frequency is the
+green line, the first shape (:data:`BIF_OMEGA_SHAPES`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import plotly.graph_objects as go
+
+from ..analysis import BifurcationDiagram
+from .grid import axis_key, axis_title, grid
+from .theme import COLORS, NORMAL, Theme, figure
+from .traces import f32, vline
+
+__all__ = ["BIF_COORDS", "BIF_OMEGA_SHAPES", "bifurcation_figure", "bifurcation_placeholder_figure"]
+
+#: Index of the current-omega line in the shapes (for partial updates).
+BIF_OMEGA_SHAPES = (0,)
+#: The coordinates that can be shown: (symbol, unit, name), by index in the state vector.
+BIF_COORDS = (("x", "m", "body bounce"), ("φ", "rad", "roll"), ("x1", "m", "left wheel"),
+              ("x2", "m", "right wheel"))
+#: Each sweep: legend label, colour, marker symbol.
+_DIRECTIONS = {"up": ("upward sweep", COLORS[0], "circle"),
+               "down": ("downward sweep", COLORS[1], "circle-open")}
+_HEIGHT = 560
+
+
+def _omega_line(omega_now: float | None, theme: Theme) -> dict:
+    now = vline(omega_now if omega_now is not None else 0.0, "x", "y", color=COLORS[2],
+                width=max(1.0, theme.line * 0.9))
+    now["visible"] = omega_now is not None
+    return now
+
+
+def _axes(lay: dict, coordinate: int, omega_range: tuple[float, float] | None) -> None:
+    symbol, unit, name = BIF_COORDS[coordinate]
+    lay[axis_key("x")].update(title=axis_title("road frequency ω [rad/s]"))
+    if omega_range is not None:
+        lay[axis_key("x")]["range"] = list(omega_range)
+    lay[axis_key("y")].update(title=axis_title(f"{name} {symbol}(kT) [{unit}]"))
+
+
+def bifurcation_figure(
+    diagram: BifurcationDiagram,
+    coordinate: int = 0,
+    omega_now: float | None = None,
+    theme: Theme = NORMAL,
+) -> go.Figure:
+    """Stroboscopic samples of ``x, phi, x1`` or ``x2`` against omega, upward and downward sweeps.
+
+    Parameters
+    ----------
+    diagram : BifurcationDiagram
+    coordinate : int
+        0 body ``x`` [m], 1 roll ``phi`` [rad], 2 left wheel ``x1`` [m], 3 right wheel ``x2`` [m].
+    omega_now : float, optional
+        the current frequency [rad/s], drawn as the green line.
+
+    Per sweep three traces (one legend entry): periodic points (hover: the
+    period), chaotic and non-chaotic non-periodic points (hover: the Lyapunov
+    exponent [1/s]).
+    """
+    if coordinate not in range(4):
+        raise ValueError(f"`coordinate` must be 0, 1, 2 or 3, got {coordinate!r}")
+    symbol, unit, _name = BIF_COORDS[coordinate]
+    g = grid(1, 1)
+    lay = g.layout
+    data: list[dict] = []
+    omega = diagram.omega
+    hover = f"ω = %{{x:.3f}} rad/s<br>{symbol}(kT) = %{{y:.5g}} {unit}<br>"
+    # the downward sweep first: its open circles stay visible around the upward sweep's dots
+    order = sorted(range(len(diagram.directions)), key=lambda d: diagram.directions[d] != "down")
+    for d in order:
+        direction = diagram.directions[d]
+        label, color, marker_symbol = _DIRECTIONS[direction]
+        period = diagram.period[d]
+        groups: dict[str, tuple[list, list, list]] = {"periodic": ([], [], []), "chaotic": ([], [], []),
+                                                      "quasi": ([], [], [])}
+        for k, w in enumerate(omega):
+            n = int(period[k])
+            # a period-n attractor's samples repeat: its n distinct points are the first n
+            ys = diagram.samples[d, k, : n if n > 0 else None, coordinate]
+            key = "periodic" if n > 0 else ("chaotic" if diagram.chaotic[d, k] else "quasi")
+            xs_, ys_, cd_ = groups[key]
+            xs_.append(np.full(ys.size, w))
+            ys_.append(ys)
+            cd_.append(np.full(ys.size, n if n > 0 else diagram.lyapunov[d, k]))
+        size = max(3, theme.marker - 3) if direction == "up" else max(5, theme.marker - 1)
+        shown = False
+        for key, note in (
+            ("periodic", "period %{customdata:.0f}"),
+            ("chaotic", "non-periodic, chaotic: Lyapunov exponent λ = %{customdata:.3f} 1/s"),
+            ("quasi", "non-periodic, not chaotic: Lyapunov exponent λ = %{customdata:.3f} 1/s"),
+        ):
+            xs_, ys_, cd_ = groups[key]
+            if not xs_:
+                continue
+            data.append({
+                "type": "scattergl",
+                "mode": "markers",
+                "x": f32(np.concatenate(xs_)),
+                "y": f32(np.concatenate(ys_)),
+                "customdata": f32(np.concatenate(cd_)),
+                "xaxis": "x",
+                "yaxis": "y",
+                "name": label,
+                "legendgroup": direction,
+                "showlegend": not shown,
+                "legendrank": 1 if direction == "up" else 2,
+                "marker": {"color": color, "size": size, "symbol": marker_symbol,
+                           "line": {"color": color, "width": 1}},
+                "hovertemplate": hover + f"{label}<br>{note}<extra></extra>",
+            })
+            shown = True
+    _axes(lay, coordinate, (float(omega[0]), float(omega[-1])) if omega.size else None)
+    lay.update(
+        shapes=[_omega_line(omega_now, theme)],
+        hovermode="closest",
+        clickmode="event",
+        legend={"orientation": "h", "x": 1.0, "xanchor": "right", "y": 1.02, "yanchor": "bottom"},
+    )
+    y02 = "" if diagram.y02 == diagram.y01 else f", y02 = {diagram.y02:g} m"
+    title = (f"Bifurcation diagram — {symbol}(kT) against ω, y0 = {diagram.y01:g} m{y02}; "
+             "click a point to set ω")
+    fig = figure(data, lay, title, theme, _HEIGHT, top=80)
+    fig.layout.title.subtitle.text = (
+        f"sampled once per road period T = 2π/ω: {omega.size} frequencies, each {diagram.settle} periods to "
+        f"settle (continuing from the previous frequency), then {diagram.n_samples} sampled; "
+        f"computed in {diagram.compute_seconds:.1f} s"
+    )
+    return fig
+
+
+def bifurcation_placeholder_figure(
+    message: str,
+    omega_now: float | None = None,
+    coordinate: int = 0,
+    omega_range: tuple[float, float] = (1.0, 100.0),
+    theme: Theme = NORMAL,
+) -> go.Figure:
+    """The diagram's empty axes with a message (not computed yet, computing, cancelled).
+
+    It has the current-omega line as its first shape too, so the same
+    partial update moves it.
+    """
+    if coordinate not in range(4):
+        coordinate = 0
+    g = grid(1, 1)
+    lay = g.layout
+    _axes(lay, coordinate, omega_range)
+    lay[axis_key("y")]["range"] = [-1, 1]
+    lay[axis_key("y")]["showticklabels"] = False
+    lay.update(
+        shapes=[_omega_line(omega_now, theme)],
+        annotations=[{"text": message, "x": 0.5, "y": 0.5, "xref": "paper", "yref": "paper",
+                      "showarrow": False, "font": {"size": theme.font + 2, "color": "#5d6b7a"}}],
+    )
+    return figure([], lay, "Bifurcation diagram", theme, _HEIGHT, top=80)
