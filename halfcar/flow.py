@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import functools
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.linalg
@@ -40,6 +40,8 @@ __all__ = [
 STATE_NAMES = ("x", "phi", "x1", "x2", "x_dot", "phi_dot", "x1_dot", "x2_dot")
 #: Largest accepted |state| component: positions [m, rad], rates [m/s, rad/s].
 STATE_LIMITS = (10.0, 10.0, 10.0, 10.0, 1e3, 1e3, 1e3, 1e3)
+_NO_BREAKS = np.zeros(1)
+_HARMONIC_START = np.array([[0.0, 1.0]])
 
 
 @functools.cache
@@ -198,6 +200,16 @@ class ExactFlow:
         Taylor order of partial steps.
     apow : ndarray, shape (4, nt, 8, 8)
         ``A^n / (n + 1)!`` per mode.
+    forcing : ndarray, shape (4, 8, p)
+        ``B``: how the road's input state ``u`` drives each mode.
+    kind : int
+        the road's input model: ``_kernels.KIND_HARMONIC`` (``u = [sin wt,
+        cos wt]``) or ``_kernels.KIND_RAMP`` (piecewise linear, ``u = [r1, r2,
+        r1', r2']`` reset at every segment start).
+    C : ndarray, shape (2, p)
+        the road under wheel i is ``C[i] . u`` [m].
+    breaks, ub : ndarray, shapes (K,), (K, p)
+        a ramp road's segment start times [s] and input state at each.
     """
 
     systems: ModeSystems
@@ -209,15 +221,29 @@ class ExactFlow:
     nt: int
     apow: NDArray[np.float64]
     forcing: NDArray[np.float64]
+    kind: int = _kernels.KIND_HARMONIC
+    C: NDArray[np.float64] | None = None
+    breaks: NDArray[np.float64] = field(default_factory=lambda: _NO_BREAKS)
+    ub: NDArray[np.float64] = field(default_factory=lambda: _HARMONIC_START)
 
     @property
     def road(self) -> NDArray[np.float64]:
-        """Road coefficients ``(s_i, c_i)`` per wheel [m], shape (2, 2)."""
-        return self.systems.road
+        """How the road reads off the input state, ``C`` (2, p) [m]; for a harmonic road ``(s_i, c_i)``."""
+        return self.systems.road if self.C is None else self.C
+
+    def start_input(self, omega: float) -> NDArray[np.float64]:
+        """The road's input state at t = 0."""
+        if self.kind == _kernels.KIND_HARMONIC:
+            return np.array([0.0, 1.0])
+        return self.ub[0].copy()
 
     def mode_of(self, w: NDArray[np.float64], omega: float) -> int:
         """The contact mode of state ``w`` at t = 0 (see :func:`contact_mode`)."""
-        return contact_mode(w, self.systems.road, self.x_T, omega)
+        if self.kind == _kernels.KIND_HARMONIC:
+            return contact_mode(w, self.systems.road, self.x_T, omega)
+        u0 = self.ub[0]
+        C = self.road
+        return contact_mode(w, np.column_stack([C[:, 2:] @ u0[2:], C[:, :2] @ u0[:2]]), self.x_T, 1.0)
 
     def level_for(self, omega: float) -> int:
         """Index of the largest step that resolves ``omega`` (for dyadic steps)."""
@@ -292,8 +318,8 @@ class ExactFlow:
         air = np.zeros(2)
         info = np.zeros(3, np.int64)
         h = float(self.steps[level])
-        _kernels.run(omega, self.systems.A, self.forcing, self.systems.b_const, self.E, self.cE,
-                     level, h, self.nt, self.apow, self.systems.road, self.x_T, w0, mode0,
+        _kernels.run(self.kind, omega, self.systems.A, self.forcing, self.systems.b_const, self.E, self.cE,
+                     level, h, self.nt, self.apow, self.road, self.breaks, self.ub, self.x_T, w0, mode0,
                      t_window, stops, record, rec_w, rec_mode, ev_t, ev_wheel, ev_kind, ev_w,
                      max_events, tangent, tan, lyapunov_from, lyap, peaks, per_stop, air, info)
         n_events = int(info[2])

@@ -244,9 +244,10 @@ class Shooter:
         stop_peaks = np.empty((n, 4))
         air = np.empty(2)
         out = np.empty(6)
-        _kernels.shoot(self.omega, flow.systems.A, flow.forcing, flow.systems.b_const, flow.E, flow.cE,
-                       self.level, float(flow.steps[self.level]), flow.nt, flow.apow, flow.systems.road,
-                       flow.x_T, np.ascontiguousarray(z0, dtype=float), n, self.period, tol, max_iter,
+        _kernels.shoot(flow.kind, self.omega, flow.systems.A, flow.forcing, flow.systems.b_const, flow.E,
+                       flow.cE, self.level, float(flow.steps[self.level]), flow.nt, flow.apow, flow.road,
+                       flow.breaks, flow.ub, flow.x_T, np.ascontiguousarray(z0, dtype=float), n, self.period,
+                       tol, max_iter,
                        self.options.max_events, _EYE if jacobian is None else jacobian, jacobian is not None,
                        z, rec_w, rec_mode, tan, peaks, stop_peaks, air, out)
         code, it, res = int(out[0]), int(out[1]), float(out[2])
