@@ -126,17 +126,17 @@ def bifurcation_figure(
         shapes=[_omega_line(omega_now, theme)],
         hovermode="closest",
         clickmode="event",
-        legend={"orientation": "h", "x": 1.0, "xanchor": "right", "y": 1.02, "yanchor": "bottom"},
+        legend={"orientation": "h", "x": 1.0, "xanchor": "right", "y": -0.13, "yanchor": "top"},
     )
     y02 = "" if diagram.y02 == diagram.y01 else f", y02 = {diagram.y02:g} m"
     title = (f"Bifurcation diagram — {symbol}(kT) against ω, y0 = {diagram.y01:g} m{y02}; "
              "click a point to set ω")
     fig = figure(data, lay, title, theme, _HEIGHT, top=80)
     fig.layout.title.subtitle.text = (
-        f"sampled once per road period T = 2π/ω: {omega.size} frequencies, each {diagram.settle} periods to "
-        f"settle (continuing from the previous frequency), then {diagram.n_samples} sampled; "
-        f"computed in {diagram.compute_seconds:.1f} s"
+        f"one sample per road period T = 2π/ω, {diagram.n_samples} after {diagram.settle} settling periods "
+        f"(from the previous ω's state); {omega.size} frequencies in {diagram.compute_seconds:.1f} s"
     )
+    fig.layout.margin.b = 95
     return fig
 
 
