@@ -33,7 +33,8 @@ __all__ = ["DEFAULT_SIZE_LIMIT", "ResultCache", "cache_directory", "default_cach
 DEFAULT_SIZE_LIMIT = 512 * 2**20
 
 #: Sources of every number the cache can hold (files, or folders of modules), relative to the package.
-_NUMERIC_SOURCES = ("params.py", "model.py", "flow.py", "solver.py", "_kernels.py", "analysis", "studies.py")
+_NUMERIC_SOURCES = ("params.py", "roads.py", "model.py", "flow.py", "solver.py", "drive.py", "_kernels",
+                    "analysis", "studies.py")
 _log = logging.getLogger(__name__)
 T = TypeVar("T")
 

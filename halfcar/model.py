@@ -40,6 +40,7 @@ __all__ = [
     "mode_index",
     "mode_systems",
     "natural_frequencies",
+    "ramp_forcing",
     "road_coefficients",
     "wheel_airborne",
 ]
@@ -197,6 +198,24 @@ def mode_systems(
         b_cos[mode, 4:] = Minv @ f_cos
         b_const[mode, 4:] = Minv @ f_const
     return ModeSystems(A=A, b_sin=b_sin, b_cos=b_cos, b_const=b_const, road=road)
+
+
+def ramp_forcing(vehicle: VehicleParams) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """How a piecewise-linear road drives each mode: ``B`` (4, 8, 4) and ``C`` (2, 4).
+
+    The input state is ``u = [r1, r2, r1', r2']``; a wheel on the road feels
+    ``kt r_i / m_i`` on its acceleration, a wheel in the air nothing.  The
+    road under wheel i is ``C[i] . u = r_i``.
+    """
+    B = np.zeros((4, 8, 4))
+    masses = (vehicle.m1, vehicle.m2)
+    for mode in range(4):
+        for wheel in range(2):
+            if not wheel_airborne(mode, wheel):
+                B[mode, 6 + wheel, wheel] = vehicle.kt / masses[wheel]
+    C = np.zeros((2, 4))
+    C[0, 0] = C[1, 1] = 1.0
+    return B, C
 
 
 def natural_frequencies(vehicle: VehicleParams) -> NDArray[np.float64]:

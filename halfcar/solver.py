@@ -24,6 +24,7 @@ from . import _kernels
 from .flow import ExactFlow, build_flow, check_state, dyadic_levels, single_threaded_blas
 from .model import ModeSystems, fastest_rate, mode_systems
 from .params import Road, VehicleParams, check_int, check_real
+from .roads import RoadProfile
 
 __all__ = [
     "DEFAULT_OPTIONS",
@@ -69,6 +70,37 @@ def _sweep_kernel():
     if _parallel_owner is None:
         _parallel_owner = pid
     return _kernels.sweep if _parallel_owner == pid else _kernels.sweep_serial
+
+
+@dataclass(frozen=True)
+class DrivenProfile:
+    """A road profile driven at a constant speed: the road input in time under each wheel.
+
+    Attributes
+    ----------
+    profile : RoadProfile
+    speed : float
+        vehicle speed [km/h].
+    """
+
+    profile: RoadProfile
+    speed: float
+
+    @property
+    def metres_per_second(self) -> float:
+        """The speed in m/s."""
+        return self.speed / 3.6
+
+    @property
+    def duration(self) -> float:
+        """Time to drive the whole profile [s]."""
+        return self.profile.length / self.metres_per_second
+
+    def at(self, t: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Road under the left and right wheel at times ``t`` [s] (first-order hold), shape (n, 2)."""
+        x = np.asarray(t, dtype=float) * self.metres_per_second
+        p = self.profile
+        return np.column_stack([np.interp(x, p.distance, p.left), np.interp(x, p.distance, p.right)])
 
 
 class BudgetError(ValueError):
@@ -153,7 +185,8 @@ class TimeResponse:
     n_steps : int
         exact propagation steps taken (including partial steps at events).
     vehicle : VehicleParams
-    road : Road
+    road : Road or DrivenProfile
+        the harmonic road, or a road profile driven at a speed (:func:`halfcar.drive.drive`).
     initial : str
         how the run started: ``"rest"``, ``"steady"`` (linear steady orbit) or
         ``"state"`` (a given state, ``q[0], q_dot[0]``).
@@ -170,7 +203,7 @@ class TimeResponse:
     event_states: NDArray[np.float64]
     n_steps: int
     vehicle: VehicleParams
-    road: Road
+    road: Road | DrivenProfile
     initial: str = "rest"
     road_phase: float = 0.0
 

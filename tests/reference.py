@@ -25,7 +25,7 @@ class Reference:
     events: list  # (t, wheel 1|2, "lift-off"|"touch-down")
 
 
-def rhs_factory(v, y01, y02, omega, airborne):
+def rhs_factory(v, y01, y02, omega, airborne, road=None):
     m, Ix, m1, m2, b1, b2 = v.m, v.Ix, v.m1, v.m2, v.b1, v.b2
     k, c, kt, kR, g = v.k, v.c, v.kt, v.kR, v.g
     b = b1 + b2
@@ -34,8 +34,11 @@ def rhs_factory(v, y01, y02, omega, airborne):
 
     def rhs(t, s):
         x, phi, x1, x2, xd, phid, x1d, x2d = s
-        xr1 = y01 * np.sin(omega * t)
-        xr2 = y02 * np.sin(omega * t)
+        if road is None:
+            xr1 = y01 * np.sin(omega * t)
+            xr2 = y02 * np.sin(omega * t)
+        else:
+            xr1, xr2 = road(t)
         d1 = x - x1 + b1 * phi
         d2 = x - x2 - b2 * phi
         d1d = xd - x1d + b1 * phid
@@ -106,3 +109,53 @@ def reference(v, y01, y02, omega, t_end, samples, y_init=None, method="DOP853",
     t = np.concatenate(ts)
     y = np.concatenate(ys)
     return Reference(t=t, y=y, events=events)
+
+
+def reference_road(v, t_knots, r1_knots, r2_knots, t_end, samples, y_init=None, rtol=RTOL, atol=ATOL,
+                   max_step=None, t_eval=None):
+    """Reference response on a piecewise-linear road (linear between the knots, level after the last).
+
+    Integrated segment by segment -- a restart at every knot, where the road's
+    slope jumps -- with terminal events on the tyre gaps inside each segment.
+    """
+    if max_step is None:
+        hop = np.sqrt((v.k + v.kt) / min(v.m1, v.m2))
+        max_step = min(MAX_STEP, 2 * np.pi / (64 * hop))
+    t_knots = np.asarray(t_knots, float)
+
+    def road(t):
+        return (np.interp(t, t_knots, r1_knots), np.interp(t, t_knots, r2_knots))
+
+    _, x_T = rhs_factory(v, 0.0, 0.0, 1.0, (False, False))
+    state = np.zeros(8) if y_init is None else np.asarray(y_init, float)
+    airborne = [bool(state[2 + i] - road(0.0)[i] - x_T[i] > 0.0) for i in range(2)]
+    t_eval = np.linspace(0.0, t_end, samples) if t_eval is None else np.asarray(t_eval, float)
+    edges = np.unique(np.concatenate([[0.0], t_knots[(t_knots > 0) & (t_knots < t_end)], [t_end]]))
+    ts, ys, events = [np.array([0.0])], [state[None]], []
+    t0 = 0.0
+    for t1 in edges[1:]:
+        while t0 < t1:
+            rhs, x_T = rhs_factory(v, 0.0, 0.0, 1.0, tuple(airborne), road)
+
+            def gap_event(i, x_T=x_T, air=tuple(airborne)):
+                def ev(t, s):
+                    return s[2 + i] - road(t)[i] - x_T[i]
+
+                ev.terminal = True
+                ev.direction = -1.0 if air[i] else 1.0
+                return ev
+
+            inside = t_eval[(t_eval > t0) & (t_eval <= t1)]
+            sol = solve_ivp(rhs, (t0, t1), state, method="DOP853", rtol=rtol, atol=atol, max_step=max_step,
+                            t_eval=inside, events=[gap_event(0), gap_event(1)], dense_output=True)
+            if len(sol.t):
+                ts.append(sol.t)
+                ys.append(np.asarray(sol.y).T)
+            if sol.status != 1:
+                state, t0 = np.asarray(sol.sol(t1)), t1
+                break
+            te, wheel = min((sol.t_events[i][0], i) for i in range(2) if len(sol.t_events[i]))
+            events.append((te, wheel + 1, "touch-down" if airborne[wheel] else "lift-off"))
+            airborne[wheel] = not airborne[wheel]
+            t0, state = te, sol.y_events[wheel][0]
+    return Reference(t=np.concatenate(ts), y=np.concatenate(ys), events=events)

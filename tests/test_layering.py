@@ -1,4 +1,4 @@
-"""DESIGN.md §1: data flows params -> model -> solver -> analysis -> figures -> ui -> app."""
+"""The one-way flow: params -> model -> solver -> analysis -> figures -> ui -> app."""
 
 import ast
 import subprocess
@@ -8,9 +8,10 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = ROOT / "halfcar"
 # Each layer may import only layers to its left.
-ORDER = ["params", "model", "_kernels", "flow", "solver", "analysis", "studies", "tables", "cache",
-         "figures", "reproduce", "ui"]
-CORE = ["params", "model", "_kernels", "flow", "solver", "analysis", "studies", "tables", "cache", "__main__"]
+ORDER = ["params", "roads", "model", "_kernels", "flow", "solver", "drive", "analysis", "studies", "tables",
+         "cache", "figures", "reproduce", "ui"]
+CORE = ["params", "roads", "model", "_kernels", "flow", "solver", "drive", "analysis", "studies", "tables",
+        "cache", "__main__"]
 
 
 def _package(path):

@@ -1,0 +1,106 @@
+"""Ride and road-holding metrics: the ISO 2631-1 weightings against the standard's tables,
+and the metrics on a random road against the analytic random-vibration integral.
+"""
+
+import numpy as np
+import pytest
+
+from halfcar import TABLE1, linear_response
+from halfcar.analysis.ride import ride_metrics, suspension_travel, tyre_forces
+from halfcar.analysis.weighting import vdv, weighted, weighting_response
+from halfcar.drive import drive
+from halfcar.roads import bump_profile, iso8608_profile, iso8608_psd, isotropic_coherence
+
+# ISO 8041-1:2017 Annex B design-goal weighting factors (Tables B.4, B.3, B.8): band n, centre 10^(n/10) Hz.
+STANDARD = {
+    "Wk": {-10: 0.03121, -6: 0.1832, -3: 0.4188, 0: 0.4825, 3: 0.5308, 5: 0.8071, 7: 1.039, 8: 1.054,
+           10: 0.9884, 12: 0.7743, 15: 0.4031, 18: 0.1857, 20: 0.08873, 22: 0.02922},
+    "We": {-10: 0.06252, -5: 0.5394, -2: 0.9389, 0: 0.8798, 2: 0.6372, 5: 0.3218, 9: 0.1263, 12: 0.06314,
+           16: 0.02481, 20: 0.007071},
+    "Wd": {-8: 0.1553, -2: 0.9443, 0: 1.011, 4: 0.7733, 10: 0.2017, 16: 0.04965, 20: 0.01414},
+}
+
+
+@pytest.mark.parametrize("name", sorted(STANDARD))
+def test_weightings_match_the_standards_tables(name):
+    for n, factor in STANDARD[name].items():
+        assert abs(weighting_response(name, 10 ** (n / 10))) == pytest.approx(factor, rel=0.02)
+
+
+def test_weighting_a_sine_scales_it_by_the_factor():
+    fs, f0 = 1000.0, 6.31
+    t = np.arange(0, 60, 1 / fs)
+    aw = weighted(np.sin(2 * np.pi * f0 * t), fs, "Wk")
+    middle = aw[(t > 10) & (t < 50)]
+    assert np.sqrt(2 * np.mean(middle**2)) == pytest.approx(abs(weighting_response("Wk", f0)), rel=1e-3)
+    # VDV of a unit-amplitude steady sine over T: (3 T / 8)^(1/4)
+    assert vdv(np.sin(2 * np.pi * f0 * t), fs) == pytest.approx((3 * 60 / 8) ** 0.25, rel=1e-3)
+
+
+def _analytic(vehicle, road_class, speed, length, dx, tracks):
+    """RMS body and roll acceleration, tyre-force DLC (left) and travel (left): integral of |H|^2 PSD.
+
+    The road in time at ``speed`` has the one-sided PSD ``Gd(f / v) / v``; the two
+    tracks have the coherence ``gamma`` (1 identical, 0 independent, isotropic model).
+    """
+    v = speed / 3.6
+    f = np.geomspace(1e-3, 250.0, 60000)
+    om = 2 * np.pi * f
+    n = f / v
+    G = np.where((n >= 1 / length) & (n <= 1 / (2 * dx)), iso8608_psd(road_class, n) / v, 0.0)
+    gamma = {"identical": np.ones_like(n), "independent": np.zeros_like(n),
+             "correlated": isotropic_coherence(n, vehicle.b)}[tracks]
+    hl = linear_response(vehicle, om, 1.0, 0.0).X
+    hr = linear_response(vehicle, om, 0.0, 1.0).X
+
+    def rms(a, b):
+        return np.sqrt(np.trapezoid(G * (abs(a) ** 2 + abs(b) ** 2 + 2 * gamma * np.real(a * np.conj(b))), f))
+
+    acc_l, acc_r = -(om**2)[:, None] * hl, -(om**2)[:, None] * hr
+    tyre_l, tyre_r = -vehicle.kt * (hl[:, 2] - 1.0), -vehicle.kt * hr[:, 2]
+    d_l = hl[:, 0] - hl[:, 2] + vehicle.b1 * hl[:, 1]
+    d_r = hr[:, 0] - hr[:, 2] + vehicle.b1 * hr[:, 1]
+    return np.array([rms(acc_l[:, 0], acc_r[:, 0]), rms(acc_l[:, 1], acc_r[:, 1]),
+                     rms(tyre_l, tyre_r) / vehicle.static_loads[0], rms(d_l, d_r)])
+
+
+@pytest.mark.parametrize("tracks", ["identical", "correlated", "independent"])
+def test_random_road_metrics_match_the_random_vibration_integral(tracks):
+    """No lift-off on a class B road at 60 km/h: the time-domain metrics are the linear ones, within 5 %.
+
+    With independent tracks the travel is dominated by the longest waves (few
+    harmonics, a random sample), so only the accelerations and the tyre force
+    are compared there.
+    """
+    length, dx, speed = 2000.0, 0.05, 60.0
+    sims = []
+    for seed in range(3):
+        resp = drive(TABLE1, iso8608_profile("B", length, dx, seed=seed, tracks=tracks), speed)
+        assert resp.n_events == 0
+        m = ride_metrics(resp, t_from=5.0)
+        sims.append([m.rms_body_acc, m.rms_roll_acc, m.dlc[0], m.rms_travel[0]])
+    ratio = np.mean(sims, axis=0) / _analytic(TABLE1, "B", speed, length, dx, tracks)
+    compared = ratio if tracks != "independent" else ratio[:3]
+    assert np.all(np.abs(compared - 1) <= 0.05), ratio
+
+
+def test_lift_off_on_a_bump_shows_in_the_metrics():
+    resp = drive(TABLE1, bump_profile(0.5, 0.1, dx=0.01, lead_in=2.0, lead_out=5.0), 40.0)
+    m = ride_metrics(resp, rattle_space=0.05)
+    assert resp.n_events > 0
+    assert np.all(m.min_tyre_force == 0.0) and np.all(m.airborne_fraction > 0)
+    assert np.all(m.longest_airborne > 0) and np.all(m.longest_airborne < resp.t[-1])
+    assert np.all(m.max_travel > 0.05) and np.all(m.travel_exceeded > 0)
+    forces = tyre_forces(resp)
+    assert np.all(forces[resp.airborne] == 0)
+    assert np.allclose(forces[0], TABLE1.static_loads)  # static at the start
+    assert np.allclose(suspension_travel(resp)[0], 0.0)
+    d = m.as_dict()
+    assert set(d) >= {"rms_body_acc", "weighted_rms_body_acc", "vdv_body", "dlc", "min_tyre_force"}
+
+
+def test_metrics_need_equal_sampling():
+    resp = drive(TABLE1, bump_profile(), 20.0, sample_rate=333.0)  # the last interval is shorter
+    assert not np.isclose(resp.t[-1] - resp.t[-2], resp.t[1] - resp.t[0])
+    with pytest.raises(ValueError, match="equal intervals"):
+        ride_metrics(resp)
