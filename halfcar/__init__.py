@@ -38,9 +38,12 @@ from .analysis import (
     sweep,
     vehicle_speed,
 )
+from .analysis.ride import RideMetrics, ride_metrics
+from .drive import drive
 from .model import COORDINATES, MODES, matrices, mode_systems, natural_frequencies
 from .params import TABLE1, TRACK_WIDTH, Road, VehicleParams
-from .solver import BudgetError, Event, SolverOptions, TimeResponse, simulate
+from .roads import RoadProfile, bump_profile, iso8608_profile, pothole_profile, profile_from_csv
+from .solver import BudgetError, DrivenProfile, Event, SolverOptions, TimeResponse, simulate
 
 __version__ = "0.1.0"
 
@@ -53,6 +56,7 @@ __all__ = [
     "Bifurcation",
     "BifurcationDiagram",
     "BudgetError",
+    "DrivenProfile",
     "Event",
     "LinearResponse",
     "OnsetResult",
@@ -60,7 +64,9 @@ __all__ = [
     "PeriodicityMap",
     "Resonances",
     "RestOnset",
+    "RideMetrics",
     "Road",
+    "RoadProfile",
     "SolverOptions",
     "SpeedBands",
     "SteadySweep",
@@ -69,7 +75,10 @@ __all__ = [
     "VehicleParams",
     "__version__",
     "bifurcation_diagram",
+    "bump_profile",
+    "drive",
     "frequency_grid",
+    "iso8608_profile",
     "liftoff_onset",
     "linear_response",
     "matrices",
@@ -77,8 +86,11 @@ __all__ = [
     "natural_frequencies",
     "periodic_orbit",
     "periodicity_map",
+    "pothole_profile",
+    "profile_from_csv",
     "resonances",
     "rest_onset",
+    "ride_metrics",
     "simulate",
     "speed_bands",
     "steady_sweep",

@@ -14,6 +14,7 @@ import json
 import sys
 import time
 from collections.abc import Callable, Sequence
+from pathlib import Path
 from typing import NoReturn, TextIO
 
 import numpy as np
@@ -30,7 +31,10 @@ from .analysis import (
     sweep,
     vehicle_speed,
 )
+from .analysis.ride import METRICS, ride_metrics
+from .drive import drive
 from .params import TRACK_WIDTH, Road, VehicleParams, check_real
+from .roads import TRACKS, RoadProfile, bump_profile, iso8608_profile, pothole_profile, profile_from_csv
 from .solver import simulate, warm_up
 from .tables import to_csv
 
@@ -100,6 +104,9 @@ def _add_amplitudes(group: argparse._ArgumentGroup) -> None:
     g.add_argument("--y0", type=_number, metavar="M", help="road amplitude under both wheels [m]")
     g.add_argument("--y01", type=_number, metavar="M", help="left road amplitude [m]")
     g.add_argument("--y02", type=_number, metavar="M", help="right road amplitude [m]")
+    g.add_argument("--phase", type=_number, default=0.0, metavar="RAD",
+                   help="lag of the right road behind the left [rad]: 0 in phase (the paper), pi pure roll "
+                        "(default 0)")
 
 
 def _add_format(parser: argparse.ArgumentParser) -> None:
@@ -144,7 +151,7 @@ def _emit(columns: dict[str, np.ndarray], fmt: str, out: TextIO, extra: dict | N
 def _cmd_simulate(args: argparse.Namespace, out: TextIO) -> None:
     vehicle = _vehicle(args)
     y01, y02 = _amplitudes(args, default=0.01)
-    road = Road(y01=y01, y02=y02, omega=args.omega)
+    road = Road(y01=y01, y02=y02, omega=args.omega, phase=args.phase)
     resp = simulate(vehicle, road, t_end=args.t_end, samples=args.samples, initial=args.initial)
     extra = {
         "events": [{"t": e.t, "wheel": e.wheel, "kind": e.kind} for e in resp.events],
@@ -158,7 +165,7 @@ def _cmd_sweep(args: argparse.Namespace, out: TextIO) -> None:
     y01, y02 = _amplitudes(args, default=0.1)
     grid = frequency_grid(args.omega_min, args.omega_max, args.points)
     result = sweep(vehicle, y01, y02, grid, t_min=args.t_min, periods=args.periods, initial=args.initial,
-                   response=args.response)
+                   response=args.response, phase=args.phase)
     extra: dict = {"compute_seconds": result.compute_seconds, "y01": y01, "y02": y02,
                    "response": args.response}
     if args.response == "steady":
@@ -180,7 +187,7 @@ def _complex(z: complex) -> list[float] | None:
 def _cmd_periodic(args: argparse.Namespace, out: TextIO) -> None:
     vehicle = _vehicle(args)
     y01, y02 = _amplitudes(args, default=0.1)
-    road = Road(y01=y01, y02=y02, omega=check_real("omega", args.omega))
+    road = Road(y01=y01, y02=y02, omega=check_real("omega", args.omega), phase=args.phase)
     start = time.perf_counter()
     orbit = periodic_orbit(vehicle, road, args.period, settle=args.settle, max_period=args.max_period)
     seconds = time.perf_counter() - start
@@ -224,6 +231,7 @@ def _cmd_bifurcation(args: argparse.Namespace, out: TextIO) -> None:
 
     try:
         diagram = bifurcation_diagram(vehicle, y01, y02, grid, settle=args.settle, samples=args.samples,
+                                      phase=args.phase,
                                       direction=args.direction, progress=progress)
     finally:
         if bar is not None:
@@ -240,6 +248,54 @@ def _cmd_bifurcation(args: argparse.Namespace, out: TextIO) -> None:
     cols["direction"] = np.array(diagram.directions)[cols["direction"] if len(diagram.directions) == 2
                                                    else np.zeros_like(cols["direction"])]
     out.write(to_csv(cols))
+
+
+def _profile(args: argparse.Namespace) -> RoadProfile:
+    """The road profile the ``road``/``ride`` flags describe."""
+    kind = getattr(args, "road", "iso8608")
+    if kind == "iso8608":
+        if args.road_class is None:
+            raise InputError("--road iso8608 needs --class (A to H)")
+        return iso8608_profile(args.road_class, args.length, args.dx, args.seed, args.tracks)
+    if kind == "bump":
+        return bump_profile(args.event_length, args.height, args.dx, args.wheels)
+    if kind == "pothole":
+        return pothole_profile(args.event_length, args.height, args.dx, args.wheels)
+    if args.file is None:
+        raise InputError("--road file needs --file PATH (CSV distance,z_left,z_right)")
+    try:
+        return profile_from_csv(Path(args.file))
+    except OSError as exc:
+        raise InputError(f"cannot read --file {args.file}: {exc.strerror}") from None
+
+
+def _cmd_road(args: argparse.Namespace, out: TextIO) -> None:
+    out.write(_profile(args).to_csv())
+
+
+def _cmd_ride(args: argparse.Namespace, out: TextIO) -> None:
+    vehicle = _vehicle(args)
+    profile = _profile(args)
+    start = time.perf_counter()
+    resp = drive(vehicle, profile, args.speed)
+    metrics = ride_metrics(resp, rattle_space=args.rattle_space if args.rattle_space is not None else np.inf)
+    seconds = time.perf_counter() - start
+    values = metrics.as_dict()
+    if args.format == "json":
+        doc = {**values, "compute_seconds": seconds, "duration": metrics.duration, "speed_kmh": args.speed,
+               "road": profile.description, "n_events": resp.n_events,
+               "units": {name: unit for name, (unit, _) in METRICS.items()}}
+        json.dump(doc, out, allow_nan=False)
+        out.write("\n")
+        return
+    names, numbers, units = [], [], []
+    for name, value in values.items():
+        pairs = zip(("_left", "_right"), value, strict=True) if isinstance(value, list) else [("", value)]
+        for suffix, number in pairs:
+            names.append(name + suffix)
+            numbers.append(number)
+            units.append(METRICS[name][0])
+    out.write(to_csv({"metric": np.array(names), "value": np.array(numbers), "unit": np.array(units)}))
 
 
 def _cmd_onset(args: argparse.Namespace, out: TextIO) -> None:
@@ -349,6 +405,27 @@ def build_parser() -> argparse.ArgumentParser:
     _add_format(bif)
     bif.set_defaults(run=_cmd_bifurcation)
 
+    rd = sub.add_parser("road", help="an ISO 8608 random road profile as CSV",
+                        description="A random road profile of an ISO 8608 class (Gd(n0) at n0 = 0.1 "
+                                    "cycles/m, waviness 2), reproducible by seed. CSV "
+                                    "distance,z_left,z_right [m].")
+    _add_profile(rd, events=False)
+    rd.set_defaults(run=_cmd_road, road="iso8608")
+
+    rde = sub.add_parser("ride", help="ride and road-holding metrics driving over a road",
+                         description="Drive over a road profile at a constant speed (exact lift-off on the "
+                                     "piecewise-linear road) and report the ride and road-holding metrics: "
+                                     + "; ".join(f"{k} [{u}]" for k, (u, _) in METRICS.items()) + ".")
+    _add_vehicle(rde)
+    rde.add_argument("--road", choices=("iso8608", "bump", "pothole", "file"), default="iso8608",
+                     help="the road (default iso8608)")
+    rde.add_argument("--speed", type=_number, required=True, metavar="KMH", help="vehicle speed [km/h]")
+    _add_profile(rde, events=True)
+    rde.add_argument("--rattle-space", type=_number, metavar="M",
+                     help="suspension travel limit for travel_exceeded [m] (default none)")
+    _add_format(rde)
+    rde.set_defaults(run=_cmd_ride)
+
     ons = sub.add_parser("onset", help="road amplitude at which a wheel starts to leave the road",
                          description="Two boundaries: y0_onset, the steady-state (grazing) onset "
                                      "y0*(omega) = min_i x_Ti/|H_i - 1|; y0_rest, the smallest amplitude at "
@@ -382,6 +459,27 @@ def build_parser() -> argparse.ArgumentParser:
                                       "so that no server worker pays the compile (NUMBA_CACHE_DIR).")
     warm.set_defaults(run=_cmd_warmup)
     return parser
+
+
+def _add_profile(parser: argparse.ArgumentParser, events: bool) -> None:
+    g = parser.add_argument_group("road profile")
+    g.add_argument("--class", dest="road_class", metavar="C", required=not events,
+                   help="ISO 8608 class, A (very good) to H (very poor)")
+    g.add_argument("--length", type=_number, default=1000.0, metavar="M",
+                   help="profile length [m] (default 1000)")
+    g.add_argument("--dx", type=_number, default=0.05, metavar="M", help="sample spacing [m] (default 0.05)")
+    g.add_argument("--seed", type=_count, default=0, metavar="S", help="random seed (default 0)")
+    g.add_argument("--tracks", choices=TRACKS, default="identical",
+                   help="right track: identical, independent, or correlated by the isotropic model "
+                        "(default identical)")
+    if events:
+        g.add_argument("--height", type=_number, default=0.05, metavar="M",
+                       help="bump height or pothole depth [m] (default 0.05)")
+        g.add_argument("--event-length", type=_number, default=0.5, metavar="M",
+                       help="bump or pothole length [m] (default 0.5)")
+        g.add_argument("--wheels", choices=("both", "left", "right"), default="both",
+                       help="which wheels meet the bump or pothole (default both)")
+        g.add_argument("--file", metavar="PATH", help="measured profile CSV distance,z_left,z_right [m]")
 
 
 def _add_grid(parser: argparse.ArgumentParser) -> None:

@@ -180,3 +180,39 @@ def test_onset_has_both_boundaries():
     header, data = parse_csv(proc.stdout)
     assert header == ["omega", "y0_onset", "first_wheel", "y0_rest", "first_wheel_rest"]
     assert np.all(data[:, 3] > 0)
+
+
+def test_road_csv_is_reproducible():
+    args = ("road", "--class", "C", "--length", "100", "--dx", "0.5", "--seed", "3", "--tracks", "correlated")
+    first, second = run(*args), run(*args)
+    assert first.returncode == 0, first.stderr
+    assert first.stdout == second.stdout
+    header, data = parse_csv(first.stdout)
+    assert header == ["distance", "z_left", "z_right"] and data.shape == (201, 3)
+    assert not np.array_equal(data[:, 1], data[:, 2])
+
+
+def test_ride_json_keys_and_units():
+    proc = run("ride", "--road", "iso8608", "--class", "C", "--speed", "80", "--length", "200",
+               "--dx", "0.05", "--seed", "1", "--tracks", "correlated", "--format", "json")
+    assert proc.returncode == 0, proc.stderr
+    doc = json.loads(proc.stdout)
+    for key in ("rms_body_acc", "weighted_rms_body_acc", "rms_roll_acc", "weighted_rms_roll_acc", "vdv_body"):
+        assert doc[key] > 0
+    for key in ("dlc", "min_tyre_force", "airborne_fraction", "max_travel", "rms_travel"):
+        assert len(doc[key]) == 2
+    assert doc["units"]["min_tyre_force"] == "N" and doc["compute_seconds"] > 0
+
+
+def test_ride_on_a_bump_and_bad_input():
+    proc = run("ride", "--road", "bump", "--height", "0.1", "--speed", "40", "--dx", "0.01")
+    assert proc.returncode == 0, proc.stderr
+    rows = list(csv.reader(io.StringIO(proc.stdout)))
+    assert rows[0] == ["metric", "value", "unit"]
+    values = {r[0]: float(r[1]) for r in rows[1:]}
+    assert values["min_tyre_force_left"] == 0.0 and values["airborne_fraction_right"] > 0
+    bad_input = ((("--road", "file"), "--file"), (("--class", "Q"), "road_class"),
+                 (("--speed", "-5"), "speed"))
+    for bad, flag in bad_input:
+        proc = run("ride", "--class", "C", "--speed", "50", "--length", "50", *bad)
+        assert proc.returncode == 2 and flag in proc.stderr and "Traceback" not in proc.stderr

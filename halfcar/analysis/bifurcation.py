@@ -311,7 +311,7 @@ class BifurcationDiagram:
 
 def _sweep_direction(flow: ExactFlow, vehicle: VehicleParams, y01: float, y02: float,
                      omegas: NDArray[np.float64], settle: int, samples: int, options: SolverOptions,
-                     tick: Callable[[], bool]) -> list[Attractor] | None:
+                     tick: Callable[[], bool], phase: float = 0.0) -> list[Attractor] | None:
     """Classify every frequency in the order given, continuing the state; None if cancelled."""
     out: list[Attractor] = []
     try:
@@ -320,7 +320,7 @@ def _sweep_direction(flow: ExactFlow, vehicle: VehicleParams, y01: float, y02: f
         z = np.zeros(8)
     hint = None
     for w in omegas:
-        shooter = Shooter(flow, vehicle, Road(y01, y02, float(w)), 0.0, options)
+        shooter = Shooter(flow, vehicle, Road(y01, y02, float(w), phase), 0.0, options)
         att = classify_attractor(shooter, z, settle, samples, hint)
         out.append(att)
         z, hint = att.final, att.period
@@ -340,6 +340,7 @@ def bifurcation_diagram(
     samples: int = 64,
     direction: str = "both",
     progress: Progress | None = None,
+    phase: float = 0.0,
     options: SolverOptions = DEFAULT_OPTIONS,
 ) -> BifurcationDiagram | None:
     """Stroboscopic samples against omega, swept up, down or both (the two sweeps run in parallel).
@@ -361,6 +362,8 @@ def bifurcation_diagram(
     progress : callable(done, total), optional
         called after every frequency; return False to cancel (then the
         function returns None).
+    phase : float
+        lag of the right road behind the left [rad].
     options : SolverOptions
 
     Returns
@@ -376,7 +379,8 @@ def bifurcation_diagram(
         raise ValueError(f"`direction` must be 'up', 'down' or 'both', got {direction!r}")
     directions = DIRECTIONS if direction == "both" else (direction,)
     start = time.perf_counter()
-    flow, _ = sweep_flow(vehicle, y01, y02, omegas, options=options)
+    phase = check_real("phase", phase)
+    flow, _ = sweep_flow(vehicle, y01, y02, omegas, (0.0, -phase), options=options)
     total = len(directions) * len(omegas)
     done = [0]
     lock = threading.Lock()
@@ -392,7 +396,7 @@ def bifurcation_diagram(
     orders = {"up": omegas, "down": omegas[::-1]}
     with ThreadPoolExecutor(max_workers=len(directions)) as pool:
         futures = {d: pool.submit(_sweep_direction, flow, vehicle, y01, y02, orders[d], settle, samples,
-                                  options, tick) for d in directions}
+                                  options, tick, phase) for d in directions}
         results = {d: f.result() for d, f in futures.items()}
     if cancelled.is_set() or any(r is None for r in results.values()):
         return None

@@ -82,11 +82,14 @@ class BranchTracer:
     d_omega : float
         typical frequency step (the grid spacing) [rad/s]: the arclength unit.
     options : SolverOptions
+    phase : float
+        lag of the right road behind the left [rad] (as ``flow`` was built).
     """
 
     def __init__(self, flow: ExactFlow, vehicle: VehicleParams, y01: float, y02: float, n: int,
-                 d_omega: float, options: SolverOptions):
+                 d_omega: float, options: SolverOptions, phase: float = 0.0):
         self.flow, self.vehicle, self.y01, self.y02, self.n = flow, vehicle, y01, y02, n
+        self.phase = phase
         self.options = options
         self.sigma_omega = d_omega
         self.y_scale = max(y01, y02, 1e-4)
@@ -95,7 +98,8 @@ class BranchTracer:
     # --- single orbits ------------------------------------------------------------------------
 
     def shooter(self, omega: float) -> Shooter:
-        return Shooter(self.flow, self.vehicle, Road(self.y01, self.y02, omega), 0.0, self.options)
+        road = Road(self.y01, self.y02, omega, self.phase)
+        return Shooter(self.flow, self.vehicle, road, 0.0, self.options)
 
     def solve(self, omega: float, guess: NDArray[np.float64], max_iter: int = 15,
               jacobian: NDArray[np.float64] | None = None) -> PeriodicOrbit | None:

@@ -80,7 +80,7 @@ class LinearResponse:
 
 
 def linear_response(
-    vehicle: VehicleParams, omega: ArrayLike, y01: float = 1.0, y02: float = 1.0
+    vehicle: VehicleParams, omega: ArrayLike, y01: float = 1.0, y02: float = 1.0, phase: float = 0.0
 ) -> LinearResponse:
     """Exact linear steady state ``(K - omega^2 M + i omega C) X = F y`` (both tyres down).
 
@@ -91,14 +91,18 @@ def linear_response(
         road frequencies [rad/s].
     y01, y02 : float
         road amplitudes [m]; the default 1 gives the transfer functions per metre.
+    phase : float
+        lag of the right road behind the left [rad]: ``x_r2 = y02 sin(omega t - phase)``.
     """
     omegas = as_omegas(omega)
     y01 = check_real("y01", y01, (0.0, True, 1e3, True, "m"))
     y02 = check_real("y02", y02, (0.0, True, 1e3, True, "m"))
+    phase = check_real("phase", phase)
     mats = matrices(vehicle)
     w = omegas[:, None, None]
     dynamic = mats.K[None] - w**2 * mats.M[None] + 1j * w * mats.C[None]
-    force = mats.F @ np.array([y01, y02])
+    road = np.array([y01, y02 * np.exp(-1j * phase)])
+    force = mats.F @ road
     X = np.linalg.solve(dynamic, np.broadcast_to(force.astype(complex), (len(omegas), 4))[..., None])[..., 0]
-    tyre = X[:, 2:] - np.array([y01, y02])
+    tyre = X[:, 2:] - road
     return LinearResponse(omega=omegas, X=X, tyre=tyre, y01=y01, y02=y02)

@@ -58,15 +58,16 @@ class OnsetResult:
         return {"omega": self.omega, "y0_onset": self.y0_onset, "first_wheel": self.first_wheel}
 
 
-def liftoff_onset(vehicle: VehicleParams, omega: ArrayLike) -> OnsetResult:
+def liftoff_onset(vehicle: VehicleParams, omega: ArrayLike, phase: float = 0.0) -> OnsetResult:
     """Smallest equal road amplitude at which a wheel leaves the road (linear steady state).
 
     In contact the tyre deflection is ``y0 |H_i(omega) - 1|`` in amplitude,
     with ``H_i`` the wheel's transfer function per metre of (equal) road; the
     wheel lifts when it reaches the static compression ``x_Ti``.  Exact for
     the steady state; a transient from rest can lift a wheel slightly earlier.
+    ``phase``: lag of the right road behind the left [rad].
     """
-    lin = linear_response(vehicle, omega, 1.0, 1.0)
+    lin = linear_response(vehicle, omega, 1.0, 1.0, phase)
     x_T = np.array(vehicle.static_compressions)
     with np.errstate(divide="ignore"):
         per_wheel = x_T / np.abs(lin.tyre)

@@ -158,8 +158,8 @@ class SteadySweep:
         return cols
 
 
-def grazing_omegas(vehicle: VehicleParams, y01: float, y02: float,
-                   omegas: NDArray[np.float64]) -> list[tuple[float, int, bool]]:
+def grazing_omegas(vehicle: VehicleParams, y01: float, y02: float, omegas: NDArray[np.float64],
+                   phase: float = 0.0) -> list[tuple[float, int, bool]]:
     """Frequencies in the grid's range where a tyre deflection of the linear steady state reaches ``x_Ti``.
 
     Returns ``(omega, wheel (1|2), rising)`` for every root of
@@ -170,7 +170,7 @@ def grazing_omegas(vehicle: VehicleParams, y01: float, y02: float,
     grid = np.unique(np.concatenate([omegas, np.linspace(omegas[0], omegas[-1], 4 * len(omegas))]))
 
     def excess(w: float | NDArray, i: int) -> NDArray:
-        lin = linear_response(vehicle, np.atleast_1d(w), y01, y02)
+        lin = linear_response(vehicle, np.atleast_1d(w), y01, y02, phase)
         return np.abs(lin.tyre[:, i]) - x_T[i]
 
     out = []
@@ -192,6 +192,7 @@ def steady_sweep(
     *,
     settle: int = 60,
     samples: int = 64,
+    phase: float = 0.0,
     options: SolverOptions = DEFAULT_OPTIONS,
 ) -> SteadySweep:
     """The steady-state frequency response with wheel-road separation.
@@ -210,6 +211,8 @@ def steady_sweep(
         cannot simply be continued (after a bifurcation, in chaos).
     samples : int
         road periods sampled there (the cloud of per-period peaks).
+    phase : float
+        lag of the right road behind the left [rad].
     options : SolverOptions
 
     Returns
@@ -222,22 +225,24 @@ def steady_sweep(
     settle = check_int("settle", settle, 0, 100_000)
     samples = check_int("samples", samples, 4, 4096)
     start = time.perf_counter()
-    flow, _ = sweep_flow(vehicle, y01, y02, omegas, options=options)
-    lin = linear_response(vehicle, omegas, y01, y02)
+    phase = check_real("phase", phase)
+    flow, _ = sweep_flow(vehicle, y01, y02, omegas, (0.0, -phase), options=options)
+    lin = linear_response(vehicle, omegas, y01, y02, phase)
     d_omega = float(np.median(np.diff(omegas))) if omegas.size > 1 else 0.01 * float(omegas[0])
     tracers: dict[int, BranchTracer] = {}
 
     def tracer(n: int) -> BranchTracer:
         if n not in tracers:
-            tracers[n] = BranchTracer(flow, vehicle, y01, y02, n, d_omega, options)
+            tracers[n] = BranchTracer(flow, vehicle, y01, y02, n, d_omega, options, phase)
         return tracers[n]
 
     found: list[Bifurcation] = [Bifurcation("grazing", w, 1, complex(math.nan, math.nan), gain=not rising)
-                                for w, _, rising in grazing_omegas(vehicle, y01, y02, omegas)]
+                                for w, _, rising in grazing_omegas(vehicle, y01, y02, omegas, phase)]
     # The period-1 branch runs in a thread of its own (the kernel releases the
     # GIL); the attractor below waits for it only where it uses its orbits.
     onset = min((b.omega for b in found if not b.gain), default=math.inf)
-    branch = _PeriodOneBranch(BranchTracer(flow, vehicle, y01, y02, 1, d_omega, options), omegas, onset)
+    tracer1 = BranchTracer(flow, vehicle, y01, y02, 1, d_omega, options, phase)
+    branch = _PeriodOneBranch(tracer1, omegas, onset)
     with ThreadPoolExecutor(max_workers=1) as pool:
         running = pool.submit(branch.run)
         rows = _follow_attractor(omegas, branch, tracer, found, settle, samples)

@@ -102,6 +102,7 @@ def sweep(
     periods: float = 20.0,
     initial: str = "rest",
     response: str = "window",
+    phase: float = 0.0,
     options: SolverOptions = DEFAULT_OPTIONS,
 ) -> SweepResult | SteadySweep:
     """Frequency response with wheel-road separation (Figs. 9-12 of the paper).
@@ -133,6 +134,8 @@ def sweep(
         that depends on the window); ``"steady"``: the steady state, orbit by
         orbit, with its period and stability (:func:`.steady.steady_sweep`;
         ``t_min``, ``periods`` and ``initial`` do not apply).
+    phase : float
+        lag of the right road behind the left [rad] (0: the paper's in-phase road).
     options : SolverOptions
 
     Returns
@@ -141,8 +144,9 @@ def sweep(
     """
     if response not in ("window", "steady"):
         raise ValueError(f"`response` must be 'window' or 'steady', got {response!r}")
+    phase = check_real("phase", phase)
     if response == "steady":
-        return steady_sweep(vehicle, y01, y02, omega, options=options)
+        return steady_sweep(vehicle, y01, y02, omega, phase=phase, options=options)
     y01 = check_real("y01", y01)
     y02 = y01 if y02 is None else check_real("y02", y02)
     omegas = frequency_grid() if omega is None else as_omegas(omega)
@@ -155,8 +159,8 @@ def sweep(
             f"`periods` = {periods:g} gives t_end = {t_end.max():.3g} s at omega = {omegas.min():g} rad/s, "
             f"over the limit of {MAX_T_END:g} s"
         )
-    peaks = steady_peaks(vehicle, y01, y02, omegas, t_end, initial=initial, options=options)
-    lin = linear_response(vehicle, omegas, y01, y02)
+    peaks = steady_peaks(vehicle, y01, y02, omegas, t_end, initial=initial, phase=phase, options=options)
+    lin = linear_response(vehicle, omegas, y01, y02, phase)
     elapsed = time.perf_counter() - start
     return SweepResult(
         omega=omegas, linear=lin.amplitude, separation=peaks.peaks, airborne=peaks.airborne,
