@@ -288,7 +288,8 @@ def test_frequency_view_shows_the_steady_state_and_overlays_the_window_on_reques
     )
     legend = _legend(dash_duo, ids.FIG_FREQ)
     for entry in ("linear (wheels on the road)", "steady state, period 1", "period 2",
-                  "period-1 orbit, unstable", "chaotic: peak in each road period", "period doubling", "fold"):
+                  "period-1 orbit, unstable", "chaotic: peaks in the road periods", "period doubling",
+                  "fold"):
         assert entry in legend, entry
     assert "window measurement" not in legend
     wait_status(dash_duo, r"steady onset: ω = 16\.\d rad/s")

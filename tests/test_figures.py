@@ -238,32 +238,45 @@ def test_steady_response_draws_stable_orbits_solid_and_the_unstable_branch_dashe
     x, _ = _xy(_named(fig, "steady state, period 1")[0])
     k = int(np.searchsorted(x, max(folds)))
     assert np.isnan(x[k]) or np.isnan(x[k - 1])  # no line across the jump
-    # period n >= 2: the peak in each of the n road periods, as dots
-    dots = _named(fig, "period 2: peak in each road period")[0]
-    at = np.isclose(dots.x, steady.omega[np.flatnonzero(steady.period == 2)[0]], rtol=1e-6)
-    assert at.sum() == 2
+    # period n >= 2: the other n - 1 per-period peaks as thin lines of the same colour (sorted levels)
+    for n in (2, 4):
+        (levels,) = [tr for tr in _named(fig, f"period {n}: peak in each road period") if tr.xaxis == "x"]
+        assert levels.mode == "lines" and levels.line.color == figures.frequency.period_color(n)
+        x, y = _xy(levels)
+        k = int(np.flatnonzero(steady.period == n)[0])
+        at = np.flatnonzero(np.isclose(x, steady.omega[k], rtol=1e-9))
+        assert at.size == n - 1
+        assert sorted(y[at]) == pytest.approx(sorted(np.sort(steady.period_peaks[k][:, 0])[:-1] / 0.1))
 
 
 def test_steady_response_draws_the_non_periodic_band_as_a_cloud(steady, window):
     fig = figures.steady_response_figure(steady, window, halfcar.TABLE1)
-    clouds = [tr for tr in fig.data if (tr.name or "").endswith("peak in each road period")
-              and (tr.name.startswith("chaotic") or tr.name.startswith("non-periodic"))]
+    clouds = [tr for tr in fig.data if tr.type == "heatmap"]  # the density of the per-period peaks
     nonper = np.flatnonzero(steady.period == 0)
-    assert nonper.size > 10 and clouds
-    in_panel = [tr for tr in clouds if tr.xaxis == "x"]
-    total = sum(len(tr.x) for tr in in_panel)
-    most = figures.frequency.CLOUD_POINTS
-    assert total == sum(min(len(steady.period_peaks[k]), most) for k in nonper)  # thinned for display
-    ys = np.concatenate([np.asarray(tr.y, dtype=float) for tr in in_panel])
-    peaks = np.concatenate([steady.period_peaks[k][:, 0] for k in nonper]) / 0.1
-    assert ys.max() == pytest.approx(peaks.max(), rel=1e-6)
-    assert ys.min() == pytest.approx(peaks.min(), rel=1e-6)
-    assert all(tr.mode == "markers" for tr in clouds)
-    xs = np.concatenate([np.asarray(tr.x, dtype=float) for tr in in_panel])
-    assert np.allclose(np.unique(xs.astype(np.float32)), steady.omega[nonper], rtol=1e-6)
+    assert nonper.size > 10 and len(clouds) >= 4
     assert all("Lyapunov exponent" in tr.hovertemplate for tr in clouds)
+    legend = [tr for tr in fig.data if tr.name == clouds[0].name and tr.type == "scatter"]
+    assert any(tr.showlegend for tr in legend)  # a heatmap has no legend entry of its own
+    for panel, (xref, i) in enumerate((("x", 0), ("x2", 1), ("x3", 2), ("x4", 3))):
+        in_panel = [tr for tr in clouds if tr.xaxis == xref]
+        assert in_panel, panel
+        drawn = []
+        for tr in in_panel:
+            x = np.asarray(tr.x, dtype=float)
+            y = np.asarray(tr.y, dtype=float)
+            z = np.asarray(tr.z, dtype=float)  # (bins, columns): share of the sampled periods per bin
+            filled = ~np.isnan(z).all(axis=0)
+            drawn += list(x[filled])
+            for col in np.flatnonzero(filled):
+                k = int(np.argmin(np.abs(steady.omega - x[col])))
+                assert steady.period[k] == 0
+                assert np.nansum(z[:, col]) == pytest.approx(1.0, rel=1e-5)  # every sampled period counted
+                peaks = steady.period_peaks[k][:, i] / 0.1
+                step = y[1] - y[0]
+                assert y.min() - step <= peaks.min() and peaks.max() <= y.max() + step
+        assert np.allclose(np.sort(drawn), steady.omega[nonper], rtol=1e-6)  # exactly where non-periodic
     # the chaotic band of Table 1 lies between the cascade and the reverse cascade
-    assert 63.0 < xs.min() and xs.max() < 80.0
+    assert 63.0 < steady.omega[nonper].min() and steady.omega[nonper].max() < 80.0
 
 
 def test_steady_response_marks_and_names_the_bifurcations_S_and_the_onset(steady, window):

@@ -49,12 +49,13 @@ PERIOD_COLORS = {1: COLORS[1], 2: COLORS[3], 4: COLORS[4], 8: COLORS[5], 16: COL
 #: Marker symbol of each bifurcation kind.
 BIFURCATION_SYMBOLS = {"grazing": "diamond", "fold": "square", "period doubling": "triangle-down",
                        "torus": "star"}
-#: Most points of a non-periodic cloud drawn per frequency and panel (quantiles of its per-period peaks,
-#: the extremes kept): thousands of SVG markers are what makes the figure slow to draw.
-CLOUD_POINTS = 24
+#: Rows of the density image of a non-periodic cloud (bins of the per-period peaks over their range),
+#: and the share of the sampled periods in one bin at which its colour is full.
+CLOUD_BINS = 48
+CLOUD_FULL = 0.08
 #: The paper's window measurement (overlay) and the non-periodic clouds.
 WINDOW_COLOR = "#4d4d4d"
-CHAOS_COLOR = "rgba(40, 40, 40, 0.55)"
+CHAOS_COLOR = "rgba(30, 30, 30, 0.85)"
 QUASI_COLOR = "rgba(120, 120, 120, 0.45)"
 
 _TITLES = (
@@ -308,17 +309,61 @@ def _period_ranges(period: NDArray, n: int, jumps: NDArray[np.bool_]) -> list[tu
     return out
 
 
-def _thin(values: NDArray, most: int) -> NDArray:
-    """At most ``most`` of ``values`` for display: evenly spaced quantiles, the smallest and largest kept."""
-    v = np.sort(np.asarray(values, dtype=float))
-    if v.size <= most:
-        return v
-    return v[np.unique(np.round(np.linspace(0, v.size - 1, most)).astype(int))]
+def _alpha(rgba: str, alpha: float) -> str:
+    """An ``rgba(r, g, b, a)`` colour with its alpha replaced."""
+    r, g, b = rgba[rgba.index("(") + 1 : rgba.rindex(")")].split(",")[:3]
+    return f"rgba({r.strip()}, {g.strip()}, {b.strip()}, {alpha:g})"
+
+
+def _cloud(omega: NDArray, peaks: Sequence[NDArray], lyapunov: NDArray, ks: Sequence[int], i: int,
+           y0: float) -> dict:
+    """The per-period peaks of coordinate ``i`` at the frequencies ``ks``, binned for a density image.
+
+    Columns are the grid frequencies from the first to the last of ``ks`` (the others empty), rows
+    :data:`CLOUD_BINS` bins of the ratio to ``y0`` over the peaks' range; ``z`` is the share of the
+    sampled road periods whose peak falls in the bin (NaN where none does).
+    """
+    ks = np.asarray(ks)
+    cols = np.arange(ks.min(), ks.max() + 1)
+    values = [np.asarray(peaks[k][:, i], dtype=float) / y0 for k in ks]
+    lo = min(float(v.min()) for v in values)
+    hi = max(float(v.max()) for v in values)
+    span = hi - lo if hi > lo else max(abs(hi), 1e-12) * 1e-3
+    edges = np.linspace(lo - 0.5 * span / CLOUD_BINS, hi + 0.5 * span / CLOUD_BINS, CLOUD_BINS + 1)
+    z = np.full((CLOUD_BINS, cols.size), np.nan)
+    lam = np.full((CLOUD_BINS, cols.size), np.nan)
+    for k, v in zip(ks, values, strict=True):
+        counts = np.histogram(v, edges)[0].astype(float)
+        column = np.where(counts > 0, counts / v.size, np.nan)
+        z[:, k - cols[0]] = column
+        lam[:, k - cols[0]] = lyapunov[k]
+    return {"x": omega[cols], "y": 0.5 * (edges[:-1] + edges[1:]), "z": z, "lyapunov": lam,
+            "y_range": np.array([lo, hi])}
 
 
 def _trace(mode: str, x, y, xref: str, yref: str, **kw) -> dict:
     """A scatter trace of ``mode`` ("lines", "markers"); ``kw`` are its other properties."""
     return {"type": "scatter", "mode": mode, "x": x, "y": y, "xaxis": xref, "yaxis": yref, **kw}
+
+
+def _levels(omega: NDArray, peaks: Sequence[NDArray], i: int, n: int,
+            ranges: Sequence[tuple[int, int]]) -> tuple[list, list]:
+    """The n per-period peaks of a period-n orbit as n - 1 lines across ``ranges`` (the top one is the
+    orbit's peak, drawn already): at each frequency sorted, so that level k joins level k."""
+    xs: list = []
+    ys: list = []
+    for a, b in ranges:
+        level = np.full((b - a, n), np.nan)  # (b - a, n): NaN where an orbit has fewer peaks than n
+        for r, k in enumerate(range(a, b)):
+            got = np.sort(np.asarray(peaks[k][:, i], dtype=float))[:n]
+            level[r, : got.size] = got
+        for j in range(n - 1):
+            if xs:
+                xs.append(None)
+                ys.append(None)
+            xs += [float(w) for w in omega[a:b]]
+            ys += [None if np.isnan(v) else float(v) for v in level[:, j]]
+    return xs, ys
 
 
 def _bifurcation_height(steady: SteadySweep, b: Bifurcation, i: int) -> float:
@@ -380,14 +425,16 @@ def steady_response_figure(
     * blue solid -- linear, the wheels on the road (the paper's Fig. 7);
     * solid, coloured by period (:data:`PERIOD_COLORS`, period 1 red) -- the
       stable periodic orbit a slow upward sweep settles on: its peak, and for
-      period n >= 2 dots at the peak within each of its n road periods; cut
-      where the sweep jumps (at a fold).  The stable period-1 branch is drawn
+      period n >= 2 thin lines at the other peaks within its n road periods
+      (sorted at each frequency, so a period doubling shows as a curve
+      splitting in two); cut where the sweep jumps (at a fold).  The stable period-1 branch is drawn
       thin in red too (between the folds: the coexisting sheet);
     * red dashed -- the period-1 orbit where it is unstable, in branch order
       (the backward part between two folds included);
-    * dark / light grey dots -- no periodic attractor: the peak within each
-      sampled road period (at most :data:`CLOUD_POINTS` per frequency: its
-      quantiles, extremes kept), chaotic (Lyapunov exponent > 0) / not;
+    * dark / light grey cloud -- no periodic attractor: the peaks within the
+      sampled road periods as a density image (:data:`CLOUD_BINS` bins per
+      frequency; darker: more periods peak there), chaotic (Lyapunov
+      exponent > 0) / not;
     * black symbols (:data:`BIFURCATION_SYMBOLS`) -- the located bifurcations
       (hover: kind, omega, period, multiplier);
     * grey dotted (``show_window``) -- the paper's window measurement (peak over
@@ -467,36 +514,37 @@ def steady_response_figure(
                                line={"color": color, "width": lw},
                                hovertemplate=hover + f"<br>stable period-{n} orbit (peak)<extra></extra>"))
             if n >= 2:
-                ks = [k for a, b in ranges for k in range(a, b)]
-                px = np.concatenate([np.full(len(steady.period_peaks[k]), omega[k]) for k in ks])
-                py = np.concatenate([steady.period_peaks[k][:, i] for k in ks]) / y0
-                plotted.append(py)
-                data.append(_trace("markers", f32(px), f32(py), xref, yref,
+                xs, ys = _levels(omega, steady.period_peaks, i, n, ranges)
+                plotted.append(np.asarray([v for v in ys if v is not None], dtype=float) / y0)
+                data.append(_trace("lines", xs, [None if v is None else v / y0 for v in ys], xref, yref,
                                    name=f"period {n}: peak in each road period", legendgroup=f"p{n}",
-                                   showlegend=False,
-                                   marker={"color": color, "size": max(3, theme.marker - 3)},
+                                   showlegend=False, line={"color": color, "width": max(1.0, 0.6 * lw)},
                                    hovertemplate=hover + f"<br>period {n}: peak in one of its road periods"
                                                          "<extra></extra>"))
         plotted.append(amp[steady.period > 0])
-        # no periodic attractor: the cloud of per-period peaks
+        # no periodic attractor: the cloud of per-period peaks, as their density (one image, not
+        # thousands of markers: those are what makes a figure slow to draw and to repaint)
         for ks, name, color, group, note in (
-            (chaotic, "chaotic: peak in each road period", CHAOS_COLOR, "chaos", "chaotic"),
-            (quasi, "non-periodic, not chaotic: peak in each road period", QUASI_COLOR, "quasi",
+            (chaotic, "chaotic: peaks in the road periods", CHAOS_COLOR, "chaos", "chaotic"),
+            (quasi, "non-periodic, not chaotic: peaks in the road periods", QUASI_COLOR, "quasi",
              "non-periodic, not chaotic"),
         ):
             if not ks:
                 continue
-            cloud = [_thin(steady.period_peaks[k][:, i], CLOUD_POINTS) for k in ks]
-            pairs = list(zip(ks, cloud, strict=True))
-            px = np.concatenate([np.full(c.size, omega[k]) for k, c in pairs])
-            py = np.concatenate(cloud) / y0
-            lam = np.concatenate([np.full(c.size, steady.lyapunov[k]) for k, c in pairs])
-            plotted.append(py)
-            data.append(_trace("markers", f32(px), f32(py), xref, yref, customdata=f32(lam), name=name,
-                               legendgroup=group, showlegend=first,
-                               marker={"color": color, "size": max(2, theme.marker - 4)},
-                               hovertemplate=hover + f"<br>{note}: Lyapunov exponent "
-                                                     "λ = %{customdata:.3f} 1/s<extra></extra>"))
+            cloud = _cloud(omega, steady.period_peaks, steady.lyapunov, ks, i, y0)
+            plotted.append(cloud["y_range"])
+            data.append({"type": "heatmap", "x": f32(cloud["x"]), "y": f32(cloud["y"]), "z": f32(cloud["z"]),
+                         "customdata": f32(cloud["lyapunov"]), "xaxis": xref, "yaxis": yref, "name": name,
+                         "legendgroup": group, "showscale": False, "zmin": 0.0, "zmax": CLOUD_FULL,
+                         "colorscale": [[0.0, _alpha(color, 0.45)], [1.0, _alpha(color, 1.0)]],
+                         "hoverongaps": False,
+                         "hovertemplate": f"ω = %{{x:.3f}} rad/s<br>{label} ≈ %{{y:.3g}}{unit_txt}<br>"
+                                          f"{note}: %{{z:.0%}} of the sampled road periods peak here"
+                                          "<br>Lyapunov exponent λ = %{customdata:.3f} 1/s<extra></extra>"})
+            data.append(_trace("markers", [None], [None], xref, yref, name=name, legendgroup=group,
+                               showlegend=first, hoverinfo="skip",
+                               marker={"color": _alpha(color, 0.8), "size": theme.marker,
+                                       "symbol": "square"}))
         if show_window and window is not None:
             sep = window.separation[:, i] / window.y01
             plotted.append(sep)

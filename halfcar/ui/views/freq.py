@@ -46,10 +46,10 @@ __all__ = ["CAPTION", "VIEW", "freq_view", "on_download_sweep", "on_download_win
 #: The line language of the figure, said once under it.
 CAPTION = (
     "What you see: blue — linear, wheels on the road; solid — the stable steady state of a slow upward "
-    "sweep, coloured by period (red 1, orange 2, purple 4, brown 8, pink 16; dots: its peak in each road "
-    "period); red dashed — the unstable period-1 orbit; grey dots — no periodic steady state (peak per road "
-    "period, dark: chaotic); black symbols — bifurcations (hover); S — first lift-off from rest; onset — "
-    "the steady orbit grazes the road. Click to set ω."
+    "sweep, coloured by period (red 1, orange 2, purple 4, brown 8, pink 16; thin: its peak in each of "
+    "its road periods); red dashed — the unstable period-1 orbit; grey cloud — no periodic steady state "
+    "(where its per-period peaks fall; dark: chaotic); black symbols — bifurcations (hover); S — first "
+    "lift-off from rest; onset — the steady orbit grazes the road. Click to set ω."
 )
 
 
