@@ -13,7 +13,11 @@ animation frames have run (so the new figures are painted).
 Run::
 
     SE_CHROMEDRIVER=/usr/bin/chromedriver .venv/bin/python benchmarks/bench_app.py \\
-        [--presses 3] [--rounds 1] [--json out.json]
+        [--presses 3] [--rounds 1] [--json out.json] [--query "?present=1&view=freq&y0=0.1"]
+
+``--query`` is the page the changes start from (default ``?y0=0.05&omega=15``,
+the time response on screen); with ``present=1&view=<key>`` one view fills the
+screen, so its latency is measured alone.
 
 Targets (2-core machine): median <= 300 ms uncached, <= 100 ms cached.
 """
@@ -139,8 +143,8 @@ def _summary(samples: list[float]) -> dict:
     }
 
 
-def run(presses: int = 3, rounds: int = 1) -> dict:
-    """Time ``presses`` uncached and as many cached changes per control; return the summary."""
+def run(presses: int = 3, rounds: int = 1, query: str = "?y0=0.05&omega=15") -> dict:
+    """Time ``presses`` uncached and as many cached changes per control from page ``query``; the summary."""
     port = _free_port()
     cache = tempfile.mkdtemp(prefix="halfcar-bench-cache-")
     env = {**os.environ, "HALFCAR_CACHE_DIR": cache}
@@ -160,7 +164,7 @@ def run(presses: int = 3, rounds: int = 1) -> dict:
         # Warm-up: load once (compiles the kernels if needed, loads plotly), then start afresh.
         driver.get(url)
         _wait_views(driver)
-        driver.get(url + "?y0=0.05&omega=15")
+        driver.get(url + query)
         _wait_views(driver)
         uncached: dict[str, list[float]] = {c: [] for c in CONTROLS}
         cached: dict[str, list[float]] = {c: [] for c in CONTROLS}
@@ -198,8 +202,10 @@ def main() -> None:
     )
     parser.add_argument("--rounds", type=int, default=1, help="repeat the whole sequence (default 1)")
     parser.add_argument("--json", type=Path, help="also write the summary here")
+    parser.add_argument("--query", default="?y0=0.05&omega=15",
+                        help="URL query of the page the changes start from (default ?y0=0.05&omega=15)")
     args = parser.parse_args()
-    result = run(args.presses, args.rounds)
+    result = run(args.presses, args.rounds, args.query)
     print(f"{'':10s} {'uncached median / worst [ms]':>30s} {'cached median / worst [ms]':>30s}")
     for control, r in result["per_control"].items():
         u, c = r["uncached"], r["cached"]
