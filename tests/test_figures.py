@@ -309,7 +309,8 @@ def test_steady_response_marks_and_names_the_bifurcations_S_and_the_onset(steady
     assert sum(1 for s in shapes if s.type == "line" and s.x0 == pytest.approx(onset)) == 4
     labels = [a.text for a in fig.layout.annotations]
     assert labels.count("<b>S</b>") == 4 and labels.count("<b>onset</b>") == 4
-    assert f"ω = {S:.1f}" in fig.layout.title.text and f"ω = {onset:.1f}" in fig.layout.title.text
+    sub = fig.layout.title.subtitle.text
+    assert f"S (first lift-off from rest) at ω = {S:.1f} rad/s" in sub and f"onset at ω = {onset:.1f}" in sub
 
 
 def test_steady_response_overlays_the_paper_window_measurement_only_when_asked(steady, window):

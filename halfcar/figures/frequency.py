@@ -575,12 +575,15 @@ def steady_response_figure(
         legend={"orientation": "h", "x": 0.0, "xanchor": "left", "y": -0.09, "yanchor": "top",
                 "yref": "paper", "font": {"size": theme.font}},
     )
-    parts = [f"S (first lift-off from rest) ω = {S:.1f}" if S is not None else "no lift-off from rest",
-             f"steady onset ω = {onset:.1f} rad/s" if onset is not None
-             else "the steady orbit never lifts a wheel on this range"]
+    parts = [f"S (first lift-off from rest) at ω = {S:.1f} rad/s" if S is not None
+             else "no lift-off from rest on this range",
+             f"steady onset at ω = {onset:.1f} rad/s" if onset is not None
+             else "the steady orbit never lifts a wheel on this range",
+             "green line: current ω"]
     y02 = "" if steady.y02 == y0 else f", y02 = {steady.y02:g} m"
-    title = f"Steady-state frequency response — y0 = {y0:g} m{y02}; " + "; ".join(parts)
-    fig = figure(data, lay, title, theme, 760, top=60)
+    title = f"Steady-state frequency response with lift-off — y0 = {y0:g} m{y02}"
+    fig = figure(data, lay, title, theme, 760, top=75)
+    fig.layout.title.subtitle.text = "; ".join(parts)
     fig.layout.margin.b = 120
     return fig
 
