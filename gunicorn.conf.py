@@ -30,7 +30,7 @@ loglevel = "info"
 
 def post_worker_init(worker):
     """Load the compiled kernels from the disk cache before the first request."""
-    from halfcar.solver import warm_up
+    from halfcar.warmup import warm_up
 
     warm_up()
     worker.log.info("halfcar kernels ready")

@@ -35,8 +35,9 @@ from .analysis.ride import METRICS, ride_metrics
 from .drive import drive
 from .params import TRACK_WIDTH, Road, VehicleParams, check_real
 from .roads import TRACKS, RoadProfile, bump_profile, iso8608_profile, pothole_profile, profile_from_csv
-from .solver import simulate, warm_up
+from .solver import simulate
 from .tables import to_csv
+from .warmup import warm_up
 
 EXIT_USAGE = 2
 

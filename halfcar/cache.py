@@ -121,6 +121,21 @@ class ResultCache:
                        _canonical(tuple(args)), _canonical(kwargs))
         return hashlib.sha256(repr(description).encode()).hexdigest()
 
+    def lookup(self, func: Callable[..., T], *args: Any, **kwargs: Any) -> tuple[T | None, bool]:
+        """``(result, True)`` if the cache holds ``func(*args, **kwargs)``, else ``(None, False)``.
+
+        Never computes: for a view that draws a slow result only once it exists.
+        """
+        cache = self._open()
+        if cache is None:
+            return None, False
+        try:
+            found = cache.get(self.key(func, args, kwargs), default=None, retry=True)
+        except Exception as exc:  # a corrupt entry is as good as none
+            _log.warning("cache read failed (%s)", exc)
+            return None, False
+        return found, found is not None
+
     def call(self, func: Callable[..., T], *args: Any, **kwargs: Any) -> tuple[T, bool]:
         """``func(*args, **kwargs)``, from the cache when possible.
 

@@ -442,6 +442,7 @@ def steady_peaks(
     phase: float = 0.0,
     window_from: float = 0.5,
     contact_only: bool = False,
+    serial: bool = False,
     options: SolverOptions = DEFAULT_OPTIONS,
 ) -> PeakResponse:
     """Peak |q| and airborne fractions over [window_from t_end, t_end] for many road frequencies.
@@ -467,6 +468,8 @@ def steady_peaks(
     contact_only : bool
         keep the tyres on the road whatever their extension (the linear model:
         used for the first lift-off from rest, :func:`halfcar.analysis.onset.rest_onset`).
+    serial : bool
+        run on one thread (the kernel forked processes use; to compile it ahead).
     options : SolverOptions
 
     Raises
@@ -498,7 +501,7 @@ def steady_peaks(
         [flow.mode_of(w, om) for w, om in zip(w_init, omegas, strict=True)], np.int64)
     # numba splits the prange into one contiguous block per thread: deal the
     # runs out round-robin by cost so that every block gets an equal share.
-    kernel = _sweep_kernel()
+    kernel = _kernels.sweep_serial if serial else _sweep_kernel()
     by_cost = np.argsort(-(t_end / hs), kind="stable")
     threads = numba.get_num_threads() if kernel is _kernels.sweep else 1
     order = np.concatenate([by_cost[b::threads] for b in range(threads)]).astype(np.int64)
@@ -514,15 +517,3 @@ def steady_peaks(
     return PeakResponse(omega=omegas, t_end=t_end, peaks=peaks[:, :4].copy(), extension=peaks[:, 4:].copy(),
                         airborne=air / ((1.0 - window_from) * t_end)[:, None],
                         n_events=info[:, 2].copy(), n_steps=info[:, 1].copy())
-
-
-def warm_up() -> None:
-    """Compile the kernels, or load them from numba's on-disk cache, with two tiny runs.
-
-    Run at image build time (``python -m halfcar warmup``) so that the cache
-    is filled, and in every server worker before its first request.
-    """
-    road = Road.equal(0.1, 20.0)
-    vehicle = VehicleParams()
-    simulate(vehicle, road, 0.5, 3)
-    steady_peaks(vehicle, 0.1, 0.1, np.array([20.0, 70.0]), np.array([0.5, 0.5]))

@@ -9,7 +9,7 @@ ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = ROOT / "halfcar"
 # Each layer may import only layers to its left.
 ORDER = ["params", "roads", "model", "_kernels", "flow", "solver", "drive", "analysis", "studies", "tables",
-         "cache", "figures", "reproduce", "ui"]
+         "cache", "figures", "reproduce", "warmup", "ui"]
 CORE = ["params", "roads", "model", "_kernels", "flow", "solver", "drive", "analysis", "studies", "tables",
         "cache", "__main__"]
 

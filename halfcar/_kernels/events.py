@@ -12,7 +12,15 @@ from __future__ import annotations
 
 from numba import njit
 
-from .series import bracket_root, evaluate, hermite_root, rate, road_coefficients, state_coefficients
+from .series import (
+    bracket_root,
+    evaluate,
+    hermite_root,
+    quintic_extremum,
+    rate,
+    road_coefficients,
+    state_coefficients,
+)
 
 
 @njit(cache=True, inline="always")
@@ -36,6 +44,23 @@ def may_switch(airborne, g1, gd0, gd1, tol):
         if gd0 < 0.0 and gd1 > 0.0:
             return 2
     return 0
+
+
+@njit(cache=True, inline="always")
+def far_from_zero(airborne, g0, gd0, g1, gd1, tau, gdd0, gdd1):
+    """Whether a gap that turns inside a step stays clearly on its side: no switch to look for.
+
+    The quintic Hermite interpolant from the gap, its rate and its
+    acceleration at both ends (all exact) estimates the turning value to
+    O((rho h)^6) of its bulge; only an estimate within a quarter of the bulge
+    ``|g''| tau^2 / 8`` of zero is located exactly.  Most turning points --
+    a tyre unloading and loading again, far from lifting -- stop here.
+    """
+    est = quintic_extremum(g0, gd0, gdd0, g1, gd1, gdd1, tau)
+    bulge = 0.125 * max(abs(gdd0), abs(gdd1)) * tau * tau
+    if airborne == 0:
+        return est < -0.25 * bulge
+    return est > 0.25 * bulge
 
 
 @njit(cache=True, inline="always")

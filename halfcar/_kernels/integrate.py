@@ -23,7 +23,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .events import locate_switch, may_switch
+from .events import far_from_zero, locate_switch, may_switch
 from .series import (
     KIND_HARMONIC,
     bracket_root,
@@ -266,6 +266,12 @@ def integrate(kind, omega, A, B, bc, E, cE, level, h, nt, Apow, R, G, C, breaks,
             if flag == 0 or tau <= 0.0:
                 continue
             g0 = w0[row] - rd0[wheel] - xT[wheel]
+            if flag == 2 and far_from_zero((mode >> wheel) & 1, g0, gd0, g1, gd1, tau,
+                                           rate_row(A, B, bc, mode, row + 4, w0, u0)
+                                           - road_acceleration(kind, omega, C, wheel, u0),
+                                           rate_row(A, B, bc, mode, row + 4, w1, u1)
+                                           - road_acceleration(kind, omega, C, wheel, u1)):
+                continue
             for c in range(p):
                 a = 0.0
                 for d in range(p):

@@ -202,7 +202,7 @@ def rate_row(A, B, bc, mode, row, w, u):
     return s
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def taylor_advance(A, B, bc, W, mode, nt, w0, u0, tau, out, fw, y, tmp):
     """out = w(tau) from (w0, u0) on the exact flow, by its Taylor series summed forwards.
 
@@ -383,7 +383,7 @@ def hermite_root(g0, gd0, g1, gd1, tau):
     return u * tau
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def quintic_extremum(p0, v0, a0, p1, v1, a1, tau):
     """q at the velocity zero of the quintic Hermite interpolant on [0, tau] (signed)."""
     c0 = p0

@@ -58,6 +58,8 @@ class Bifurcation:
     gain : bool
         True where the orbit gains stability as the branch is followed
         (e.g. a reverse period doubling), False where it loses it.
+    wheel : int or None
+        for a grazing: the wheel (1 left, 2 right) whose tyre reaches the road there.
     """
 
     kind: str
@@ -65,6 +67,7 @@ class Bifurcation:
     period: int
     multiplier: complex
     gain: bool = False
+    wheel: int | None = None
 
 
 class BranchTracer:

@@ -94,7 +94,9 @@ class PeriodicOrbit:
         None when no periodic orbit was found.
     state : ndarray, shape (8,)
         ``[x, phi, x1, x2, x_dot, phi_dot, x1_dot, x2_dot]`` at t = 0 (mod nT)
-        [m, rad, m/s, rad/s]; when none was found, the last state tried.
+        [m, rad, m/s, rad/s]; when none was found, the state of the settled
+        motion at t = 0 (mod T) after ``settled_periods`` road periods (a
+        start on the attractor, periodic or not), or the last Newton iterate.
     points : ndarray, shape (n, 8)
         the orbit's states at ``t = 0, T, ..., (n-1) T`` (its Poincare points).
     multipliers : ndarray of complex, shape (8,)
@@ -120,6 +122,9 @@ class PeriodicOrbit:
         ``DP^n`` at ``state``.
     message : str
         how the orbit was found, or why none was.
+    settled_periods : int
+        road periods the motion settled for before ``state`` (0 when ``state``
+        came from Newton alone).
     """
 
     vehicle: VehicleParams
@@ -139,6 +144,7 @@ class PeriodicOrbit:
     iterations: int
     monodromy: NDArray[np.float64]
     message: str
+    settled_periods: int = 0
 
     @property
     def found(self) -> bool:
@@ -315,7 +321,7 @@ def shooter_for(vehicle: VehicleParams, road: Road, road_phase: float = 0.0,
 
 
 def not_found(shooter: Shooter, z: NDArray[np.float64], residual: float, iterations: int,
-              message: str) -> PeriodicOrbit:
+              message: str, settled_periods: int = 0) -> PeriodicOrbit:
     """The :class:`PeriodicOrbit` that reports no orbit found, and why."""
     nan4 = np.full(4, np.nan)
     return PeriodicOrbit(
@@ -325,6 +331,7 @@ def not_found(shooter: Shooter, z: NDArray[np.float64], residual: float, iterati
         amplitude=nan4, period_peaks=np.empty((0, 4)), airborne=np.full(2, np.nan), n_events=0,
         residual=float(residual),
         iterations=iterations, monodromy=np.full((8, 8), np.nan), message=message,
+        settled_periods=settled_periods,
     )
 
 
@@ -443,4 +450,5 @@ def find_attractor(shooter: Shooter, z0: NDArray[np.float64], *, settle: int, ma
         shooter, z_last, math.inf, 0,
         f"no stable periodic orbit of period 1..{max_period} after {settle} settling periods "
         "(the motion is not periodic, or its period is longer)",
+        settled_periods=settle + samples - 1,
     )

@@ -108,6 +108,10 @@ class SteadySweep:
         the period-1 branch, stable and unstable.
     bifurcations : tuple of Bifurcation
         grazing points and located stability changes, by omega.
+    jump : ndarray of bool, shape (k,)
+        the attractor here is not the continuation of the previous one: its
+        orbit ended (a fold, or a bend Newton could not pass) and the motion
+        settled elsewhere -- the response jumps between the two frequencies.
     compute_seconds : float
     """
 
@@ -126,6 +130,7 @@ class SteadySweep:
     multipliers: NDArray[np.complex128]
     branch: Branch
     bifurcations: tuple[Bifurcation, ...]
+    jump: NDArray[np.bool_]
     compute_seconds: float
 
     @property
@@ -236,8 +241,9 @@ def steady_sweep(
             tracers[n] = BranchTracer(flow, vehicle, y01, y02, n, d_omega, options, phase)
         return tracers[n]
 
-    found: list[Bifurcation] = [Bifurcation("grazing", w, 1, complex(math.nan, math.nan), gain=not rising)
-                                for w, _, rising in grazing_omegas(vehicle, y01, y02, omegas, phase)]
+    found: list[Bifurcation] = [Bifurcation("grazing", w, 1, complex(math.nan, math.nan), gain=not rising,
+                                            wheel=wheel)
+                                for w, wheel, rising in grazing_omegas(vehicle, y01, y02, omegas, phase)]
     # The period-1 branch runs in a thread of its own (the kernel releases the
     # GIL); the attractor below waits for it only where it uses its orbits.
     onset = min((b.omega for b in found if not b.gain), default=math.inf)
@@ -245,17 +251,24 @@ def steady_sweep(
     branch = _PeriodOneBranch(tracer1, omegas, onset)
     with ThreadPoolExecutor(max_workers=1) as pool:
         running = pool.submit(branch.run)
-        rows = _follow_attractor(omegas, branch, tracer, found, settle, samples)
+        rows, jumps = _follow_attractor(omegas, branch, tracer, found, settle, samples)
         running.result()
     for item in branch.found:
         _add(found, item)
     bifurcations = tuple(sorted(found, key=lambda b: b.omega))
-    return _assemble(vehicle, y01, y02, omegas, lin.amplitude, rows, branch.orbits, bifurcations, start)
+    return _assemble(vehicle, y01, y02, omegas, lin.amplitude, rows, jumps, branch.orbits, bifurcations,
+                     start)
 
 
-def _follow_attractor(omegas, branch, tracer, found, settle, samples) -> list:
-    """The attractor of an upward sweep at each frequency: a stable orbit, or an :class:`Attractor`."""
+def _follow_attractor(omegas, branch, tracer, found, settle,
+                      samples) -> tuple[list, list[bool]]:
+    """The attractor of an upward sweep at each frequency (an orbit, or an :class:`Attractor`).
+
+    Also where its periodic orbit ended (a fold, or a bend Newton could not
+    pass -- not a doubling) and the motion had to settle on another attractor.
+    """
     rows: list = []
+    jumps: list[bool] = []
     att: PeriodicOrbit | None = None  # the attractor's orbit at the previous frequency, if periodic
     att_hist: list[tuple[float, NDArray]] = []
     state: NDArray | None = None  # the motion's state at the previous frequency
@@ -263,6 +276,7 @@ def _follow_attractor(omegas, branch, tracer, found, settle, samples) -> list:
     for i, w in enumerate(map(float, omegas)):
         orbit1 = branch.at(i)
         attractor = None
+        ended = False  # the previous periodic attractor has no stable continuation here, and not by a flip
         if att is None and state is None:
             attractor = orbit1 if orbit1 is not None and orbit1.stable else None
         elif att is not None and att.period == 1 and orbit1 is not None and orbit1.stable and \
@@ -274,11 +288,15 @@ def _follow_attractor(omegas, branch, tracer, found, settle, samples) -> list:
                 attractor = cand
             elif cand is not None:
                 _add(found, tracer(att.period).locate(att, cand))
+                ended = cand.instability != "flip"
+            else:
+                ended = True
         if attractor is not None:
             if att is None or attractor.period != att.period:
                 att_hist = []
             att_hist.append((w, attractor.state))
             rows.append(attractor)
+            jumps.append(False)
             att, state, hint = attractor, attractor.state, attractor.period
             continue
         z = state if state is not None else (orbit1.state if orbit1 is not None else np.zeros(8))
@@ -291,10 +309,12 @@ def _follow_attractor(omegas, branch, tracer, found, settle, samples) -> list:
                 att_hist = [(w, att.state)]
                 state = att.state  # continue from the orbit, not from samples still on their way to it
                 rows.append(att)
+                jumps.append(ended)
                 continue
             att = None
         rows.append(motion)
-    return rows
+        jumps.append(ended)
+    return rows, jumps
 
 
 def _add(found: list[Bifurcation], item: Bifurcation | None) -> None:
@@ -394,7 +414,27 @@ class _PeriodOneBranch:
         return None
 
 
-def _assemble(vehicle, y01, y02, omegas, linear, rows, branch_orbits, bifurcations, start) -> SteadySweep:
+def _jumps(ended: list[bool], amplitude: NDArray, period: NDArray) -> NDArray[np.bool_]:
+    """Where the response jumps: the attractor's orbit ended and the body or wheel amplitude changes
+    by more than 10 % and three times as much as over the grid step before.
+
+    An orbit that ends in a reverse doubling merges continuously into its
+    half-period partner, and one born in a doubling grows steeply but
+    continuously: neither is a jump.  (Roll is left out: it is often tiny.)
+    """
+    out = np.zeros(len(ended), dtype=bool)
+    heave = amplitude[:, [0, 2, 3]]
+    for i in range(2, len(ended)):
+        if ended[i] and period[i] > 0 and period[i - 1] > 0:
+            scale = np.maximum(np.abs(heave[i - 1]), 1e-12)
+            change = np.max(np.abs(heave[i] - heave[i - 1]) / scale)
+            before = np.max(np.abs(heave[i - 1] - heave[i - 2]) / scale) if period[i - 2] > 0 else 0.0
+            out[i] = bool(change > 0.1 and change > 3.0 * before)
+    return out
+
+
+def _assemble(vehicle, y01, y02, omegas, linear, rows, jumps, branch_orbits, bifurcations,
+              start) -> SteadySweep:
     k = len(omegas)
     period = np.zeros(k, np.int64)
     amplitude = np.full((k, 4), np.nan)
@@ -432,6 +472,6 @@ def _assemble(vehicle, y01, y02, omegas, linear, rows, branch_orbits, bifurcatio
         vehicle=vehicle, y01=y01, y02=y02, omega=omegas, linear=linear, period=period, stable=period > 0,
         amplitude=amplitude, period_peaks=tuple(peaks), airborne=airborne, lyapunov=lyapunov, chaotic=chaotic,
         multipliers=multipliers, branch=branch, bifurcations=bifurcations,
-        compute_seconds=time.perf_counter() - start,
+        jump=_jumps(jumps, amplitude, period), compute_seconds=time.perf_counter() - start,
     )
 
