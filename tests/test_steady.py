@@ -10,8 +10,18 @@ import math
 
 import numpy as np
 import pytest
+from reference import rhs_factory
 
-from halfcar import TABLE1, Road, linear_response, periodic_orbit, simulate, steady_sweep, sweep
+from halfcar import (
+    TABLE1,
+    Road,
+    VehicleParams,
+    linear_response,
+    periodic_orbit,
+    simulate,
+    steady_sweep,
+    sweep,
+)
 
 Y0 = 0.1
 
@@ -44,6 +54,37 @@ def test_equals_the_linear_frf_below_the_steady_onset(steady):
     assert np.all(steady.period[below] == 1)
     lin = linear_response(TABLE1, steady.omega[below], Y0, Y0).amplitude
     assert np.abs(steady.amplitude[below] / lin - 1).max() <= 1e-10
+
+
+def test_below_the_onset_the_multipliers_are_the_oracles_linear_modes(steady):
+    """The sweep takes the contact orbit in closed form there; the oracle's equations and the
+    kernel's shooting (which shares nothing with the closed form) say the same."""
+    modes = _oracle_modes(TABLE1)
+    for i in np.flatnonzero(steady.omega < steady.steady_onset)[::9]:
+        w = float(steady.omega[i])
+        exact = np.exp(modes * 2 * math.pi / w)
+        assert np.abs(np.sort_complex(steady.multipliers[i]) - np.sort_complex(exact)).max() <= 1e-10
+        shot = periodic_orbit(TABLE1, Road.equal(Y0, w), period=1)
+        assert not shot.lifts_off
+        assert np.abs(shot.amplitude - steady.amplitude[i]).max() <= 1e-10 * np.abs(shot.amplitude).max()
+
+
+def test_with_a_phase_between_the_tracks_it_is_the_linear_frf_until_a_wheel_lifts():
+    car = VehicleParams().with_ratio(0.4)
+    res = steady_sweep(car, 0.05, omega=np.linspace(2.0, 30.0, 15), phase=1.1)
+    lin = linear_response(car, res.omega, 0.05, 0.05, 1.1)
+    down = np.all(np.abs(lin.tyre) < np.asarray(car.static_compressions), axis=1)
+    first_lift = int(np.argmin(down)) if not down.all() else down.size
+    assert 3 <= first_lift
+    assert np.abs(res.amplitude[:first_lift] / lin.amplitude[:first_lift] - 1).max() <= 1e-10
+    assert not np.any(res.airborne[:first_lift])
+    if first_lift < down.size:
+        assert np.any(res.airborne[first_lift] > 0)
+
+
+def _oracle_modes(vehicle):
+    unforced, _ = rhs_factory(vehicle, 0.0, 0.0, 1.0, (False, False))
+    return np.linalg.eigvals(np.column_stack([unforced(0.0, e) for e in np.eye(8)]))
 
 
 def test_the_steady_onset_is_where_the_period_one_orbit_starts_to_lift(steady):

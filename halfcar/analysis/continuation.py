@@ -27,7 +27,7 @@ from .. import _kernels
 from ..flow import ExactFlow, RunResult
 from ..params import Road, VehicleParams
 from ..solver import SolverOptions
-from .orbits import PeriodicOrbit, Shooter, classify_multipliers
+from .orbits import ContactModes, PeriodicOrbit, Shooter, classify_multipliers, contact_orbit
 
 __all__ = ["BIFURCATION_KINDS", "OMEGA_TOL", "Bifurcation", "BranchTracer"]
 
@@ -97,6 +97,7 @@ class BranchTracer:
         self.sigma_omega = d_omega
         self.y_scale = max(y01, y02, 1e-4)
         self._monodromy: NDArray[np.float64] | None = None  # of the last orbit solved: a chord Jacobian
+        self._modes: ContactModes | None = None
 
     # --- single orbits ------------------------------------------------------------------------
 
@@ -118,6 +119,17 @@ class BranchTracer:
         if orbit.period != self.n:
             return None
         self._monodromy = orbit.monodromy
+        return orbit
+
+    def contact(self, omega: float) -> PeriodicOrbit | None:
+        """The period-1 orbit at ``omega`` in closed form if both wheels stay down on it, else None."""
+        if self.n != 1:
+            return None
+        if self._modes is None:
+            self._modes = ContactModes(self.flow.systems.A[0])
+        orbit = contact_orbit(self.shooter(omega), self._modes)
+        if orbit is not None:
+            self._monodromy = orbit.monodromy
         return orbit
 
     def sigma(self, omega: float) -> NDArray[np.float64]:

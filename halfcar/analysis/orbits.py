@@ -20,6 +20,7 @@ import math
 from dataclasses import dataclass, replace
 
 import numpy as np
+import scipy.linalg
 from numpy.typing import ArrayLike, NDArray
 
 from .. import _kernels
@@ -30,9 +31,11 @@ from ..solver import DEFAULT_OPTIONS, BudgetError, SolverOptions, linear_steady_
 __all__ = [
     "MAX_PERIOD",
     "RESIDUAL_TOL",
+    "ContactModes",
     "PeriodicOrbit",
     "Shooter",
     "classify_multipliers",
+    "contact_orbit",
     "find_attractor",
     "not_found",
     "periodic_orbit",
@@ -292,6 +295,64 @@ class Shooter:
             n_events=out.n_events, residual=result.residual, iterations=result.iterations,
             monodromy=out.tangent.copy(), message=message or result.message,
         )
+
+
+class ContactModes:
+    """The eigen-decomposition ``A_0 = V diag(lambda) V^-1`` of the both-wheels-down system.
+
+    Gives the exact contact monodromy ``exp(A_0 T) = V diag(exp(lambda T)) V^-1`` for any
+    ``T`` in microseconds (``scipy.linalg.expm`` needs milliseconds for the stiff tyre modes
+    over a long period); falls back to ``expm`` where ``V`` is ill-conditioned.
+    """
+
+    def __init__(self, A0: NDArray[np.float64]):
+        self.A0 = A0
+        self.eigenvalues, self.V = np.linalg.eig(A0)
+        self.diagonalizable = bool(np.linalg.cond(self.V) < 1e8)
+        self.V_inv = np.linalg.inv(self.V) if self.diagonalizable else None
+
+    def monodromy(self, period: float) -> tuple[NDArray[np.float64], NDArray[np.complex128]]:
+        """``exp(A_0 T)`` and its eigenvalues (the multipliers), by decreasing modulus."""
+        if self.diagonalizable:
+            mu = np.exp(self.eigenvalues * period)
+            M = ((self.V * mu) @ self.V_inv).real
+        else:
+            M = scipy.linalg.expm(self.A0 * period)
+            mu = np.linalg.eigvals(M)
+        return M, mu[np.argsort(-np.abs(mu), kind="stable")]
+
+
+def contact_orbit(shooter: Shooter, modes: ContactModes | None = None) -> PeriodicOrbit | None:
+    """The period-1 orbit in closed form where it keeps both wheels on the road, else None.
+
+    With both tyres down the system is linear, so its steady state
+    ``w(t) = Im(X exp(i omega t))`` *is* the period-1 orbit as long as no tyre
+    extends to its static compression on it: ``|X_(2+i) - R_i| < x_Ti``, with
+    ``R_i`` the complex road under wheel i.  Its monodromy is
+    ``exp(A_0 T)`` and its peaks are ``|X_j|`` -- no shooting needed.
+    ``modes`` (of ``shooter.flow.systems.A[0]``) saves the eigen-decomposition
+    when many frequencies are asked.  Returns None where a wheel would lift
+    off (or on an undamped resonance).
+    """
+    flow = shooter.flow
+    systems = flow.systems
+    lhs = 1j * shooter.omega * np.eye(8) - systems.A[0]
+    if np.linalg.cond(lhs) > 1e13:
+        return None
+    X = np.linalg.solve(lhs, systems.b_sin[0] + 1j * systems.b_cos[0])
+    road = systems.road[:, 0] + 1j * systems.road[:, 1]
+    if np.any(np.abs(X[2:4] - road) >= flow.x_T * (1.0 - 1e-12)):
+        return None
+    monodromy, mu = (modes or ContactModes(systems.A[0])).monodromy(shooter.period)
+    state = X.imag.copy()
+    amplitude = np.abs(X[:4])
+    return PeriodicOrbit(
+        vehicle=shooter.vehicle, road=shooter.road, road_phase=shooter.road_phase, period=1, state=state,
+        points=state[None].copy(), multipliers=mu, stable=bool(np.abs(mu).max() < 1.0 - UNIT_TOL),
+        instability=classify_multipliers(mu), amplitude=amplitude, period_peaks=amplitude[None].copy(),
+        airborne=np.zeros(2), n_events=0, residual=0.0, iterations=0, monodromy=monodromy,
+        message="closed form: the linear steady state (both tyres stay compressed)",
+    )
 
 
 def repetition_defects(samples: NDArray[np.float64], max_period: int = MAX_PERIOD) -> NDArray[np.float64]:

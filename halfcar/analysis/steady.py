@@ -246,9 +246,8 @@ def steady_sweep(
                                 for w, wheel, rising in grazing_omegas(vehicle, y01, y02, omegas, phase)]
     # The period-1 branch runs in a thread of its own (the kernel releases the
     # GIL); the attractor below waits for it only where it uses its orbits.
-    onset = min((b.omega for b in found if not b.gain), default=math.inf)
     tracer1 = BranchTracer(flow, vehicle, y01, y02, 1, d_omega, options, phase)
-    branch = _PeriodOneBranch(tracer1, omegas, onset)
+    branch = _PeriodOneBranch(tracer1, omegas)
     with ThreadPoolExecutor(max_workers=1) as pool:
         running = pool.submit(branch.run)
         rows, jumps = _follow_attractor(omegas, branch, tracer, found, settle, samples)
@@ -333,13 +332,14 @@ class _PeriodOneBranch:
     :meth:`run` (in a thread) fills :meth:`at` frequency by frequency.
     """
 
-    def __init__(self, tracer: BranchTracer, omegas: NDArray[np.float64], onset: float = math.inf):
-        self.tracer, self.omegas, self.onset = tracer, omegas, onset
+    def __init__(self, tracer: BranchTracer, omegas: NDArray[np.float64]):
+        self.tracer, self.omegas = tracer, omegas
         self.omega_min, self.omega_max = float(omegas[0]), float(omegas[-1])
         self.found: list[Bifurcation] = []
         self.orbits: list[PeriodicOrbit] = []
         self.history: list[tuple[float, NDArray]] = []
         self.alive = True
+        self.in_contact = True  # no wheel has lifted off on the branch yet
         self._at: list[PeriodicOrbit | None] = []
         self._error: BaseException | None = None
         self._ready = threading.Condition()
@@ -381,19 +381,29 @@ class _PeriodOneBranch:
             _add(self.found, self.tracer.locate(self.orbits[-1], orbit))
         self.orbits.append(orbit)
 
+    def _first_tries(self, w: float) -> PeriodicOrbit | None:
+        """The orbit without continuation: in closed form until a wheel first lifts off, or
+        by Newton from the linear steady state when the branch has no history yet."""
+        if self.in_contact:
+            orbit = self.tracer.contact(w)
+            self.in_contact = orbit is not None
+            if orbit is not None:
+                return orbit
+        if self.history:
+            return None
+        try:
+            return self.tracer.solve(w, linear_steady_state(self.tracer.flow.systems, w))
+        except ValueError:
+            return None
+
     def advance(self, w: float) -> PeriodicOrbit | None:
         """The branch's orbit at grid frequency ``w`` (None where the branch is elsewhere or lost)."""
         if not self.alive:
             return None
-        if not self.history or (w < self.onset and self.history[-1][0] < self.onset):
-            # Below the grazing onset the orbit is the linear steady state: Newton only confirms it.
-            try:
-                orbit = self.tracer.solve(w, linear_steady_state(self.tracer.flow.systems, w))
-            except ValueError:
-                orbit = None
-        elif self._coarse(w):
+        orbit = self._first_tries(w)
+        if orbit is None and self.history and self._coarse(w):
             return None
-        else:
+        if orbit is None and self.history:
             orbit = self.tracer.step(w, self.history)
         if orbit is not None:
             self._append(orbit)
