@@ -11,7 +11,9 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 import sys
+import threading
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -33,7 +35,7 @@ from .analysis import (
 )
 from .analysis.ride import METRICS, ride_metrics
 from .drive import drive
-from .params import TRACK_WIDTH, Road, VehicleParams, check_real
+from .params import TABLE1, TRACK_WIDTH, Road, VehicleParams, check_real
 from .roads import TRACKS, RoadProfile, bump_profile, iso8608_profile, pothole_profile, profile_from_csv
 from .solver import simulate
 from .tables import to_csv
@@ -75,9 +77,61 @@ class InputError(Exception):
     """Bad command-line input: reported on one line, exit status 2."""
 
 
+PROG = "python -m halfcar"
+
+#: What each column of ``simulate`` means (``simulate --help`` and the README point here).
+SIMULATE_COLUMNS = (
+    ("t", "s", "time, equally spaced samples on [0, --t-end]"),
+    ("x", "m", "body bounce at the mass centre (up positive, from static equilibrium)"),
+    ("phi", "rad", "body roll angle"),
+    ("x1", "m", "left wheel hop"),
+    ("x2", "m", "right wheel hop"),
+    ("x_dot", "m/s", "body bounce velocity"),
+    ("phi_dot", "rad/s", "roll rate"),
+    ("x1_dot", "m/s", "left wheel velocity"),
+    ("x2_dot", "m/s", "right wheel velocity"),
+    ("xr1", "m", "road height under the left wheel"),
+    ("xr2", "m", "road height under the right wheel"),
+    ("I1", "-", "left lift-off indicator (eq. 11): 0 in contact, 0.05 while the left tyre is off"),
+    ("I2", "-", "right lift-off indicator (eq. 12): 0 in contact, -0.05 while the right tyre is off"),
+)
+
+
+class _HelpFormatter(argparse.RawDescriptionHelpFormatter):
+    """Keeps the descriptions' line breaks; appends ``(default ...)`` where the help does not say it."""
+
+    def _get_help_string(self, action: argparse.Action) -> str | None:
+        text = action.help or ""
+        if ("default" in text or action.default in (None, False, argparse.SUPPRESS)
+                or not action.option_strings):
+            return text
+        default = action.default
+        shown = " ".join(map(str, default)) if isinstance(default, list | tuple) else "%(default)s"
+        return f"{text} (default {shown})"
+
+
 class _Parser(argparse.ArgumentParser):
+    def __init__(self, *args, **kwargs) -> None:
+        kwargs.setdefault("formatter_class", _HelpFormatter)
+        super().__init__(*args, **kwargs)
+
     def error(self, message: str) -> NoReturn:
         self.exit(EXIT_USAGE, f"{self.prog}: error: {message}\n")
+
+
+def _flag_names(parser: argparse.ArgumentParser) -> dict[str, str]:
+    """``{dest: flag}`` for the options of ``parser``, e.g. ``t_end: --t-end``, ``road_class: --class``."""
+    names = {}
+    for action in parser._actions:
+        longs = [o for o in action.option_strings if o.startswith("--")]
+        if longs and action.dest not in ("help", "version"):
+            names[action.dest] = longs[0]
+    return names
+
+
+def _name_flags(message: str, flags: dict[str, str]) -> str:
+    """Rewrite the validators' parameter names (`t_end`) as the flags the user typed (`--t-end`)."""
+    return re.sub(r"`([A-Za-z_][A-Za-z0-9_]*)`", lambda m: f"`{flags.get(m.group(1), m.group(1))}`", message)
 
 
 def _number(text: str) -> float:
@@ -97,6 +151,8 @@ def _count(text: str) -> int:
 def _add_vehicle(parser: argparse.ArgumentParser) -> None:
     group = parser.add_argument_group("vehicle (defaults: Table 1 of the paper)")
     for name, help_text in _VEHICLE_FLAGS:
+        if hasattr(TABLE1, name) and "default" not in help_text:
+            help_text = f"{help_text} (default {getattr(TABLE1, name):g})"
         group.add_argument(f"--{name}", type=_number, metavar="X", help=help_text)
 
 
@@ -258,10 +314,12 @@ def _profile(args: argparse.Namespace) -> RoadProfile:
         if args.road_class is None:
             raise InputError("--road iso8608 needs --class (A to H)")
         return iso8608_profile(args.road_class, args.length, args.dx, args.seed, args.tracks)
-    if kind == "bump":
-        return bump_profile(args.event_length, args.height, args.dx, args.wheels)
-    if kind == "pothole":
-        return pothole_profile(args.event_length, args.height, args.dx, args.wheels)
+    if kind in ("bump", "pothole"):
+        make = bump_profile if kind == "bump" else pothole_profile
+        try:
+            return make(args.event_length, args.height, args.dx, args.wheels)
+        except ValueError as exc:  # the event's `length` is the flag --event-length
+            raise ValueError(str(exc).replace("`length`", "`event_length`")) from None
     if args.file is None:
         raise InputError("--road file needs --file PATH (CSV distance,z_left,z_right)")
     try:
@@ -324,29 +382,57 @@ def _cmd_figures(args: argparse.Namespace, out: TextIO) -> None:
 
 def _cmd_warmup(args: argparse.Namespace, out: TextIO) -> None:
     start = time.perf_counter()
-    warm_up()
+    print("halfcar warmup: compiling the solver kernels into numba's disk cache "
+          "(about a minute on a fresh install; well under a second once cached) ...",
+          file=sys.stderr, flush=True)
+    done = threading.Event()
+
+    def tick() -> None:  # a live elapsed-time line on a terminal, so a long first compile is visibly alive
+        while not done.wait(1.0):
+            print(f"\r  {time.perf_counter() - start:4.0f} s", end="", file=sys.stderr, flush=True)
+
+    ticker = threading.Thread(target=tick, daemon=True) if sys.stderr.isatty() and not args.quiet else None
+    if ticker is not None:
+        ticker.start()
+    try:
+        warm_up()
+    finally:
+        done.set()
+        if ticker is not None:
+            ticker.join()
+            print("\r", end="", file=sys.stderr)
     out.write(f"kernels ready in {time.perf_counter() - start:.1f} s\n")
 
 
 def build_parser() -> argparse.ArgumentParser:
     """The ``python -m halfcar`` argument parser."""
     parser = _Parser(
-        prog="halfcar",
+        prog=PROG,
         description="Exact lift-off dynamics of the roll-plane half-car (SI units throughout).",
+        epilog=f"`{PROG} COMMAND --help` lists the flags of a command and their defaults.",
     )
     parser.add_argument("--version", action="version", version=f"halfcar {__version__}")
-    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
 
     sim = sub.add_parser("simulate", help="time response on a harmonic road",
-                         description="Time response from static equilibrium at rest; "
-                                     "columns t,x,phi,x1,x2,x_dot,phi_dot,x1_dot,x2_dot,xr1,xr2,I1,I2.")
+                         description="Time response on the road y_i = y0i sin(omega t), from static "
+                                     "equilibrium at rest\n"
+                                     "(or the linear steady orbit with --initial steady).\n\n"
+                                     "Output: CSV with a header row, one row per sample (--format json: "
+                                     "one list per column,\n"
+                                     "plus units, the located lift-off/touch-down events and the step "
+                                     "count). Columns:\n\n"
+                                     + "\n".join(f"  {name:<8} [{unit}]{' ' * (6 - len(unit))}{text}"
+                                                 for name, unit, text in SIMULATE_COLUMNS)
+                                     + "\n\nDisplacements are from the static equilibrium, up positive; "
+                                       "left is wheel 1, right is wheel 2.")
     _add_vehicle(sim)
     road = sim.add_argument_group("road (default y0 = 0.01 m, omega = 8 rad/s: Fig. 2)")
     _add_amplitudes(road)
     road.add_argument("--omega", type=_number, default=8.0, metavar="W", help="road frequency [rad/s]")
     sim.add_argument("--t-end", type=_number, default=5.0, metavar="S", help="duration [s] (default 5)")
     sim.add_argument("--samples", type=_count, default=2001, metavar="N",
-                     help="samples, equally spaced on [0, t_end] (default 2001)")
+                     help="samples, equally spaced on [0, --t-end] (default 2001)")
     sim.add_argument("--initial", choices=("rest", "steady"), default="rest",
                      help="start at rest (paper) or on the linear steady orbit")
     _add_format(sim)
@@ -458,6 +544,7 @@ def build_parser() -> argparse.ArgumentParser:
     warm = sub.add_parser("warmup", help="compile the solver kernels into numba's disk cache",
                           description="Compile (or load) every kernel once; run at build time "
                                       "so that no server worker pays the compile (NUMBA_CACHE_DIR).")
+    warm.add_argument("--quiet", action="store_true", help="no elapsed-time line on stderr")
     warm.set_defaults(run=_cmd_warmup)
     return parser
 
@@ -494,13 +581,17 @@ def main(argv: Sequence[str] | None = None, out: TextIO | None = None) -> int:
     """Run the command line; returns the exit status."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    if args.command is None:  # bare `python -m halfcar`: the usage and the commands, exit 2
+        parser.print_help(sys.stderr)
+        return EXIT_USAGE
     out = sys.stdout if out is None else out
     run: Callable[[argparse.Namespace, TextIO], None] = args.run
     try:
         run(args, out)
     except (ValueError, InputError) as exc:  # validation, budgets (BudgetError is a ValueError)
         message = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-        print(f"halfcar {args.command}: error: {message}", file=sys.stderr)
+        command = parser._subparsers._group_actions[0].choices[args.command]  # type: ignore[union-attr]
+        print(f"{PROG} {args.command}: error: {_name_flags(message, _flag_names(command))}", file=sys.stderr)
         return EXIT_USAGE
     except BrokenPipeError:  # e.g. piped into `head`
         sys.stderr.close()

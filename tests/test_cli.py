@@ -82,12 +82,12 @@ def test_onset_and_speed():
     (["simulate", "--k", "inf"], "k"),
     (["simulate", "--omega", "0"], "omega"),
     (["simulate", "--omega", "-3"], "omega"),
-    (["simulate", "--t-end", "10000", "--omega", "10000"], "t_end"),
+    (["simulate", "--t-end", "10000", "--omega", "10000"], "--t-end"),
     (["simulate", "--samples", "1"], "samples"),
     (["simulate", "--m", "heavy"], "--m"),
     (["simulate", "--p", "0.4", "--b1", "0.6"], "b1"),
     (["sweep", "--points", "0"], "points"),
-    (["sweep", "--omega-min", "50", "--omega-max", "10"], "omega_max"),
+    (["sweep", "--omega-min", "50", "--omega-max", "10"], "--omega-max"),
     (["sweep", "--y0", "-0.1"], "y0"),
     (["sweep", "--y0", "0.1", "--y02", "0.2"], "y0"),
     (["onset", "--points", "1"], "points"),
@@ -106,6 +106,64 @@ def test_help_and_version():
     assert run("--help").returncode == 0
     proc = run("--version")
     assert proc.returncode == 0 and "halfcar" in proc.stdout
+
+
+def test_bare_invocation_prints_usage_and_exits_2():
+    proc = run()
+    assert proc.returncode == 2 and proc.stdout == ""
+    assert proc.stderr.startswith("usage: python -m halfcar ")
+    for command in ("simulate", "sweep", "onset", "speed", "warmup"):
+        assert command in proc.stderr
+    assert "Traceback" not in proc.stderr
+
+
+@pytest.mark.parametrize(("args", "flag"), [
+    (["simulate", "--t-end", "-1"], "`--t-end`"),
+    (["simulate", "--samples", "1"], "`--samples`"),
+    (["sweep", "--t-min", "0"], "`--t-min`"),
+    (["sweep", "--omega-min", "0"], "`--omega-min`"),
+    (["periodic", "--omega", "20", "--max-period", "0"], "`--max-period`"),
+    (["ride", "--class", "Q", "--speed", "50"], "`--class`"),
+    (["ride", "--road", "bump", "--speed", "50", "--event-length", "-1"], "`--event-length`"),
+    (["ride", "--class", "C", "--speed", "50", "--length", "-1"], "`--length`"),
+])
+def test_errors_name_the_flag_typed(args, flag):
+    proc = run(*args)
+    assert proc.returncode == 2
+    line = proc.stderr.strip()
+    assert line.startswith(f"python -m halfcar {args[0]}: error: ") and flag in line, line
+    assert "_" not in line.split("error:")[1].split(",")[0]  # `t_end` never appears, only `--t-end`
+
+
+def test_help_shows_the_table_1_defaults():
+    text = run("simulate", "--help").stdout
+    assert text.startswith("usage: python -m halfcar simulate")
+    flat = " ".join(text.split())
+    for name in ("m", "Ix", "m1", "m2", "k", "c", "kt", "kR", "b1", "b2"):
+        assert f"--{name} X " in flat and f"(default {getattr(TABLE1, name):g})" in flat, name
+    for shown in ("--t-end S duration [s] (default 5)", "(default 2001)", "(default rest)", "(default csv)",
+                  "(default 8.0)"):
+        assert shown in flat, shown
+    flat = " ".join(run("sweep", "--help").stdout.split())
+    for shown in ("(default 400)", "(default 1)", "(default 100)", "(default window)", "(default 6)"):
+        assert shown in flat, shown
+
+
+def test_simulate_help_explains_every_column():
+    text = run("simulate", "--help").stdout
+    rows = {line.split()[0]: line for line in text.splitlines() if line.startswith("  ") and "[" in line
+            and line.split()[0] in SIM_COLUMNS}
+    assert list(rows) == SIM_COLUMNS
+    for name, unit in (("t", "[s]"), ("x", "[m]"), ("phi", "[rad]"), ("x1_dot", "[m/s]"),
+                       ("phi_dot", "[rad/s]"), ("xr2", "[m]"), ("I1", "[-]"), ("I2", "[-]")):
+        assert unit in rows[name], rows[name]
+    assert "0.05" in rows["I1"] and "-0.05" in rows["I2"] and "off" in rows["I1"]
+
+
+def test_warmup_says_what_it_does():
+    proc = run("warmup", "--quiet")
+    assert proc.returncode == 0, proc.stderr
+    assert "compiling the solver kernels" in proc.stderr and proc.stdout.startswith("kernels ready in ")
 
 
 def test_defaults_are_table_1():
@@ -211,8 +269,8 @@ def test_ride_on_a_bump_and_bad_input():
     assert rows[0] == ["metric", "value", "unit"]
     values = {r[0]: float(r[1]) for r in rows[1:]}
     assert values["min_tyre_force_left"] == 0.0 and values["airborne_fraction_right"] > 0
-    bad_input = ((("--road", "file"), "--file"), (("--class", "Q"), "road_class"),
-                 (("--speed", "-5"), "speed"))
+    bad_input = ((("--road", "file"), "--file"), (("--class", "Q"), "--class"),
+                 (("--speed", "-5"), "--speed"))
     for bad, flag in bad_input:
         proc = run("ride", "--class", "C", "--speed", "50", "--length", "50", *bad)
         assert proc.returncode == 2 and flag in proc.stderr and "Traceback" not in proc.stderr
