@@ -281,6 +281,9 @@ def _follow_attractor(omegas, branch, tracer, found, settle,
         elif att is not None and att.period == 1 and orbit1 is not None and orbit1.stable and \
                 tracer(1).same_sheet(att_hist, orbit1):
             attractor = orbit1
+        elif att is not None and att.period == 1 and i > 0 and att is branch.at(i - 1) and \
+                branch.step_failed(i):
+            ended = True  # the branch's own continuation from this very orbit just failed here
         elif att is not None:
             cand = tracer(att.period).step(w, att_hist)
             if cand is not None and cand.stable:
@@ -340,6 +343,7 @@ class _PeriodOneBranch:
         self.history: list[tuple[float, NDArray]] = []
         self.alive = True
         self.in_contact = True  # no wheel has lifted off on the branch yet
+        self._step_failed: set[int] = set()
         self._at: list[PeriodicOrbit | None] = []
         self._error: BaseException | None = None
         self._ready = threading.Condition()
@@ -365,6 +369,11 @@ class _PeriodOneBranch:
             if self._error is not None:
                 raise RuntimeError("the period-1 continuation failed") from self._error
             return self._at[i]
+
+    def step_failed(self, i: int) -> bool:
+        """Whether natural continuation from grid point ``i - 1`` failed at ``i`` (a fold, or a bend)."""
+        self.at(i)
+        return i in self._step_failed
 
     def _coarse(self, w: float) -> bool:
         """Skip this grid point: deep in an unstable stretch every COARSE-th point draws the branch."""
@@ -405,6 +414,8 @@ class _PeriodOneBranch:
             return None
         if orbit is None and self.history:
             orbit = self.tracer.step(w, self.history)
+            if orbit is None:
+                self._step_failed.add(len(self._at))
         if orbit is not None:
             self._append(orbit)
             self.history.append((w, orbit.state))
