@@ -20,6 +20,7 @@ import dash
 import halfcar.ui.callbacks  # (registers the state and view callbacks)
 import halfcar.ui.studies  # noqa: F401  (registers the design-study callbacks)
 from halfcar.ui.background import make_manager
+from halfcar.ui.guard import register_guard
 from halfcar.ui.health import register_health
 from halfcar.ui.layout import build_layout
 
@@ -29,6 +30,7 @@ app = dash.Dash(__name__, title="halfcar — wheel\u2013road separation lab", up
 app.layout = build_layout
 server = app.server
 register_health(server)
+register_guard(app)  # forged or unknown requests at Dash's routes: 4xx, not 500
 
 
 def main(argv: list[str] | None = None) -> None:
