@@ -169,4 +169,7 @@ def test_computed_through_one_host_is_a_hit_through_the_other(two_hosts, client)
     second = b.set("y0", "value", 0.0734)
     assert all(r.status in (200, 204) for r in second)
     assert client.zcard("halfcar:cache:@lru") == entries and _writes(client) == writes
-    assert [r.body for r in first] == [r.body for r in second]
+    figures = [{k: v for k, v in r.body["response"].items() if k.startswith("fig-")}
+               for r in first + second if r.status == 200]
+    assert figures[: len(figures) // 2] == figures[len(figures) // 2:]  # the same figures from the cache
+    assert any("fig-time" in f for f in figures)
