@@ -13,7 +13,18 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from halfcar import TABLE1, BudgetError, Road, VehicleParams, liftoff_onset, linear_response, simulate, sweep
+from halfcar import (
+    TABLE1,
+    BudgetError,
+    Road,
+    VehicleParams,
+    liftoff_onset,
+    linear_response,
+    periodic_orbit,
+    simulate,
+    steady_sweep,
+    sweep,
+)
 from halfcar.params import FIELD_LIMITS
 
 
@@ -121,3 +132,40 @@ def test_random_cars_match_the_reference(vehicle, y01, y02, omega):
     ref = reference(vehicle, y01, y02, omega, 2.0, 401)
     assert [(e.wheel, e.kind) for e in ours.events] == [(w, k) for _, w, k in ref.events]
     assert np.abs(ours.q - ref.y[:, :4]).max() <= 1e-8
+
+
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(vehicle=realistic, y01=_box("y01", 0.0, 0.2), y02=_box("y02", 0.0, 0.2), omega=st.floats(2.0, 120.0),
+       phase=st.floats(-math.pi, math.pi), period=st.sampled_from([None, 1, 2]))
+def test_newton_converges_or_says_why(vehicle, y01, y02, omega, phase, period):
+    """Random cars and roads: a periodic orbit that returns to itself, or a report of why there is none."""
+    road = Road(y01, y02, omega, phase)
+    try:
+        orbit = periodic_orbit(vehicle, road, period, settle=100)
+    except BudgetError:
+        return
+    if not orbit.found:
+        assert orbit.message.startswith("no ") and np.all(np.isfinite(orbit.state))
+        return
+    assert 1 <= orbit.period <= 16 and orbit.residual <= 1e-10
+    assert np.all(np.isfinite(orbit.multipliers)) and np.all(np.isfinite(orbit.amplitude))
+    assert orbit.stable == bool(np.abs(orbit.multipliers).max() < 1.0)
+    if period is None:
+        assert orbit.stable  # the attractor, never an unstable orbit
+    # one more time through the plain time response, from the orbit's state
+    resp = simulate(vehicle, road, orbit.period * road.period, 2, initial=orbit.state)
+    back = np.r_[resp.q[-1], resp.q_dot[-1]]
+    assert np.abs(back - orbit.state).max() <= 1e-8 * max(1.0, float(np.abs(orbit.state).max()))
+
+
+@settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(vehicle=realistic, y0=_box("y0", 0.0, 0.2), phase=st.floats(-math.pi, math.pi))
+def test_steady_sweeps_classify_every_frequency(vehicle, y0, phase):
+    try:
+        res = steady_sweep(vehicle, y0, omega=np.linspace(2.0, 100.0, 40), settle=20, samples=16, phase=phase)
+    except BudgetError:
+        return
+    assert np.all(res.period >= 0) and np.array_equal(res.stable, res.period > 0)
+    assert np.all(np.isfinite(res.amplitude))
+    assert np.all((res.airborne >= 0) & (res.airborne <= 1))
+    assert np.all(np.isfinite(res.lyapunov[res.period == 0]))

@@ -132,6 +132,14 @@ class BranchTracer:
             self._monodromy = orbit.monodromy
         return orbit
 
+    def _resolved(self, omega: float) -> bool:
+        """Whether the shared flow's steps resolve ``omega``."""
+        try:
+            self.flow.level_for(omega)
+        except ValueError:
+            return False
+        return True
+
     def sigma(self, omega: float) -> NDArray[np.float64]:
         """Scale of the state components: road amplitude for positions, times omega for rates."""
         return np.r_[np.full(4, self.y_scale), np.full(4, self.y_scale * max(omega, 1.0))]
@@ -208,8 +216,8 @@ class BranchTracer:
         u = u_pred.copy()
         for _ in range(12):
             z, w = u[:8] * s, u[8] * self.sigma_omega
-            if not (np.all(np.isfinite(z)) and w > 0):
-                return None
+            if not (np.all(np.isfinite(z)) and w > 0 and self._resolved(w * (1.0 + 1e-6))):
+                return None  # the corrector wandered off: beyond the frequencies the flow can step
             F, Jz, Jw, _ = self._jacobian(z, w)
             if np.abs(F).max() <= 1e-10:
                 return z, w
