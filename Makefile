@@ -1,21 +1,34 @@
 # halfcar: `make app` runs the dashboard, `make test` runs every test.
-# Both install what they need first (a virtual environment in .venv; as
-# root, Debian's chromium/chromedriver/redis for the browser and queue tests).
+# Both install what they need first: a virtual environment in .venv with the
+# pinned requirements and the halfcar package itself (editable, so
+# `import halfcar` works from any directory), and, as root, Debian's
+# chromium/chromedriver/redis-server for the browser and queue tests.
 
 VENV ?= .venv
 PY := $(VENV)/bin/python
-STAMP := $(VENV)/.installed-$(shell cat requirements.txt requirements-dev.txt | sha256sum | cut -c1-12)
+PIP := $(PY) -m pip --disable-pip-version-check
+STAMP := $(VENV)/.installed-$(shell cat requirements.txt requirements-dev.txt pyproject.toml | sha256sum | cut -c1-12)
 SYSTEM_PACKAGES := chromium chromium-driver redis-server
+HOST ?= 127.0.0.1
+PORT ?= 8050
 
-.PHONY: app test install system-deps lint bench clean
+.PHONY: app serve test install warmup system-deps lint bench load clean
 
-$(STAMP): requirements.txt requirements-dev.txt
-	test -x $(PY) || python3 -m venv $(VENV)
-	$(PY) -m pip install --quiet --disable-pip-version-check -r requirements-dev.txt
-	rm -f $(VENV)/.installed-*
-	touch $(STAMP)
+$(STAMP): requirements.txt requirements-dev.txt pyproject.toml
+	@test -x $(PY) || { echo "creating $(VENV)"; python3 -m venv $(VENV); }
+	@echo "installing the pinned requirements into $(VENV) (requirements-dev.txt)"
+	$(PIP) install --quiet -r requirements-dev.txt
+	@echo "installing halfcar itself (editable) into $(VENV)"
+	$(PIP) install --quiet --no-deps -e .
+	@rm -f $(VENV)/.installed-*
+	@touch $(STAMP)
 
 install: $(STAMP)
+
+# Compile the solver kernels into numba's disk cache (next to the sources),
+# so that no visitor waits for a compile. Fast when the cache is already filled.
+warmup: install
+	$(PY) -m halfcar warmup
 
 # Browser tests need Chromium and its driver; the queue tests need redis-server.
 system-deps:
@@ -32,19 +45,28 @@ system-deps:
 	  fi; \
 	fi
 
-app: install
-	$(PY) app.py
+# The development server (one process); the kernels are compiled before it listens.
+app: warmup
+	$(PY) app.py --host $(HOST) --port $(PORT)
+
+# Production serving: gunicorn with gunicorn.conf.py (2 sync workers, each warmed before it accepts).
+serve: warmup
+	HALFCAR_BIND=$(HOST):$(PORT) $(VENV)/bin/gunicorn app:server
 
 test: install system-deps
-	SE_CHROMEDRIVER=/usr/bin/chromedriver $(PY) -m pytest
+	SE_CHROMEDRIVER=/usr/bin/chromedriver $(PY) -m pytest -q
 
 lint: install
 	$(VENV)/bin/ruff check .
-	if [ -f Dockerfile ]; then $(VENV)/bin/hadolint Dockerfile; fi
+	$(VENV)/bin/hadolint Dockerfile
+	$(PY) benchmarks/compose_check.py compose.yaml
 
 bench: install
 	$(PY) benchmarks/bench_sweep.py
 
+load: warmup
+	$(PY) benchmarks/load.py --think 2 --users 60 --changes 40
+
 clean:
-	rm -rf $(VENV) .pytest_cache .ruff_cache .hypothesis
+	rm -rf $(VENV) .pytest_cache .ruff_cache .hypothesis *.egg-info
 	find . -name __pycache__ -type d -prune -exec rm -rf {} +
