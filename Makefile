@@ -7,27 +7,37 @@
 VENV ?= .venv
 PY := $(VENV)/bin/python
 PIP := $(PY) -m pip --disable-pip-version-check
+# One stamp for what the app needs, one for the test and lint tools on top.
+RUNTIME := $(VENV)/.runtime-$(shell cat requirements.txt pyproject.toml | sha256sum | cut -c1-12)
 STAMP := $(VENV)/.installed-$(shell cat requirements.txt requirements-dev.txt pyproject.toml | sha256sum | cut -c1-12)
 SYSTEM_PACKAGES := chromium chromium-driver redis-server
 HOST ?= 127.0.0.1
 PORT ?= 8050
 
-.PHONY: app serve test install warmup system-deps lint bench load clean
+.PHONY: app serve test install install-runtime warmup system-deps lint bench load clean
 
-$(STAMP): requirements.txt requirements-dev.txt pyproject.toml
+$(RUNTIME): requirements.txt pyproject.toml
 	@test -x $(PY) || { echo "creating $(VENV)"; python3 -m venv $(VENV); }
-	@echo "installing the pinned requirements into $(VENV) (requirements-dev.txt)"
-	$(PIP) install --quiet -r requirements-dev.txt
-	@echo "installing halfcar itself (editable) into $(VENV)"
+	@echo "installing the pinned requirements into $(VENV) (requirements.txt)"
+	$(PIP) install --quiet -r requirements.txt
+	@echo "installing halfcar itself (editable: import halfcar works from any directory)"
 	$(PIP) install --quiet --no-deps -e .
+	@rm -f $(VENV)/.runtime-*
+	@touch $(RUNTIME)
+
+$(STAMP): $(RUNTIME) requirements-dev.txt
+	@echo "installing the test and lint tools into $(VENV) (requirements-dev.txt)"
+	$(PIP) install --quiet -r requirements-dev.txt
 	@rm -f $(VENV)/.installed-*
 	@touch $(STAMP)
+
+install-runtime: $(RUNTIME)
 
 install: $(STAMP)
 
 # Compile the solver kernels into numba's disk cache (next to the sources),
 # so that no visitor waits for a compile. Fast when the cache is already filled.
-warmup: install
+warmup: install-runtime
 	$(PY) -m halfcar warmup
 
 # Browser tests need Chromium and its driver; the queue tests need redis-server.
