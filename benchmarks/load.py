@@ -12,9 +12,21 @@ through, one worker is killed with SIGKILL.
 Reports requests, errors (by kind), the latency of a whole slider change
 (median, p95), and the server's peak memory (master + workers, RSS).
 
+``--think MEAN`` is a lecture hall instead of a stampede: every user waits an
+exponentially distributed time (mean ``MEAN`` s) before each change, moves
+sliders of its own -- each change keeps the user's earlier ones, so the
+parameter sets accumulate and are mostly cache misses -- and has its own
+views on screen (the time response and phase portrait, the frequency
+response, the lift-off map and speeds, or several).  Offered load is
+``users / MEAN`` changes/s; the report adds the changes/s served and the p95
+per change.  ``--ramp`` repeats that for several think times on one server
+to find where p95 crosses 1 s (the saturation point).
+
 Usage::
 
     python benchmarks/load.py [--users 50] [--changes 40] [--workers 2] [--no-kill]
+    python benchmarks/load.py --think 2 --users 60 --changes 40          # the class of 60
+    python benchmarks/load.py --ramp 8 4 3 2.5 2 --users 60 --changes 20 --no-kill
 """
 
 from __future__ import annotations
@@ -43,6 +55,12 @@ from dash_client import DashSession, http_transport  # noqa: E402
 
 SHARED = {"y0": [0.01, 0.05, 0.1], "omega": [8.0, 20.0, 30.0], "k": [10000.0, 20000.0], "m": [420.0, 500.0]}
 INVALID = ["abc", float("nan"), -1.0, 1e300, None]
+#: Think-time mode: the sliders a student moves and their ranges (inside the dashboard's limits).
+RANGES = {"y0": (0.005, 0.15), "omega": (2.0, 90.0), "k": (5000.0, 40000.0), "m": (300.0, 600.0),
+          "c": (500.0, 3000.0), "kR": (1000.0, 50000.0), "p": (0.3, 0.5)}
+#: Think-time mode: the views on a user's screen, with how many users have them.
+SCREENS = ((["time", "phase"], 0.4), (["freq"], 0.25), (["time", "freq"], 0.15), (["liftoff", "speed"], 0.1),
+           (["bifurcation", "freq"], 0.1))
 
 
 def free_port() -> int:
@@ -51,7 +69,7 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
-def start_server(workers: int) -> tuple[subprocess.Popen, str, float]:
+def start_server(workers: int, log: Path | None = None) -> tuple[subprocess.Popen, str, float]:
     port = free_port()
     env = dict(
         os.environ,
@@ -62,9 +80,9 @@ def start_server(workers: int) -> tuple[subprocess.Popen, str, float]:
     env.pop("HALFCAR_REDIS_URL", None)
     gunicorn = Path(sys.executable).with_name("gunicorn")
     start = time.monotonic()
-    proc = subprocess.Popen(
-        [str(gunicorn), "app:server"], cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL
-    )
+    out = open(log, "w") if log is not None else subprocess.DEVNULL  # open as long as the server runs
+    proc = subprocess.Popen([str(gunicorn), "app:server"], cwd=ROOT, env=env, stdout=out,
+                            stderr=subprocess.STDOUT)
     base = f"http://127.0.0.1:{port}"
     send = http_transport(base, timeout=5.0)
     while True:
@@ -88,12 +106,14 @@ class Stats:
         self.invalid_answered = 0
         self.invalid_unanswered = 0
         self.change_seconds: list[float] = []
+        self.changes_done = 0
 
     def add(self, **kw) -> None:
         with self.lock:
             for key, value in kw.items():
                 if key == "change_seconds":
                     self.change_seconds.append(value)
+                    self.changes_done += 1
                 else:
                     setattr(self, key, getattr(self, key) + value)
 
@@ -142,13 +162,121 @@ def user(base: str, changes: int, seed: int, stats: Stats, kill_at: threading.Ev
             kill_at.set()
 
 
+def thinking_user(base: str, changes: int, seed: int, stats: Stats, kill_at: threading.Event,
+                  think: float, total: int) -> None:
+    """A student: think (exponential, mean ``think`` s), move one slider of its own, look at its views."""
+    rng = random.Random(seed)
+    session = DashSession(http_transport(base, timeout=60.0))
+    time.sleep(rng.uniform(0.0, think))  # a class does not arrive in the same millisecond
+    for attempt in range(3):
+        try:
+            session.load()
+            break
+        except (urllib.error.URLError, ConnectionError, OSError, AssertionError):
+            stats.add(lost_in_flight=1)
+            time.sleep(0.2 * (attempt + 1))
+    else:
+        return
+    screens, weights = zip(*SCREENS, strict=True)
+    views = rng.choices(screens, weights)[0]
+    session.props[("visible-views", "data")] = {"visible": list(views), "stale": []}
+    stats.add(requests=len(session.calls))
+    for _ in range(changes):
+        time.sleep(rng.expovariate(1.0 / think))
+        control = rng.choice(list(RANGES))
+        if rng.random() < 0.1:
+            value = rng.choice(SHARED.get(control, [RANGES[control][0]]))
+        else:  # a value of this user's own, on top of its earlier changes: a cache miss
+            lo, hi = RANGES[control]
+            value = float(f"{lo + (hi - lo) * rng.random():.4g}")
+        start = time.perf_counter()
+        try:
+            results = session.set(control, "value", value)
+        except (urllib.error.URLError, ConnectionError, OSError):
+            stats.add(lost_in_flight=1)  # the worker serving it was killed
+            continue
+        elapsed = time.perf_counter() - start
+        bad = [r for r in results if r.status not in (200, 204)]
+        stats.add(requests=len(results), errors_valid=len(bad))
+        if not bad:
+            stats.add(change_seconds=elapsed)
+        if stats.changes_done >= total // 2:
+            kill_at.set()
+
+
+def _p(lat: list[float], q: float) -> float:
+    return lat[min(len(lat) - 1, int(q * (len(lat) - 1) + 0.5))] if lat else float("nan")
+
+
+def run_phase(base: str, users: int, changes: int, think: float, kill_at: threading.Event,
+              seed0: int = 0) -> tuple[Stats, float]:
+    stats = Stats()
+    start = time.perf_counter()
+    with ThreadPoolExecutor(users) as pool:
+        for seed in range(users):
+            pool.submit(thinking_user, base, changes, seed0 + seed, stats, kill_at, think, users * changes)
+    return stats, time.perf_counter() - start
+
+
+def think_main(args: argparse.Namespace) -> None:
+    log = Path(tempfile.mkdtemp(prefix="halfcar-load-log-")) / "gunicorn.log"
+    proc, base, startup = start_server(args.workers, log)
+    master = psutil.Process(proc.pid)
+    kill_at, killed, stop = threading.Event(), [], threading.Event()
+
+    def killer() -> None:
+        while not stop.is_set():
+            if kill_at.wait(0.05) and not killed and not args.no_kill:
+                victim = master.children()[0]
+                killed.append(victim.pid)
+                os.kill(victim.pid, signal.SIGKILL)
+                return
+
+    threading.Thread(target=killer, daemon=True).start()
+    thinks = args.ramp or [args.think]
+    rows = []
+    try:
+        print(f"server start to first page: {startup:.2f} s; {args.workers} workers; server log {log}")
+        for i, think in enumerate(thinks):
+            phase_kill = kill_at if i == len(thinks) - 1 else threading.Event()
+            stats, wall = run_phase(base, args.users, args.changes, think, phase_kill, seed0=1000 * i)
+            lat = sorted(stats.change_seconds)
+            rows.append((think, args.users / think, len(lat) / wall, _p(lat, 0.5), _p(lat, 0.95),
+                         lat[-1] if lat else float("nan"), stats))
+            print(f"think {think:g} s: offered {args.users / think:.1f} changes/s, served "
+                  f"{len(lat) / wall:.1f} changes/s; per change median {_p(lat, 0.5) * 1e3:.0f} ms, "
+                  f"p95 {_p(lat, 0.95) * 1e3:.0f} ms, max {lat[-1] * 1e3:.0f} ms over {len(lat)} changes; "
+                  f"errors {stats.errors_valid}; lost in flight {stats.lost_in_flight}", flush=True)
+    finally:
+        stop.set()
+        proc.send_signal(signal.SIGTERM)
+        proc.wait(timeout=30)
+    text = log.read_text()
+    print(f"worker killed: {killed or 'none'}; server log lines at ERROR: "
+          f"{sum('[ERROR]' in line for line in text.splitlines())}; tracebacks: {text.count('Traceback')}")
+    crossing = [r for r in rows if r[4] > 1.0]
+    if len(rows) > 1:
+        below = [r for r in rows if r[4] <= 1.0]
+        if crossing and below:
+            print(f"saturation: p95 crosses 1 s between {max(r[2] for r in below):.1f} and "
+                  f"{min(r[2] for r in crossing):.1f} changes/s served")
+        else:
+            print("saturation: not bracketed by these think times")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--users", type=int, default=50)
     parser.add_argument("--changes", type=int, default=40)
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--no-kill", action="store_true")
+    parser.add_argument("--think", type=float, help="mean think time before each change [s] (lecture hall)")
+    parser.add_argument("--ramp", type=float, nargs="+", metavar="THINK",
+                        help="several think times in a row on one server (the last one with the kill)")
     args = parser.parse_args()
+    if args.think or args.ramp:
+        think_main(args)
+        return
 
     proc, base, startup = start_server(args.workers)
     master = psutil.Process(proc.pid)
