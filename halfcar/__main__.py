@@ -30,6 +30,7 @@ from .analysis import (
     liftoff_onset,
     periodic_orbit,
     rest_onset,
+    steady_sweep,
     sweep,
     vehicle_speed,
 )
@@ -396,6 +397,10 @@ def _cmd_warmup(args: argparse.Namespace, out: TextIO) -> None:
         ticker.start()
     try:
         warm_up()
+        # A steady sweep long enough for the continuation's chord steps: they call the shooting kernel
+        # with a second array layout (the neighbour's monodromy), which warm_up() alone leaves to the
+        # dashboard's first frequency view to compile (16 s measured on a fresh clone).
+        steady_sweep(TABLE1, 0.1, omega=frequency_grid(1.0, 100.0, 40))
     finally:
         done.set()
         if ticker is not None:
