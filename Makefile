@@ -55,9 +55,11 @@ system-deps:
 	  fi; \
 	fi
 
-# The development server (one process); the kernels are compiled before it listens.
+# The development server (one process). The kernels are compiled first, then loaded into the
+# serving process itself before it listens, so the first view pays neither.
 app: warmup
-	$(PY) app.py --host $(HOST) --port $(PORT)
+	$(PY) -c "import runpy, sys; from halfcar.warmup import warm_up; warm_up(); \
+	sys.argv = ['app.py', '--host', '$(HOST)', '--port', '$(PORT)']; runpy.run_path('app.py', run_name='__main__')"
 
 # Production serving: gunicorn with gunicorn.conf.py (2 sync workers, each warmed before it accepts).
 serve: warmup
