@@ -73,19 +73,33 @@ def test_time_response_has_three_planes_with_units_and_shaded_airborne_intervals
     _assert_units_on_every_axis(fig)
     names = [tr.name for tr in fig.data]
     for wanted in (
-        "wheel x1 [m]",
-        "road xr1 [m]",
-        "indicator I1 [-]",
-        "wheel x2 [m]",
-        "road xr2 [m]",
-        "indicator I2 [-]",
+        "wheel x1",
+        "road",
+        "indicator I1",
+        "wheel x2",
+        "road xr2",
+        "indicator I2",
         "left wheel airborne",
         "right wheel airborne",
     ):
         assert wanted in names
     assert any(n.startswith("body x") for n in names) and any(n.startswith("roll") for n in names)
     roll = next(tr for tr in fig.data if tr.name.startswith("roll"))
-    assert roll.yaxis != next(tr for tr in fig.data if tr.name.startswith("body")).yaxis  # own axis
+    body = next(tr for tr in fig.data if tr.name.startswith("body"))
+    assert roll.yaxis != body.yaxis  # own axis
+    # roll in degrees on its axis, radians in the hover; the zeros of the two axes are level
+    lay = fig.layout
+    assert "[°]" in lay[f"yaxis{roll.yaxis[1:]}"].title.text
+    assert float(np.max(roll.y)) == pytest.approx(math.degrees(lifting.q[:, 1].max()), rel=1e-5)
+    assert float(np.max(roll.customdata)) == pytest.approx(lifting.q[:, 1].max(), rel=1e-5)
+    for ax in (lay[f"yaxis{roll.yaxis[1:]}"], lay[f"yaxis{body.yaxis[1:]}"]):
+        assert ax.range[0] == pytest.approx(-ax.range[1])
+    # one unit per axis: the indicators have their own strips
+    for name in ("indicator I1", "indicator I2"):
+        strip = next(tr for tr in fig.data if tr.name == name)
+        wheel = next(tr for tr in fig.data if tr.name == f"wheel x{name[-1]}")
+        assert strip.yaxis != wheel.yaxis and lay[f"yaxis{strip.yaxis[1:]}"].title.text.endswith("[-]")
+        assert "[m]" in lay[f"yaxis{wheel.yaxis[1:]}"].title.text
     # one shaded rectangle per airborne interval of the left wheel
     shade = next(tr for tr in fig.data if tr.name == "left wheel airborne")
     assert sum(x is None for x in shade.x) == lifting.lift_offs(1)
@@ -96,16 +110,37 @@ def test_time_response_without_lift_off_has_no_shading(resting):
     fig = figures.time_response_figure(resting)
     assert resting.n_events == 0
     assert not any("airborne" in (tr.name or "") for tr in fig.data)
-    indicator = next(tr for tr in fig.data if tr.name == "indicator I1 [-]")
+    indicator = next(tr for tr in fig.data if tr.name == "indicator I1")
     assert set(np.asarray(indicator.y).tolist()) == {0.0}
 
 
-def test_time_response_payload_stays_small_for_a_long_run():
-    resp = halfcar.simulate(halfcar.TABLE1, halfcar.Road.equal(0.1, 30.0), t_end=20.0, samples=8001)
-    fig = figures.time_response_figure(resp)
-    assert len(fig.to_json()) < 250_000
-    x1 = next(tr for tr in fig.data if tr.name == "wheel x1 [m]")
+def test_time_response_keeps_48_points_per_road_period_and_a_typed_array_payload():
+    resp = halfcar.simulate(halfcar.TABLE1, halfcar.Road.equal(0.1, 37.0), t_end=20.0, samples=8001)
+    fig = figures.time_response_figure(resp, max_points=600)
+    periods = 20.0 * 37.0 / (2 * math.pi)
+    x1 = next(tr for tr in fig.data if tr.name == "wheel x1")
+    shown = len(x1.y)
+    assert shown >= 48 * periods  # the shape floor, not the old 600 points
     assert float(np.max(x1.y)) == pytest.approx(resp.q[:, 2].max(), rel=1e-6)  # the peak survives
+    payload = fig.to_json()
+    assert '"bdata"' in payload  # plotly's base64 typed arrays, not lists of numbers
+    assert len(payload) < 420_000  # 20 s at 37 rad/s: 118 road periods, six traces
+    short = halfcar.simulate(halfcar.TABLE1, halfcar.Road.equal(0.05, 15.0), t_end=5.0, samples=2001)
+    assert len(figures.time_response_figure(short, max_points=600).to_json()) < 80_000
+
+
+def test_shape_true_decimation_has_a_floor_per_period_and_keeps_the_peaks():
+    t = np.linspace(0.0, 20.0, 8001)
+    y = np.sin(37 * t)
+    idx = figures.decimate.shape_indices(t, y, 2 * np.pi / 37, 600)
+    per_period = len(idx) / (20 * 37 / (2 * np.pi))
+    assert per_period >= 48 and idx[0] == 0 and idx[-1] == 8000 and np.all(np.diff(idx) > 0)
+    assert y[idx].max() == y.max() and y[idx].min() == y.min()
+    # the largest chord error of the drawn curve is small (it is a sine, not a zigzag)
+    drawn = np.interp(t, t[idx], y[idx])
+    assert np.max(np.abs(drawn - y)) < 0.01
+    slow = np.sin(2 * t)
+    assert len(figures.decimate.shape_indices(t, slow, np.pi, 600)) <= 602  # a slow signal: the budget
 
 
 @pytest.mark.parametrize(("pair", "symbols"), [("wheels", ("x1", "x2")), ("body", ("x", "φ"))])
@@ -207,16 +242,16 @@ def _xy(tr):
     return x, y
 
 
-def test_steady_response_draws_stable_orbits_solid_and_the_unstable_branch_dashed(steady, window):
+def test_steady_response_draws_linear_solid_separation_dashed_and_the_unstable_branch_dotted(steady, window):
     fig = figures.steady_response_figure(steady, window, halfcar.TABLE1, omega_now=41.5)
     _assert_units_on_every_axis(fig)
     lin = _named(fig, "linear (wheels on the road)")
     assert len(lin) == 4 and all(tr.line.dash is None for tr in lin)  # the paper's convention: solid
     assert float(lin[0].y[0]) == pytest.approx(steady.linear[0, 0] / 0.1, rel=1e-6)
-    # the unstable period-1 orbit: dashed, in branch order, every interior point of a dashed piece unstable
+    # the unstable period-1 orbit: dotted, in branch order, every interior point of a dotted piece unstable
     br = steady.branch
     dashed = _named(fig, "period-1 orbit, unstable")
-    assert len(dashed) == 4 and all(tr.line.dash == "dash" for tr in dashed)
+    assert len(dashed) == 4 and all(tr.line.dash == "dot" for tr in dashed)
     x, _ = _xy(dashed[0])
     pieces = np.split(np.arange(x.size), np.flatnonzero(np.isnan(x)))
     for piece in pieces:
@@ -227,11 +262,11 @@ def test_steady_response_draws_stable_orbits_solid_and_the_unstable_branch_dashe
     assert np.any(np.diff(x[~np.isnan(x)]) < 0)  # the backward part between the folds is there
     folds = [b.omega for b in steady.bifurcations if b.kind == "fold"]
     assert len(folds) == 2 and any(min(folds) - 1e-3 <= v <= max(folds) + 1e-3 for v in x[~np.isnan(x)])
-    # the stable attractor: solid, one trace per period, period 1 red, and cut at the jump of the fold
+    # the stable attractor with lift-off: dashed, one trace per period, period 1 red, cut at the fold's jump
     for n in (1, 2, 4):
         name = "steady state, period 1" if n == 1 else f"period {n}"
         (trace, *_others) = _named(fig, name)
-        assert trace.line.dash is None and trace.line.color == figures.frequency.period_color(n)
+        assert trace.line.dash == "dash" and trace.line.color == figures.frequency.period_color(n)
         x, _ = _xy(trace)
         on = np.isin(np.round(steady.omega, 6), np.round(x[~np.isnan(x)], 6))
         assert on.any() and np.all(steady.period[on] == n)
@@ -271,7 +306,7 @@ def test_steady_response_draws_the_non_periodic_band_as_a_cloud(steady, window):
                 k = int(np.argmin(np.abs(steady.omega - x[col])))
                 assert steady.period[k] == 0
                 assert np.nansum(z[:, col]) == pytest.approx(1.0, rel=1e-5)  # every sampled period counted
-                peaks = steady.period_peaks[k][:, i] / 0.1
+                peaks = steady.period_peaks[k][:, i] / 0.1 * (math.degrees(1.0) if i == 1 else 1.0)
                 step = y[1] - y[0]
                 assert y.min() - step <= peaks.min() and peaks.max() <= y.max() + step
         assert np.allclose(np.sort(drawn), steady.omega[nonper], rtol=1e-6)  # exactly where non-periodic
@@ -318,8 +353,12 @@ def test_steady_response_overlays_the_paper_window_measurement_only_when_asked(s
     assert not _named(figures.steady_response_figure(steady, window, halfcar.TABLE1), name)
     fig = figures.steady_response_figure(steady, window, halfcar.TABLE1, show_window=True)
     over = _named(fig, name)
-    assert len(over) == 4 and all(tr.line.dash == "dot" for tr in over)
-    assert np.allclose(np.asarray(over[1].y, dtype=float), window.separation[:, 1] / 0.1, rtol=1e-6)
+    assert len(over) == 4 and all(tr.line.dash == "dash" for tr in over)  # with separation: dashed
+    # the roll panel in degrees per metre of road, radians in the hover
+    roll = np.degrees(window.separation[:, 1]) / 0.1
+    assert np.allclose(np.asarray(over[1].y, dtype=float), roll, rtol=1e-5)
+    assert np.allclose(np.asarray(over[1].customdata, dtype=float), window.separation[:, 1] / 0.1, rtol=1e-5)
+    assert "°/m" in fig.layout.yaxis2.title.text
     assert json.loads(fig.to_json())["data"]
 
 
@@ -333,12 +372,16 @@ def test_resonance_speed_figure_labels_every_line_once_with_both_resonance_speed
     _assert_units_on_every_axis(fig)
     speed_traces = [tr for tr in fig.data if (tr.name or "").startswith("T = ")]
     assert len(speed_traces) == len(halfcar.WAVELENGTHS)
-    assert all(tr.yaxis != "y" for tr in speed_traces)  # twin axis
+    body = fig.data[0]
+    assert all(tr.yaxis != body.yaxis for tr in speed_traces)  # a plot of their own, no twin axes
+    assert not any(getattr(fig.layout[k], "overlaying", None) for k in fig.layout if k.startswith("yaxis"))
     # eq. 13 by hand: v = 3.6 T omega / (2 pi); the legend gives each line's speed at both resonances
     for tr, T in zip(speed_traces, halfcar.WAVELENGTHS, strict=True):
-        speeds = " | ".join(f"{3.6 * T * w / (2 * math.pi):.0f}" for w in res.body_peaks)
+        speeds = ", ".join(f"{3.6 * T * w / (2 * math.pi):.0f} km/h at ω0{k + 1}"
+                           for k, w in enumerate(res.body_peaks))
         assert tr.name == f"T = {T:g} m: {speeds}"
-    assert "km/h" in fig.layout.legend.title.text
+    assert "speed lines" in fig.layout.legend.title.text
+    assert "v = 3.6·T·ω/2π" in fig.layout.title.subtitle.text  # eq. 13 written out
     # each line is labelled once with its wavelength, where it leaves the plot
     ends = [a.text for a in fig.layout.annotations if a.text.endswith(" m") and not a.showarrow]
     assert sorted(ends) == sorted(f"{T:g} m" for T in halfcar.WAVELENGTHS)
@@ -349,7 +392,7 @@ def test_resonance_speed_figure_labels_every_line_once_with_both_resonance_speed
     above = [e for e in expected if e > 300.0]
     assert above and "speed axis ends at 300 km/h" in fig.layout.title.subtitle.text
     assert all(f"{e:.0f}" in fig.layout.title.subtitle.text for e in above)
-    assert sum(1 for s in fig.layout.shapes if s.type == "rect") == len(bands.omega)
+    assert sum(1 for s in fig.layout.shapes if s.type == "rect") == 2 * len(bands.omega)  # both plots
 
 
 def test_liftoff_map_marks_the_current_point_and_shows_both_boundaries():
@@ -377,7 +420,9 @@ def test_liftoff_map_marks_the_current_point_and_shows_both_boundaries():
     band = next(tr for tr in fills if "from rest" in tr.name)
     below = fig.data[list(fig.data).index(band) - 1]  # the band fills down to the trace before it
     assert np.all(np.asarray(below.y) <= np.asarray(band.y) * (1 + 1e-6))
-    assert "y0_rest" in fig.layout.title.text and "y0*" in fig.layout.title.text
+    assert "y0_rest" in fig.layout.title.subtitle.text and "y0*" in fig.layout.title.subtitle.text
+    # log ticks labelled in full (no bare "2" and "5" between the decades)
+    assert list(fig.layout.yaxis.ticktext[:4]) == ["0.001", "0.002", "0.005", "0.01"]
 
 
 def test_message_figure_is_never_blank():

@@ -34,13 +34,15 @@ def test_peak_roll_figure_has_one_trace_with_and_one_without_separation(p_study)
     sep, lin = fig.data
     assert "with separation" in sep.name and "without separation" in lin.name
     np.testing.assert_allclose(sep.x, [0.30, 0.40, 0.50])
-    np.testing.assert_allclose(sep.y, p_study.peaks(ROLL_INDEX, True))
-    np.testing.assert_allclose(lin.y, p_study.peaks(ROLL_INDEX, False))
+    np.testing.assert_allclose(sep.y, np.degrees(p_study.peaks(ROLL_INDEX, True)))  # degrees on the axis
+    np.testing.assert_allclose(sep.customdata, p_study.peaks(ROLL_INDEX, True))  # radians in the hover
+    np.testing.assert_allclose(lin.y, np.degrees(p_study.peaks(ROLL_INDEX, False)))
+    assert sep.line.dash == "dash" and lin.line.dash is None  # one line language everywhere
     # the roll peak grows as the mass centre leaves the middle (p = 0.5: no roll on an equal road)
     assert sep.y[0] > sep.y[1] > 100 * sep.y[2]
     x_title = fig.layout.xaxis.title.text
     assert x_title.startswith("mass-centre ratio p") and "[-]" in x_title
-    assert "[rad]" in fig.layout.yaxis.title.text
+    assert "[°]" in fig.layout.yaxis.title.text
 
 
 def test_danger_zone_shapes_match_the_study(kr_study):
@@ -55,13 +57,14 @@ def test_danger_zone_shapes_match_the_study(kr_study):
     for s, (i, _) in zip(drawn, [(i, b) for i, z in enumerate(zones) for b in z], strict=True):
         label = f"kR = {kr_study.values[i]:.6g} N m/rad"
         assert label in s.name
-    # the threshold line sits at the threshold [rad]
+    # the threshold line sits at the threshold, in degrees like the axis
     lines = [s for s in fig.layout.shapes if s.type == "line"]
-    assert any(s.y0 == pytest.approx(threshold) == s.y1 for s in lines)
-    # one curve with separation and one linear per value, the curves are the study's
+    assert any(s.y0 == pytest.approx(math.degrees(threshold)) == s.y1 for s in lines)
+    # one curve with separation (dashed) and one linear (solid) per value, the curves are the study's
     assert len(fig.data) == 2 * len(kr_study.values)
-    np.testing.assert_allclose(fig.data[2].y, kr_study.curves(ROLL_INDEX, True)[1], rtol=1e-6)
-    assert "[rad/s]" in fig.layout.xaxis.title.text and "[rad]" in fig.layout.yaxis.title.text
+    np.testing.assert_allclose(fig.data[2].y, np.degrees(kr_study.curves(ROLL_INDEX, True)[1]), rtol=1e-6)
+    assert fig.data[2].line.dash == "dash" and fig.data[3].line.dash is None
+    assert "[rad/s]" in fig.layout.xaxis.title.text and "[°]" in fig.layout.yaxis.title.text
 
 
 def test_no_danger_zone_says_so(kr_study):
@@ -70,7 +73,8 @@ def test_no_danger_zone_says_so(kr_study):
     assert all(len(z) == 0 for z in zones)
     fig = figures.roll_study_figure(kr_study, zones, threshold)
     assert not [s for s in fig.layout.shapes if (s.name or "").startswith("danger zone")]
-    assert "no danger zone" in fig.layout.title.text and "off scale" in fig.layout.title.text
+    sub = fig.layout.title.subtitle.text
+    assert "no danger zone" in sub and "off scale" in sub
 
 
 def test_panel_figure_fig12_and_fig10():
@@ -115,4 +119,7 @@ def test_amplitude_study_figure():
     s_lines = [s for s in fig.layout.shapes if s.type == "line"]
     expected = [s for s in st.separation_points() if s is not None] * 2  # both panels
     assert sorted(s.x0 for s in s_lines) == pytest.approx(sorted(expected))
-    assert "[-]" in fig.layout.yaxis.title.text and "[rad/m]" in fig.layout.yaxis2.title.text
+    assert "[-]" in fig.layout.yaxis.title.text and "[°/m]" in fig.layout.yaxis2.title.text
+    linear = [tr for tr in fig.data if tr.name.startswith("linear")]
+    assert linear and all(tr.line.dash is None for tr in linear)
+    assert all(tr.line.dash == "dash" for tr in fig.data if "with separation" in tr.name)

@@ -18,16 +18,18 @@ import plotly.graph_objects as go
 
 from ..analysis import BifurcationDiagram
 from .grid import axis_key, axis_title, grid
-from .theme import COLORS, NORMAL, Theme, figure
+from .theme import COLORS, NORMAL, Theme, figure, legend_below, wrap
 from .traces import f32, vline
 
 __all__ = ["BIF_COORDS", "BIF_OMEGA_SHAPES", "bifurcation_figure", "bifurcation_placeholder_figure"]
 
 #: Index of the current-omega line in the shapes (for partial updates).
 BIF_OMEGA_SHAPES = (0,)
-#: The coordinates that can be shown: (symbol, unit, name), by index in the state vector.
-BIF_COORDS = (("x", "m", "body bounce"), ("φ", "rad", "roll"), ("x1", "m", "left wheel"),
+#: The coordinates that can be shown: (symbol, unit on the axis, name), by index in the state vector.
+BIF_COORDS = (("x", "m", "body bounce"), ("φ", "°", "roll"), ("x1", "m", "left wheel"),
               ("x2", "m", "right wheel"))
+#: From the state's unit to the axis's: roll in degrees (radians in the hover and the CSV).
+_FACTORS = (1.0, 180.0 / np.pi, 1.0, 1.0)
 #: Each sweep: legend label, colour, marker symbol.
 _DIRECTIONS = {"up": ("upward sweep", COLORS[0], "circle"),
                "down": ("downward sweep", COLORS[1], "circle-open")}
@@ -72,11 +74,13 @@ def bifurcation_figure(
     if coordinate not in range(4):
         raise ValueError(f"`coordinate` must be 0, 1, 2 or 3, got {coordinate!r}")
     symbol, unit, _name = BIF_COORDS[coordinate]
+    factor = _FACTORS[coordinate]
     g = grid(1, 1)
     lay = g.layout
     data: list[dict] = []
     omega = diagram.omega
-    hover = f"ω = %{{x:.3f}} rad/s<br>{symbol}(kT) = %{{y:.5g}} {unit}<br>"
+    value = ("%{y:.4g}° = %{customdata[1]:.4g} rad" if factor != 1.0 else f"%{{y:.5g}} {unit}")
+    hover = f"ω = %{{x:.3f}} rad/s<br>{symbol}(kT) = {value}<br>"
     # the downward sweep first: its open circles stay visible around the upward sweep's dots
     order = sorted(range(len(diagram.directions)), key=lambda d: diagram.directions[d] != "down")
     for d in order:
@@ -97,19 +101,20 @@ def bifurcation_figure(
         size = max(3, theme.marker - 3) if direction == "up" else max(5, theme.marker - 1)
         shown = False
         for key, note in (
-            ("periodic", "period %{customdata:.0f}"),
-            ("chaotic", "non-periodic, chaotic: Lyapunov exponent λ = %{customdata:.3f} 1/s"),
-            ("quasi", "non-periodic, not chaotic: Lyapunov exponent λ = %{customdata:.3f} 1/s"),
+            ("periodic", "period %{customdata[0]:.0f}"),
+            ("chaotic", "non-periodic, chaotic: Lyapunov exponent λ = %{customdata[0]:.3f} 1/s"),
+            ("quasi", "non-periodic, not chaotic: Lyapunov exponent λ = %{customdata[0]:.3f} 1/s"),
         ):
             xs_, ys_, cd_ = groups[key]
             if not xs_:
                 continue
+            ys_all = np.concatenate(ys_)
             data.append({
                 "type": "scattergl",
                 "mode": "markers",
                 "x": f32(np.concatenate(xs_)),
-                "y": f32(np.concatenate(ys_)),
-                "customdata": f32(np.concatenate(cd_)),
+                "y": f32(ys_all * factor),
+                "customdata": f32(np.column_stack([np.concatenate(cd_), ys_all])),
                 "xaxis": "x",
                 "yaxis": "y",
                 "name": label,
@@ -126,18 +131,17 @@ def bifurcation_figure(
         shapes=[_omega_line(omega_now, theme)],
         hovermode="closest",
         clickmode="event",
-        legend={"orientation": "h", "x": 1.0, "xanchor": "right", "y": -0.13, "yanchor": "top"},
     )
+    legend, bottom = legend_below(data, theme)
+    lay["legend"] = legend
     y02 = "" if diagram.y02 == diagram.y01 else f", y02 = {diagram.y02:g} m"
-    title = (f"Bifurcation diagram — {symbol}(kT) against ω, y0 = {diagram.y01:g} m{y02}; "
-             "click a point to set ω")
-    fig = figure(data, lay, title, theme, _HEIGHT, top=80)
-    fig.layout.title.subtitle.text = (
-        f"one sample per road period T = 2π/ω, {diagram.n_samples} after {diagram.settle} settling periods "
-        f"(from the previous ω's state); {omega.size} frequencies in {diagram.compute_seconds:.1f} s"
-    )
-    fig.layout.margin.b = 95
-    return fig
+    title = f"Bifurcation diagram — {symbol}(kT) against ω, y0 = {diagram.y01:g} m{y02}"
+    sub = (f"one sample per road period 2π/ω, {diagram.n_samples} after {diagram.settle} settling "
+           f"periods (from the previous ω's state); click a point to set ω")
+    if not theme.present:  # a compute time is a developer's detail
+        sub += f"; {omega.size} frequencies in {diagram.compute_seconds:.1f} s"
+    return figure(data, lay, title, theme, _HEIGHT, top=10, subtitle=sub, uirevision="bifurcation",
+                  bottom=bottom)
 
 
 def bifurcation_placeholder_figure(
@@ -161,7 +165,8 @@ def bifurcation_placeholder_figure(
     lay[axis_key("y")]["showticklabels"] = False
     lay.update(
         shapes=[_omega_line(omega_now, theme)],
-        annotations=[{"text": message, "x": 0.5, "y": 0.5, "xref": "paper", "yref": "paper",
+        annotations=[{"text": "<br>".join(wrap(message, theme.chars)), "x": 0.5, "y": 0.5, "xref": "paper",
+                      "yref": "paper",
                       "showarrow": False, "font": {"size": theme.font + 2, "color": "#5d6b7a"}}],
     )
-    return figure([], lay, "Bifurcation diagram", theme, _HEIGHT, top=80)
+    return figure([], lay, "Bifurcation diagram", theme, _HEIGHT, top=10, uirevision="bifurcation")

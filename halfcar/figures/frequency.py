@@ -2,8 +2,8 @@
 
 * :func:`steady_response_figure` -- the dashboard's view: the steady-state
   response with lift-off (:class:`~halfcar.analysis.SteadySweep`) in the four
-  coordinates, stable periodic orbits solid (coloured by period), the
-  unstable period-1 orbit dashed, the non-periodic motion as a cloud of
+  coordinates, stable periodic orbits dashed (coloured by period), the
+  unstable period-1 orbit dotted, the non-periodic motion as a cloud of
   per-period peaks, the bifurcations marked, and the paper's window
   measurement as an optional overlay;
 * :func:`frequency_response_figure` -- Figs. 9-12 as the paper measures them
@@ -28,7 +28,7 @@ from numpy.typing import NDArray
 from ..analysis import Bifurcation, LinearResponse, SteadySweep, SweepResult
 from ..params import VehicleParams
 from .grid import Grid, axis_key, axis_title, grid
-from .theme import COLORS, LIFT, NORMAL, Theme, figure, message_figure
+from .theme import COLORS, LIFT, NORMAL, Theme, figure, legend_below, message_figure
 from .traces import band_note, f32, hline, line, vline, zone_shape
 
 __all__ = ["BIFURCATION_SYMBOLS", "COORDS", "FREQ_OMEGA_SHAPES", "PERIOD_COLORS", "frequency_response_figure",
@@ -65,7 +65,12 @@ _TITLES = (
     "right wheel x2/y0",
 )
 _UNITS = ("x/y0 [-]", "φ/y0 [rad/m]", "x1/y0 [-]", "x2/y0 [-]")
+#: The same in the dashboard's steady-state view, roll in degrees.
+_UNITS_DEG = ("x/y0 [-]", "φ/y0 [°/m]", "x1/y0 [-]", "x2/y0 [-]")
 _CELLS = ((1, 1), (1, 2), (2, 1), (2, 2))
+#: One column on a phone.
+_CELLS_NARROW = ((1, 1), (2, 1), (3, 1), (4, 1))
+DEG = 180.0 / math.pi
 
 
 def period_color(n: int) -> str:
@@ -82,6 +87,8 @@ def _frame(
     rollover_deg: tuple[float, float],
     tops: Sequence[float],
     marks: Sequence[tuple[float, str, str, str]],
+    roll_deg: bool = False,
+    cells: Sequence[tuple[int, int]] = _CELLS,
 ) -> None:
     """Everything of the four panels but the data, into ``g.layout``.
 
@@ -90,12 +97,14 @@ def _frame(
     the label)``, the static compressions ``x_Ti/y0`` (wheel panels), the
     rollover band as ``phi/y0`` (roll panel); panel heads, axis titles with
     units, and ranges from ``tops`` (the largest plotted value per panel).
+    With ``roll_deg`` the roll panel is in degrees per metre of road.
     """
     lay = g.layout
     omega_lines: list[dict] = []
     shapes: list[dict] = []
     annotations: list[dict] = []
-    for i, cell in enumerate(_CELLS):
+    bottom_row = max(c[0] for c in cells)
+    for i, cell in enumerate(cells):
         xref, yref = g.xy[cell]
         top = float(tops[i])
         x_dom, y_dom = g.domains[cell]
@@ -151,7 +160,7 @@ def _frame(
             )
             top = max(top, x_T)
         if i == 1:
-            lo_b, hi_b = (math.radians(d) / y0 for d in rollover_deg)
+            lo_b, hi_b = ((d if roll_deg else math.radians(d)) / y0 for d in rollover_deg)
             band = f"rollover band {rollover_deg[0]:g}°\u2013{rollover_deg[1]:g}°"
             if lo_b <= 1.5 * top:
                 shapes.append(
@@ -186,8 +195,9 @@ def _frame(
                     f"<b>{_TITLES[i]}</b>; {rollover_deg[0]:g}°\u2013{rollover_deg[1]:g}° band "
                     f"≥ {lo_b:.3g}, off scale"
                 )
-        lay[axis_key(yref)].update(title=axis_title(_UNITS[i]), range=[0, 1.08 * top if top > 0 else 1.0])
-        if cell[0] == 2:
+        units = _UNITS_DEG if roll_deg else _UNITS
+        lay[axis_key(yref)].update(title=axis_title(units[i]), range=[0, 1.08 * top if top > 0 else 1.0])
+        if cell[0] == bottom_row:
             lay[axis_key(xref)]["title"] = axis_title("road frequency ω [rad/s]")
     lay.update(shapes=omega_lines + shapes, annotations=annotations)
 
@@ -263,7 +273,7 @@ def frequency_response_figure(
     s_text = f"S at ω = {S:.1f} rad/s" if S is not None else "no wheel leaves the road on 1\u2013100 rad/s"
     y02 = "" if sw.y02 == y0 else f", y02 = {sw.y02:g} m"
     title = f"Frequency response — y0 = {y0:g} m{y02}; {s_text}; green line: current ω"
-    return figure(data, lay, title, theme, 660, top=95)
+    return figure(data, lay, title, theme, 660, top=2 * theme.font + 16)
 
 
 # --- the steady-state response ---------------------------------------------------------------------
@@ -339,6 +349,11 @@ def _cloud(omega: NDArray, peaks: Sequence[NDArray], lyapunov: NDArray, ks: Sequ
         lam[:, k - cols[0]] = lyapunov[k]
     return {"x": omega[cols], "y": 0.5 * (edges[:-1] + edges[1:]), "z": z, "lyapunov": lam,
             "y_range": np.array([lo, hi])}
+
+
+def _rad(ys, k: float) -> NDArray[np.float32]:
+    """Values shown in degrees per metre (``ys``, None for a gap) back in radians per metre, for the hover."""
+    return f32(np.array([np.nan if v is None else v / k for v in ys], dtype=float))
 
 
 def _trace(mode: str, x, y, xref: str, yref: str, **kw) -> dict:
@@ -420,16 +435,17 @@ def steady_response_figure(
 ) -> go.Figure:
     """The steady-state frequency response with lift-off: ``x/y0, phi/y0, x1/y0, x2/y0`` vs omega.
 
-    Line language (the same in every panel):
+    Line language (the same in every panel, and in every figure: solid linear, dashed with
+    separation, dotted a reference or an unstable orbit):
 
     * blue solid -- linear, the wheels on the road (the paper's Fig. 7);
-    * solid, coloured by period (:data:`PERIOD_COLORS`, period 1 red) -- the
-      stable periodic orbit a slow upward sweep settles on: its peak, and for
-      period n >= 2 thin lines at the other peaks within its n road periods
+    * dashed, coloured by period (:data:`PERIOD_COLORS`, period 1 red) -- the
+      stable periodic orbit with lift-off a slow upward sweep settles on: its peak, and for
+      period n >= 2 thin dashed lines at the other peaks within its n road periods
       (sorted at each frequency, so a period doubling shows as a curve
       splitting in two); cut where the sweep jumps (at a fold).  The stable period-1 branch is drawn
-      thin in red too (between the folds: the coexisting sheet);
-    * red dashed -- the period-1 orbit where it is unstable, in branch order
+      thin dashed in red too (between the folds: the coexisting sheet);
+    * red dotted -- the period-1 orbit where it is unstable, in branch order
       (the backward part between two folds included);
     * dark / light grey cloud -- no periodic attractor: the peaks within the
       sampled road periods as a density image (:data:`CLOUD_BINS` bins per
@@ -437,8 +453,11 @@ def steady_response_figure(
       exponent > 0) / not;
     * black symbols (:data:`BIFURCATION_SYMBOLS`) -- the located bifurcations
       (hover: kind, omega, period, multiplier);
-    * grey dotted (``show_window``) -- the paper's window measurement (peak over
+    * grey thin dashed (``show_window``) -- the paper's window measurement (peak over
       the second half of a run from rest, ``window``).
+
+    Roll is in degrees per metre of road on its axis (radians in the hover).  With
+    ``theme.narrow`` the four panels are stacked in one column.
 
     Vertical lines: **S**, the first lift-off from rest (``window.separation_omega``,
     dotted), and the steady onset (first grazing of the period-1 orbit,
@@ -462,7 +481,9 @@ def steady_response_figure(
     y0 = steady.y01
     if y0 <= 0:
         return message_figure("The road amplitude y0 is 0: no ratio to show.", "Frequency response", theme)
-    g = grid(2, 2, hspace=0.1, vspace=0.15, shared_x=True)
+    cells = _CELLS_NARROW if theme.narrow else _CELLS
+    g = (grid(4, 1, vspace=0.045, shared_x=True) if theme.narrow
+         else grid(2, 2, hspace=0.1, vspace=0.15, shared_x=True))
     lay = g.layout
     data: list[dict] = []
     omega = steady.omega
@@ -475,50 +496,60 @@ def steady_response_figure(
     quasi = [k for k in nonper if not steady.chaotic[k]]
     kinds = [k for k in BIFURCATION_SYMBOLS if any(b.kind == k for b in steady.bifurcations)]
     tops = []
-    for i, cell in enumerate(_CELLS):
+    for i, cell in enumerate(cells):
         xref, yref = g.xy[cell]
         first = i == 0
         _, label, unit = COORDS[i]
+        k = DEG if i == 1 else 1.0  # roll in degrees on the axis, radians in the hover
+        y0i = y0 / k
         unit_txt = "" if unit == "-" else f" {unit}"
-        hover = f"ω = %{{x:.3f}} rad/s<br>{label} = %{{y:.4g}}{unit_txt}"
-        lin = steady.linear[:, i] / y0
+        hover = (f"ω = %{{x:.3f}} rad/s<br>{label} = %{{y:.4g}} °/m = %{{customdata:.4g}} rad/m" if i == 1
+                 else f"ω = %{{x:.3f}} rad/s<br>{label} = %{{y:.4g}}{unit_txt}")
+
+        def rad(ys, k=k):
+            return _rad(ys, k) if k != 1.0 else None
+
+        lin = steady.linear[:, i] / y0i
         data.append(line(omega, lin, xref, yref, name="linear (wheels on the road)", legendgroup="lin",
-                         showlegend=first, line={"color": COLORS[0], "width": lw},
+                         showlegend=first, line={"color": COLORS[0], "width": lw}, customdata=rad(lin),
                          hovertemplate=hover + "<br>linear, wheels on the road<extra></extra>"))
         plotted = [lin]
-        # the period-1 branch: stable thin solid, unstable dashed (each unstable piece joined to its ends)
-        amp_b = br.amplitude[:, i] / y0 if br.omega.size else np.zeros(0)
+        # the period-1 branch: stable thin dashed, unstable dotted (each unstable piece joined to its ends)
+        amp_b = br.amplitude[:, i] / y0i if br.omega.size else np.zeros(0)
         if br.omega.size:
             plotted.append(amp_b)
             xs, ys = _joined(br.omega, amp_b, _runs(br.stable))
             if xs:
                 data.append(_trace("lines", xs, ys, xref, yref, name="period-1 orbit, stable (branch)",
-                                   legendgroup="p1", showlegend=False,
-                                   line={"color": period_color(1), "width": max(1.0, 0.6 * lw)},
+                                   legendgroup="p1", showlegend=False, customdata=rad(ys),
+                                   line={"color": period_color(1), "width": max(1.0, 0.6 * lw),
+                                         "dash": "dash"},
                                    hovertemplate=hover + "<br>period-1 orbit, stable<extra></extra>"))
             unstable = [(max(a - 1, 0), min(b + 1, br.omega.size)) for a, b in _runs(~br.stable)]
             xs, ys = _joined(br.omega, amp_b, unstable)
             if xs:
                 data.append(_trace("lines", xs, ys, xref, yref, name="period-1 orbit, unstable",
-                                   legendgroup="p1u", showlegend=first,
-                                   line={"color": period_color(1), "width": lw, "dash": "dash"},
+                                   legendgroup="p1u", showlegend=first, customdata=rad(ys),
+                                   line={"color": period_color(1), "width": lw, "dash": "dot"},
                                    hovertemplate=hover + "<br>period-1 orbit, unstable<extra></extra>"))
         # the attractor of the upward sweep, by period
-        amp = steady.amplitude[:, i] / y0
+        amp = steady.amplitude[:, i] / y0i
         for n in periods:
             ranges = _period_ranges(steady.period, n, jumps)
             xs, ys = _joined(omega, amp, ranges)
             color = period_color(n)
             name = f"steady state, period {n}" if n == 1 else f"period {n}"
             data.append(_trace("lines", xs, ys, xref, yref, name=name, legendgroup=f"p{n}", showlegend=first,
-                               line={"color": color, "width": lw},
+                               line={"color": color, "width": lw, "dash": "dash"}, customdata=rad(ys),
                                hovertemplate=hover + f"<br>stable period-{n} orbit (peak)<extra></extra>"))
             if n >= 2:
                 xs, ys = _levels(omega, steady.period_peaks, i, n, ranges)
-                plotted.append(np.asarray([v for v in ys if v is not None], dtype=float) / y0)
-                data.append(_trace("lines", xs, [None if v is None else v / y0 for v in ys], xref, yref,
+                plotted.append(np.asarray([v for v in ys if v is not None], dtype=float) / y0i)
+                ys = [None if v is None else v / y0i for v in ys]
+                data.append(_trace("lines", xs, ys, xref, yref, customdata=rad(ys),
                                    name=f"period {n}: peak in each road period", legendgroup=f"p{n}",
-                                   showlegend=False, line={"color": color, "width": max(1.0, 0.6 * lw)},
+                                   showlegend=False,
+                                   line={"color": color, "width": max(1.0, 0.6 * lw), "dash": "dash"},
                                    hovertemplate=hover + f"<br>period {n}: peak in one of its road periods"
                                                          "<extra></extra>"))
         plotted.append(amp[steady.period > 0])
@@ -531,14 +562,15 @@ def steady_response_figure(
         ):
             if not ks:
                 continue
-            cloud = _cloud(omega, steady.period_peaks, steady.lyapunov, ks, i, y0)
+            cloud = _cloud(omega, steady.period_peaks, steady.lyapunov, ks, i, y0i)
             plotted.append(cloud["y_range"])
             data.append({"type": "heatmap", "x": f32(cloud["x"]), "y": f32(cloud["y"]), "z": f32(cloud["z"]),
                          "customdata": f32(cloud["lyapunov"]), "xaxis": xref, "yaxis": yref, "name": name,
                          "legendgroup": group, "showscale": False, "zmin": 0.0, "zmax": CLOUD_FULL,
                          "colorscale": [[0.0, _alpha(color, 0.45)], [1.0, _alpha(color, 1.0)]],
                          "hoverongaps": False,
-                         "hovertemplate": f"ω = %{{x:.3f}} rad/s<br>{label} ≈ %{{y:.3g}}{unit_txt}<br>"
+                         "hovertemplate": f"ω = %{{x:.3f}} rad/s<br>{label} ≈ %{{y:.3g}}"
+                                          f"{' °/m' if i == 1 else unit_txt}<br>"
                                           f"{note}: %{{z:.0%}} of the sampled road periods peak here"
                                           "<br>Lyapunov exponent λ = %{customdata:.3f} 1/s<extra></extra>"})
             data.append(_trace("markers", [None], [None], xref, yref, name=name, legendgroup=group,
@@ -546,16 +578,17 @@ def steady_response_figure(
                                marker={"color": _alpha(color, 0.8), "size": theme.marker,
                                        "symbol": "square"}))
         if show_window and window is not None:
-            sep = window.separation[:, i] / window.y01
+            sep = window.separation[:, i] * k / window.y01
             plotted.append(sep)
             data.append(line(window.omega, sep, xref, yref, legendgroup="window", showlegend=first,
                              name="paper's window measurement (peak, 2nd half of a run from rest)",
-                             line={"color": WINDOW_COLOR, "width": max(1.0, 0.8 * lw), "dash": "dot"},
+                             customdata=rad(sep),
+                             line={"color": WINDOW_COLOR, "width": max(1.0, 0.7 * lw), "dash": "dash"},
                              hovertemplate=hover + "<br>paper's window measurement<extra></extra>"))
         for kind in kinds:
             items = [b for b in steady.bifurcations if b.kind == kind]
             data.append(_trace("markers", [b.omega for b in items],
-                               [_bifurcation_height(steady, b, i) / y0 for b in items], xref, yref,
+                               [_bifurcation_height(steady, b, i) / y0i for b in items], xref, yref,
                                text=[_bifurcation_text(b) for b in items], name=kind,
                                legendgroup=f"bif-{kind}", showlegend=first,
                                marker={"color": "black", "symbol": BIFURCATION_SYMBOLS[kind],
@@ -569,12 +602,9 @@ def steady_response_figure(
         marks.append((S, "S", "dot", "left"))
     if onset is not None:
         marks.append((onset, "onset", "dashdot", "right"))
-    _frame(g, vehicle, y0, omega_now, theme, rollover_deg, tops, marks)
-    lay.update(
-        hovermode="closest",
-        legend={"orientation": "h", "x": 0.0, "xanchor": "left", "y": -0.09, "yanchor": "top",
-                "yref": "paper", "font": {"size": theme.font}},
-    )
+    _frame(g, vehicle, y0, omega_now, theme, rollover_deg, tops, marks, roll_deg=True, cells=cells)
+    legend, bottom = legend_below(data, theme)
+    lay.update(hovermode="closest", legend=legend)
     parts = [f"S (first lift-off from rest) at ω = {S:.1f} rad/s" if S is not None
              else "no lift-off from rest on this range",
              f"steady onset at ω = {onset:.1f} rad/s" if onset is not None
@@ -582,10 +612,8 @@ def steady_response_figure(
              "green line: current ω"]
     y02 = "" if steady.y02 == y0 else f", y02 = {steady.y02:g} m"
     title = f"Steady-state frequency response with lift-off — y0 = {y0:g} m{y02}"
-    fig = figure(data, lay, title, theme, 760, top=75)
-    fig.layout.title.subtitle.text = "; ".join(parts)
-    fig.layout.margin.b = 120
-    return fig
+    return figure(data, lay, title, theme, 1500 if theme.narrow else 780, top=2 * theme.font + 4,
+                  subtitle="; ".join(parts), uirevision="freq", bottom=bottom)
 
 
 def linear_response_figure(lin: LinearResponse, theme: Theme = NORMAL) -> go.Figure:
@@ -616,7 +644,7 @@ def linear_response_figure(lin: LinearResponse, theme: Theme = NORMAL) -> go.Fig
     lay[axis_key(y2)].update(title=axis_title("roll φ/y0 [rad/m]"), rangemode="tozero", showgrid=False)
     lay.update(legend={"orientation": "h", "x": 0.0, "y": 1.02, "yanchor": "bottom"}, hovermode="x unified")
     title = "Fig. 7 — linear frequency response, wheels on the road"
-    return figure(data, lay, title, theme, 480, top=90, right=80)
+    return figure(data, lay, title, theme, 480, top=3 * theme.font + 14, right=80)
 
 
 def frequency_response_panel_figure(
@@ -702,4 +730,4 @@ def frequency_response_panel_figure(
     head = title or f"{name} — y0 = {y0:g} m"
     if notes:
         head += "<br><sup>" + "; ".join(notes) + "</sup>"
-    return figure(data, lay, head, theme, 440, top=80)
+    return figure(data, lay, head, theme, 440, top=2 * theme.font + 10)

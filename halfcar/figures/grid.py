@@ -30,6 +30,7 @@ def grid(
     scenes: Sequence[tuple[int, int]] = (),
     shared_x: bool = False,
     right: float = 1.0,
+    gaps: Sequence[float] | None = None,
 ) -> Grid:
     """A ``rows`` x ``cols`` grid of axes (or 3-D scenes) as layout dicts, without plotly's make_subplots.
 
@@ -48,9 +49,14 @@ def grid(
         the x axes of a column follow the bottom one, without tick labels.
     right : float
         right end of the grid [paper fraction].
+    gaps : sequence of float, optional
+        the gap below each row but the last [paper fraction], instead of ``vspace`` everywhere.
     """
+    gap = list(gaps) if gaps is not None else [vspace] * (rows - 1)
+    if len(gap) != rows - 1:
+        raise ValueError(f"`gaps` must have {rows - 1} values, got {len(gap)}")
     heights = np.asarray(row_heights if row_heights is not None else [1.0] * rows, dtype=float)
-    heights = heights / heights.sum() * (1.0 - vspace * (rows - 1))
+    heights = heights / heights.sum() * (1.0 - sum(gap))
     width = (right - hspace * (cols - 1)) / cols
     layout: dict = {}
     xy: dict = {}
@@ -61,7 +67,7 @@ def grid(
     bottom_x: dict[int, str] = {}
     for r in range(1, rows + 1):
         y_dom = [max(0.0, top - heights[r - 1]), top]
-        top = y_dom[0] - vspace
+        top = y_dom[0] - (gap[r - 1] if r < rows else 0.0)
         for c in range(1, cols + 1):
             x_dom = [(c - 1) * (width + hspace), (c - 1) * (width + hspace) + width]
             domains[(r, c)] = (x_dom, y_dom)
@@ -86,7 +92,7 @@ def grid(
         for key, ref in xy.items():
             if len(key) == 2 and isinstance(ref, tuple) and ref[0] != bottom_x[key[1]]:
                 ax = layout["xaxis" + ref[0][1:]]
-                ax["matches"] = bottom_x[c]
+                ax["matches"] = bottom_x[key[1]]
                 ax["showticklabels"] = False
     return Grid(layout, xy, domains)
 

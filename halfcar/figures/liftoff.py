@@ -20,7 +20,7 @@ from numpy.typing import NDArray
 
 from ..analysis import OnsetResult, RestOnset
 from .grid import axis_key, axis_title, grid
-from .theme import AIR, COLORS, LIFT, NORMAL, Theme, figure
+from .theme import AIR, COLORS, LIFT, NORMAL, Theme, figure, legend_below, log_ticks
 from .traces import line
 
 __all__ = ["LIFTOFF_MARKER_TRACES", "liftoff_map_figure"]
@@ -63,7 +63,8 @@ def liftoff_map_figure(
     """
     if rest.omega.shape != onset.omega.shape or not np.allclose(rest.omega, onset.omega, rtol=1e-12):
         raise ValueError("`rest` and `onset` must be on the same frequencies")
-    g = grid(1, 2, hspace=0.1)
+    g = grid(2, 1, vspace=0.16) if theme.narrow else grid(1, 2, hspace=0.1)
+    cells = ((1, 1), (2, 1)) if theme.narrow else ((1, 1), (1, 2))
     lay = g.layout
     data: list[dict] = []
     annotations: list[dict] = []
@@ -79,7 +80,7 @@ def liftoff_map_figure(
         (2, speeds, speed_now, "vehicle speed v [km/h]"),
     ):
         first = col == 1
-        xref, yref = g.xy[(1, col)]
+        xref, yref = g.xy[cells[col - 1]]
         data.append(line(x, rest_floor, xref, yref, line={"width": 0}, showlegend=False, hoverinfo="skip"))
         data.append(
             line(
@@ -125,7 +126,7 @@ def liftoff_map_figure(
                     line={
                         "color": COLORS[wheel],
                         "width": theme.line,
-                        "dash": "solid" if wheel == 0 else "dash",
+                        "dash": "solid",
                     },
                     hovertemplate=f"y0* = %{{y:.4g}} m: the steady orbit of the {side} wheel grazes the road"
                     "<extra></extra>",
@@ -165,8 +166,9 @@ def liftoff_map_figure(
             title=axis_title("road amplitude y0 [m]"),
             type="log",
             range=[math.log10(y_range[0]), math.log10(y_range[1])],
+            **log_ticks(*y_range),
         )
-        x_dom, y_dom = g.domains[(1, col)]
+        x_dom, y_dom = g.domains[cells[col - 1]]
         annotations.append(
             {
                 "text": f"<b>{subtitles[col - 1]}</b>",
@@ -182,12 +184,11 @@ def liftoff_map_figure(
     lay.update(
         annotations=annotations,
         hovermode="closest",
-        legend={"orientation": "h", "x": 0.0, "xanchor": "left", "y": -0.2, "yanchor": "top"},
     )
-    title = (
-        "Lift-off map — a wheel leaves the road above y0* in the steady state, above y0_rest already in the "
-        "run from rest"
-    )
-    fig = figure(data, lay, title, theme, 540, top=70)
-    fig.layout.margin.b = 110
-    return fig
+    legend, bottom = legend_below(data, theme)
+    lay["legend"] = legend
+    title = "Lift-off map — where a wheel leaves the road"
+    sub = ("above y0* (left wheel blue, right red) in the steady state; above y0_rest (dotted) already "
+           "in the run from rest; black cross: the current (ω, y0)")
+    return figure(data, lay, title, theme, 900 if theme.narrow else 560, top=2 * theme.font, subtitle=sub,
+                  uirevision="liftoff", bottom=bottom)

@@ -1,4 +1,12 @@
-"""Phase portraits (Figs. 5-6): q-dot against q over the steady window, and 3-D helices from the start."""
+"""Phase portraits (Figs. 5-6): q-dot against q over the steady window, and 3-D helices from the start.
+
+The 2-D portraits are drawn at full resolution (the run has at least 64
+samples per road period), the helices with a stride that keeps at least 48
+points per road period (:func:`.decimate.stride_indices`).  Roll and its
+rate are in degrees on the axes, in radians in the hover text.  The 3-D
+camera and the 2-D zoom are the user's: ``uirevision`` keeps them over
+every redraw (a double click resets a plot; each scene has its own home).
+"""
 
 from __future__ import annotations
 
@@ -8,18 +16,20 @@ import numpy as np
 import plotly.graph_objects as go
 
 from ..solver import TimeResponse
-from .decimate import MAX_POINTS, MAX_POINTS_3D, decimate_indices
+from .decimate import MAX_POINTS, MAX_POINTS_3D, stride_indices
 from .grid import axis_key, axis_title, grid
 from .theme import COLORS, NORMAL, Theme, figure
 from .traces import f32, line
 
-__all__ = ["phase_portrait_figure"]
+__all__ = ["HELIX_CAMERA", "phase_portrait_figure"]
 
-#: The coordinates of each pair: (index in q, symbol, unit, label).
+#: The coordinates of each pair: (index in q, symbol, unit on the axes, label, factor to that unit).
 _PAIRS = {
-    "wheels": ((2, "x1", "m", "left wheel"), (3, "x2", "m", "right wheel")),
-    "body": ((0, "x", "m", "body bounce"), (1, "φ", "rad", "roll")),
+    "wheels": ((2, "x1", "m", "left wheel", 1.0), (3, "x2", "m", "right wheel", 1.0)),
+    "body": ((0, "x", "m", "body bounce", 1.0), (1, "φ", "°", "roll", 180.0 / math.pi)),
 }
+#: The helices' initial camera: close enough for the helix to fill its cell, the time axis across.
+HELIX_CAMERA = {"eye": {"x": 0.35, "y": -1.75, "z": 0.7}, "center": {"x": 0.0, "y": 0.0, "z": -0.08}}
 
 
 def phase_portrait_figure(
@@ -40,6 +50,12 @@ def phase_portrait_figure(
     resp : TimeResponse
     pair : {"wheels", "body"}
         ``x1, x2`` (Fig. 5) or ``x, phi`` (Fig. 6).
+    theme : Theme
+        with ``theme.narrow`` the four plots are stacked in one column.
+    max_points : int
+        unused (the portraits are drawn at full resolution); kept for callers.
+    max_points_3d : int
+        points of a helix below which it is not thinned.
     start : str
         how the run starts, for the helices' titles ("from rest", "on the period-2 orbit").
     window_from : float, optional
@@ -52,85 +68,92 @@ def phase_portrait_figure(
     """
     if pair not in _PAIRS:
         raise ValueError(f"`pair` must be one of {sorted(_PAIRS)}, got {pair!r}")
+    del max_points
     coords = _PAIRS[pair]
-    g = grid(2, 2, hspace=0.12, vspace=0.12, row_heights=[0.42, 0.58], scenes=[(2, 1), (2, 2)])
+    if theme.narrow:
+        g = grid(4, 1, vspace=0.05, row_heights=[0.9, 0.9, 1.1, 1.1], scenes=[(3, 1), (4, 1)])
+        cells = (((1, 1), (3, 1)), ((2, 1), (4, 1)))
+    else:
+        g = grid(2, 2, hspace=0.11, vspace=0.1, row_heights=[0.44, 0.56], scenes=[(2, 1), (2, 2)])
+        cells = (((1, 1), (2, 1)), ((1, 2), (2, 2)))
     lay = g.layout
     data: list[dict] = []
     annotations: list[dict] = []
     t = resp.t
     t_half = 0.5 * float(t[-1]) if window_from is None else float(window_from)
     steady = t >= t_half
-    stride = max(1, math.ceil(len(t) / max_points_3d))
-    for j, (i, name, unit, label) in enumerate(coords):
+    period = 2.0 * math.pi / resp.road.omega
+    every = stride_indices(len(t), float(t[-1] - t[0]), period, max_points_3d)
+    tick = {"size": max(9, theme.font - 2)}
+    for j, (i, name, unit, label, factor) in enumerate(coords):
         q, v = resp.q[:, i], resp.q_dot[:, i]
         if orbit is None:
             qs, vs = q[steady], v[steady]
         else:
             qs, vs = orbit.q[:, i], orbit.q_dot[:, i]
-        idx = decimate_indices(np.column_stack([qs, vs]), max_points)
-        xref, yref = g.xy[(1, j + 1)]
-        data.append(
-            line(
-                qs[idx],
-                vs[idx],
-                xref,
-                yref,
-                showlegend=False,
-                name=name,
-                line={"color": COLORS[j], "width": theme.line},
-                hovertemplate=f"{name} = %{{x:.4g}} {unit}<br>d{name}/dt = %{{y:.4g}} {unit}/s"
-                "<extra></extra>",
-            )
-        )
+        flat, helix = cells[j]
+        xref, yref = g.xy[flat]
+        si = "rad" if unit == "°" else unit
+        hover = (f"{name} = %{{customdata[0]:.4g}} {si}<br>d{name}/dt = %{{customdata[1]:.4g}} {si}/s"
+                 "<extra></extra>")
+        trace = line(qs * factor, vs * factor, xref, yref, showlegend=False, name=name,
+                     line={"color": COLORS[j], "width": theme.line}, hovertemplate=hover)
+        trace["customdata"] = f32(np.column_stack([qs, vs]))
+        data.append(trace)
         lay[axis_key(xref)]["title"] = axis_title(f"{name} [{unit}]")
         lay[axis_key(yref)]["title"] = axis_title(f"d{name}/dt [{unit}/s]")
-        scene = g.xy[(2, j + 1)]
+        scene = g.xy[helix]
         data.append(
             {
                 "type": "scatter3d",
                 "mode": "lines",
-                "x": f32(t[::stride]),
-                "y": f32(q[::stride]),
-                "z": f32(v[::stride]),
+                "x": f32(t[every]),
+                "y": f32(q[every] * factor),
+                "z": f32(v[every] * factor),
+                "customdata": f32(np.column_stack([q[every], v[every]])),
                 "scene": scene,
                 "showlegend": False,
                 "name": name,
                 "line": {"color": COLORS[j], "width": max(2.0, theme.line * 1.3)},
-                "hovertemplate": f"t = %{{x:.3f}} s<br>{name} = %{{y:.4g}} {unit}<br>"
-                f"d{name}/dt = %{{z:.4g}} {unit}/s<extra></extra>",
+                "hovertemplate": f"t = %{{x:.3f}} s<br>{name} = %{{customdata[0]:.4g}} {si}<br>"
+                f"d{name}/dt = %{{customdata[1]:.4g}} {si}/s<extra></extra>",
             }
         )
+        axis3d = {"nticks": 4, "tickfont": tick, "title": {"font": tick}}
         lay[scene].update(
-            xaxis={"title": {"text": "t [s]"}},
-            yaxis={"title": {"text": f"{name} [{unit}]"}},
-            zaxis={"title": {"text": f"d{name}/dt [{unit}/s]"}},
+            xaxis={**axis3d, "title": {"text": "t [s]", "font": tick}},
+            yaxis={**axis3d, "title": {"text": f"{name} [{unit}]", "font": tick}},
+            zaxis={**axis3d, "title": {"text": f"d{name}/dt [{unit}/s]", "font": tick}},
             aspectmode="manual",
-            aspectratio={"x": 1.6, "y": 1.0, "z": 1.0},
-            camera={"eye": {"x": 0.9, "y": -2.9, "z": 1.3}},  # far enough to keep the axes in view
+            aspectratio={"x": 1.9, "y": 1.0, "z": 0.8},
+            camera=HELIX_CAMERA,
+            uirevision=f"helix-{j}",
         )
-        for row, text in (
-            (1, f"({'ab'[j]}) {label}: d{name}/dt vs {name}, "
-                + (f"t ≥ {t_half:g} s" if orbit is None else orbit_label)),
-            (2, f"({'cd'[j]}) {label}: helix (t, {name}, d{name}/dt) {start}"),
+        for cell, text in (
+            (flat, f"({'ab'[j]}) {label}: d{name}/dt vs {name}, "
+                   + (f"t ≥ {t_half:g} s" if orbit is None else orbit_label)),
+            (helix, f"({'cd'[j]}) {label}: helix (t, {name}, d{name}/dt) {start}"),
         ):
-            x_dom, y_dom = g.domains[(row, j + 1)]
+            x_dom, y_dom = g.domains[cell]
             annotations.append(
                 {
                     "text": text,
-                    "x": 0.5 * (x_dom[0] + x_dom[1]),
+                    "x": x_dom[0] if theme.narrow else 0.5 * (x_dom[0] + x_dom[1]),
                     "y": y_dom[1],
                     "xref": "paper",
                     "yref": "paper",
-                    "xanchor": "center",
+                    "xanchor": "left" if theme.narrow else "center",
                     "yanchor": "bottom",
                     "showarrow": False,
-                    "font": {"size": theme.font + 1},
+                    "font": {"size": theme.font},
                 }
             )
-    lay.update(hovermode="closest", uirevision="phase", annotations=annotations)
+    lay.update(hovermode="closest", annotations=annotations)
     road = resp.road
     title = (
         f"Phase portraits ({'Fig. 5, wheels' if pair == 'wheels' else 'Fig. 6, body and roll'}) — "
         f"y0 = {road.y01:g} m, ω = {road.omega:g} rad/s"
     )
-    return figure(data, lay, title, theme, 780, top=70)
+    sub = "drag a helix to turn it (kept when the parameters change); double-click resets"
+    return figure(data, lay, title, theme, 1400 if theme.narrow else 800, top=24, subtitle=sub,
+                  uirevision=f"phase-{pair}")

@@ -1,4 +1,12 @@
-"""Resonance speeds (Fig. 8, eqs. 13-14): the body response and the speed lines on twin axes."""
+"""Resonance speeds (Fig. 8, eqs. 13-14): the body response above, the eq. 13 speed lines below.
+
+Two plots sharing the frequency axis, one unit each (no twin axes): the
+linear body response ``x/y0`` [-] with the threshold and the bands above it,
+and the vehicle speed ``v = 3.6·T·ω/2π`` [km/h] on each road wavelength T,
+each line labelled with its wavelength where it leaves the plot and marked
+where it meets a body resonance.  The legend names every line with its
+speeds at both resonances, in words.
+"""
 
 from __future__ import annotations
 
@@ -8,10 +16,17 @@ from numpy.typing import NDArray
 
 from ..analysis import LinearResponse, Resonances, SpeedBands
 from .grid import axis_key, axis_title, grid
-from .theme import COLORS, LIFT, NORMAL, Theme, figure
+from .theme import COLORS, LIFT, NORMAL, Theme, figure, legend_below
 from .traces import hline, line, vline
 
-__all__ = ["resonance_speed_figure"]
+__all__ = ["EQ13", "resonance_speed_figure"]
+
+#: Eq. 13 as the figure writes it.
+EQ13 = "eq. 13: v = 3.6·T·ω/2π [km/h], T the road wavelength [m], ω [rad/s]"
+
+
+def _speed_text(v: float) -> str:
+    return f"{v:.0f} km/h"
 
 
 def resonance_speed_figure(
@@ -22,7 +37,7 @@ def resonance_speed_figure(
     theme: Theme = NORMAL,
     speed_max: float = 300.0,
 ) -> go.Figure:
-    """Fig. 8: body response ``|x/y0|`` and the eq. 13 speed lines on twin axes.
+    """Fig. 8: body response ``|x/y0|`` (top) and the eq. 13 speed lines (bottom) against ω.
 
     Parameters
     ----------
@@ -33,108 +48,55 @@ def resonance_speed_figure(
     speed_lines : ndarray, shape (n, w)
         eq. 13 speed [km/h] at each ``lin.omega`` on each ``res.wavelengths``.
     bands : SpeedBands
-        frequency bands above the threshold, shaded.
+        frequency bands above the threshold, shaded in both plots.
+    theme : Theme
     speed_max : float
         top of the speed axis [km/h]; the figure names the resonance speeds above it (the
         legend gives every line's speeds at both resonances, the table too).
     """
-    g = grid(1, 1, secondary=[(1, 1)], right=1.0)
+    g = grid(2, 1, row_heights=[0.42, 0.58], vspace=0.07, shared_x=True)
     lay = g.layout
-    xref, yref = g.xy[(1, 1)]
-    y2 = g.xy[(1, 1, 2)]
+    (xb, yb), (xs, ys) = g.xy[(1, 1)], g.xy[(2, 1)]
     data: list[dict] = []
     shapes: list[dict] = []
     annotations: list[dict] = []
     for lo, hi in bands.omega:
-        shapes.append(
-            {
-                "type": "rect",
-                "xref": xref,
-                "x0": float(lo),
-                "x1": float(hi),
-                "yref": f"{yref} domain",
-                "y0": 0,
-                "y1": 1,
-                "fillcolor": LIFT,
-                "line": {"width": 0},
-                "layer": "below",
-            }
-        )
-    data.append(
-        line(
-            lin.omega,
-            lin.amplitude[:, 0] / lin.y01,
-            xref,
-            yref,
-            name="body x/y0 (left axis)",
-            line={"color": "black", "width": theme.line * 1.4},
-        )
-    )
-    shapes.append(hline(bands.threshold, xref, yref, color=COLORS[1], width=1.2, dash="dash"))
-    annotations.append(
-        {
-            "text": f"threshold x/y0 = {bands.threshold:g}",
-            "x": 1.0,
-            "xref": f"{xref} domain",
-            "y": bands.threshold,
-            "yref": yref,
-            "showarrow": False,
-            "xanchor": "right",
-            "yanchor": "bottom",
-            "font": {"size": theme.font, "color": COLORS[1]},
-        }
-    )
-    # Each speed line is labelled once: in the legend with its speed at both resonances (also the
-    # ones above the axis), and with its wavelength where it leaves the plot; markers at the resonances.
+        for xref, yref in ((xb, yb), (xs, ys)):
+            shapes.append({"type": "rect", "xref": xref, "x0": float(lo), "x1": float(hi),
+                           "yref": f"{yref} domain", "y0": 0, "y1": 1, "fillcolor": LIFT,
+                           "line": {"width": 0}, "layer": "below"})
+    body = lin.amplitude[:, 0] / lin.y01
+    data.append(line(lin.omega, body, xb, yb, name="body x/y0, linear (top plot)",
+                     line={"color": "black", "width": theme.line * 1.3},
+                     hovertemplate="ω = %{x:.2f} rad/s<br>x/y0 = %{y:.3f}<extra></extra>"))
+    shapes.append(hline(bands.threshold, xb, yb, color=COLORS[1], width=1.2, dash="dash"))
+    annotations.append({"text": f"threshold x/y0 = {bands.threshold:g}", "x": 1.0, "xref": f"{xb} domain",
+                        "y": bands.threshold, "yref": yb, "showarrow": False, "xanchor": "right",
+                        "yanchor": "bottom", "font": {"size": theme.font, "color": COLORS[1]}})
     x_end = float(lin.omega[-1])
     for j, T in enumerate(res.wavelengths):
         color = COLORS[(j + 1) % len(COLORS)]
-        speeds = " | ".join(f"{v:.0f}" for v in res.speeds[:, j])  # km/h, in the legend title
-        data.append(
-            line(
-                lin.omega,
-                speed_lines[:, j],
-                xref,
-                y2,
-                name=f"T = {T:g} m: {speeds}",
-                legendgroup=f"T{j}",
-                line={"color": color, "width": theme.line * 0.8},
-            )
-        )
+        at = ", ".join(f"{_speed_text(v)} at ω0{k + 1}" for k, v in enumerate(res.speeds[:, j]))
+        data.append(line(lin.omega, speed_lines[:, j], xs, ys, name=f"T = {T:g} m: {at}",
+                         legendgroup=f"T{j}", line={"color": color, "width": theme.line * 0.8},
+                         hovertemplate=f"T = {T:g} m<br>ω = %{{x:.2f}} rad/s<br>v = %{{y:.1f}} km/h"
+                                       "<extra></extra>"))
         v_end = float(speed_lines[-1, j])
         top = v_end > speed_max
-        annotations.append(
-            {
-                "text": f"{T:g} m",
-                "x": x_end * speed_max / v_end if top else x_end,
-                "y": speed_max if top else v_end,
-                "xref": xref,
-                "yref": y2,
-                "showarrow": False,
-                "xanchor": "left" if top else "right",
-                "yanchor": "top" if top else "bottom",
-                "xshift": 3 if top else -2,
-                "bgcolor": "rgba(255,255,255,0.8)",
-                "font": {"size": theme.font - 1, "color": color},
-            }
-        )
+        annotations.append({"text": f"{T:g} m", "x": x_end * speed_max / v_end if top else x_end,
+                            "y": speed_max if top else v_end, "xref": xs, "yref": ys, "showarrow": False,
+                            "xanchor": "left" if top else "right", "yanchor": "top" if top else "bottom",
+                            "xshift": 3 if top else -2, "bgcolor": "rgba(255,255,255,0.8)",
+                            "font": {"size": theme.font - 1, "color": color}})
     for k, wp in enumerate(res.body_peaks):
         on = [j for j, v in enumerate(res.speeds[k]) if v <= speed_max]
-        data.append(
-            {
-                "type": "scatter",
-                "mode": "markers",
-                "x": [float(wp)] * len(on),
-                "y": [float(res.speeds[k, j]) for j in on],
-                "xaxis": xref,
-                "yaxis": y2,
-                "showlegend": False,
-                "marker": {"color": [COLORS[(j + 1) % len(COLORS)] for j in on], "size": theme.marker},
-                "name": f"resonance ω0{k + 1}",
-                "text": [f"T = {res.wavelengths[j]:g} m" for j in on],
-                "hovertemplate": "%{text}<br>ω = %{x:.2f} rad/s<br>v = %{y:.1f} km/h",
-            }
-        )
+        data.append({"type": "scatter", "mode": "markers", "x": [float(wp)] * len(on),
+                     "y": [float(res.speeds[k, j]) for j in on], "xaxis": xs, "yaxis": ys,
+                     "showlegend": False,
+                     "marker": {"color": [COLORS[(j + 1) % len(COLORS)] for j in on], "size": theme.marker},
+                     "name": f"resonance ω0{k + 1}", "text": [f"T = {res.wavelengths[j]:g} m" for j in on],
+                     "hovertemplate": f"%{{text}} meets ω0{k + 1}<br>ω = %{{x:.2f}} rad/s<br>"
+                                      "v = %{y:.1f} km/h<extra></extra>"})
     above = [
         f"T = {res.wavelengths[j]:g} m at ω0{k + 1}: {v:.0f}"
         for k in range(len(res.body_peaks))
@@ -142,51 +104,34 @@ def resonance_speed_figure(
         if v > speed_max
     ]
     for k, (wp, ratio) in enumerate(zip(res.body_peaks, res.body_peak_ratio, strict=True)):
-        shapes.append(vline(float(wp), xref, yref, color="#666", width=1, dash="dot"))
-        right = float(wp) > 0.6 * x_end
-        annotations.append(
-            {
-                "text": f"ω0{k + 1} = {wp:.2f} rad/s, x/y0 = {ratio:.2f}",
-                "x": float(wp),
-                "xref": xref,
-                "y": 1.0,
-                "yref": "paper",
-                "showarrow": False,
-                "xanchor": "right" if right else "left",
-                "yanchor": "bottom",
-                "xshift": -4 if right else 4,
-            }
-        )
-    lay[axis_key(xref)].update(title=axis_title("road frequency ω [rad/s]"), range=[0, float(lin.omega[-1])])
-    lay[axis_key(yref)].update(title=axis_title("body response x/y0 [-]"), rangemode="tozero")
-    lay[axis_key(y2)].update(
-        title=axis_title("vehicle speed v [km/h] (eq. 13)"),
-        range=[0, speed_max],
-        showgrid=False,
-        tickmode="linear",
-        tick0=0,
-        dtick=50,
-        automargin=True,
-    )
-    scale_h, bottom = int(560 * theme.scale), int(160 * theme.scale)
+        for xref, yref in ((xb, yb), (xs, ys)):
+            shapes.append(vline(float(wp), xref, yref, color="#666", width=1, dash="dot"))
+        right = float(wp) > 0.5 * x_end
+        text = f"ω0{k + 1} = {wp:.1f}" if theme.narrow else f"ω0{k + 1} = {wp:.2f} rad/s, x/y0 = {ratio:.2f}"
+        annotations.append({"text": text, "x": float(wp),
+                            "xref": xb, "y": 1.0, "yref": f"{yb} domain", "showarrow": False,
+                            "xanchor": "right" if right else "left", "yanchor": "top",
+                            "xshift": -4 if right else 4})
+    lay[axis_key(xs)].update(title=axis_title("road frequency ω [rad/s]"), range=[0, x_end])
+    lay[axis_key(xb)].update(range=[0, x_end])
+    lay[axis_key(yb)].update(title=axis_title("body x/y0 [-]"), range=[0, 1.12 * float(np.max(body))])
+    lay[axis_key(ys)].update(title=axis_title("speed v [km/h]"), range=[0, speed_max], tickmode="linear",
+                             tick0=0, dtick=50)
     lay.update(
         shapes=shapes,
         annotations=annotations,
         hovermode="closest",
-        legend={
-            "orientation": "h",
-            "x": 0.0,
-            "xanchor": "left",
-            # below the x-axis title: its height in paper units of the plot area
-            "y": -(3.6 * theme.font + 12) / (scale_h - (125 if above else 100) - 2 * theme.font - bottom),
-            "yanchor": "top",
-            "title": {"text": "speed lines (right axis): wavelength T, v [km/h] at ω01 | ω02", "side": "top"},
-        },
     )
-    sub = "markers: the speed meeting each resonance; shaded: x/y0 above the threshold"
-    if above:
-        sub += f"<br>speed axis ends at {speed_max:g} km/h; above it: " + ", ".join(above) + " km/h"
-    fig = figure(data, lay, "Resonance speeds (Fig. 8)", theme, 560, top=125 if above else 100, right=20)
-    fig.layout.title.subtitle.text = sub
-    fig.layout.margin.b = bottom
-    return fig
+    legend, bottom = legend_below(data, theme, title=True)
+    lay["legend"] = {**legend, "title": {"text": "speed lines (bottom plot):", "side": "top"}}
+    if theme.present or theme.narrow:  # the lines are labelled at their ends; the speeds are in the table
+        lay["showlegend"] = False
+        bottom = int(3.4 * theme.font + 14)
+        sub = f"{EQ13}; the speed of each line at each resonance is in the table below"
+    else:
+        sub = (f"{EQ13}; markers: the speed at which a line meets a resonance; "
+               "shaded: x/y0 above the threshold")
+        if above:
+            sub += f"; speed axis ends at {speed_max:g} km/h; above it: " + ", ".join(above) + " km/h"
+    return figure(data, lay, "Resonance speeds (Fig. 8)", theme, 620, top=4, right=20, subtitle=sub,
+                  uirevision="speed", bottom=bottom)

@@ -18,7 +18,7 @@ from ..studies import ROLL_INDEX, ParameterStudy
 from .decimate import MAX_POINTS, decimate_indices
 from .frequency import COORDS
 from .grid import axis_key, axis_title, grid
-from .theme import COLORS, LIFT, NORMAL, Theme, figure, message_figure
+from .theme import COLORS, LIFT, NORMAL, Theme, figure, log_ticks, message_figure
 from .traces import band_note, hline, line, shade_trace, vline, zone_shape
 
 __all__ = ["STUDY_PARAMETERS", "amplitude_study_figure", "peak_roll_figure", "roll_study_figure",
@@ -46,12 +46,12 @@ def roll_study_figure(
     rollover_deg: tuple[float, float] | None = (7.0, 10.0),
     title: str | None = None,
 ) -> go.Figure:
-    """Fig. 13 and the design studies: roll amplitude ``φ`` [rad] vs ω for each parameter value.
+    """Fig. 13 and the design studies: roll amplitude ``φ`` vs ω for each parameter value, in degrees.
 
     Parameters
     ----------
     study : ParameterStudy
-        one sweep per value; with separation solid, linear dotted, one colour per value.
+        one sweep per value; linear solid (thin), with separation dashed, one colour per value.
     danger_zones : sequence of ndarray, shape (z_i, 2), optional
         per value, ``[start, end]`` bands [rad/s] where roll exceeds ``threshold``
         (``study.danger_zones(threshold)``); shaded in the value's colour.
@@ -64,8 +64,8 @@ def roll_study_figure(
     lay = g.layout
     xref, yref = g.xy[(1, 1)]
     omega = study.omega
-    sep = study.curves(ROLL_INDEX, True)
-    lin = study.curves(ROLL_INDEX, False)
+    sep = np.degrees(study.curves(ROLL_INDEX, True))
+    lin = np.degrees(study.curves(ROLL_INDEX, False))
     data: list[dict] = []
     shapes: list[dict] = []
     annotations: list[dict] = []
@@ -74,26 +74,29 @@ def roll_study_figure(
         color = COLORS[i % len(COLORS)]
         label = _value_label(study.parameter, float(value))
         data.append(line(omega, sep[i], xref, yref, name=f"{label}, with separation", legendgroup=f"v{i}",
-                          line={"color": color, "width": theme.line}))
+                          line={"color": color, "width": theme.line, "dash": "dash"},
+                          hovertemplate="ω = %{x:.2f} rad/s<br>φ = %{y:.3g}°<extra>%{fullData.name}</extra>"))
         data.append(line(omega, lin[i], xref, yref, name=f"{label}, linear", legendgroup=f"v{i}",
-                          line={"color": color, "width": theme.line * 0.7, "dash": "dot"}))
+                          line={"color": color, "width": theme.line * 0.7},
+                          hovertemplate="ω = %{x:.2f} rad/s<br>φ = %{y:.3g}°<extra>%{fullData.name}</extra>"))
         if danger_zones is not None:
             for k, (lo, hi) in enumerate(np.asarray(danger_zones[i], dtype=float).reshape(-1, 2)):
                 shapes.append(zone_shape(lo, hi, xref, yref, color, f"danger zone {label} DZ{k + 1}"))
     top = float(np.nanmax(np.concatenate([sep.ravel(), lin.ravel()])))
     if threshold is not None:
-        shown = threshold <= 1.5 * top
+        thr = math.degrees(threshold)
+        shown = thr <= 1.5 * top
         if shown:
-            shapes.append(hline(threshold, xref, yref, color=COLORS[1], width=1.2, dash="dash"))
-            annotations.append({"text": f"threshold {math.degrees(threshold):.3g}° = {threshold:.3g} rad",
-                                "x": 1.0, "xref": f"{xref} domain", "y": threshold, "yref": yref,
+            shapes.append(hline(thr, xref, yref, color=COLORS[1], width=1.2, dash="dashdot"))
+            annotations.append({"text": f"threshold {thr:.3g}° = {threshold:.3g} rad",
+                                "x": 1.0, "xref": f"{xref} domain", "y": thr, "yref": yref,
                                 "showarrow": False, "xanchor": "right", "yanchor": "bottom"})
-            top = max(top, threshold)
+            top = max(top, thr)
         else:
             notes.append(f"threshold {math.degrees(threshold):.3g}° off scale")
     if rollover_deg is not None:
-        lo_b, hi_b = (math.radians(d) for d in rollover_deg)
-        note = band_note(lo_b, hi_b, top, "rad")
+        lo_b, hi_b = rollover_deg
+        note = band_note(lo_b, hi_b, top, "°")
         if note is None:
             shapes.append({"type": "rect", "name": "rollover band", "xref": f"{xref} domain", "x0": 0,
                            "x1": 1, "yref": yref, "y0": lo_b, "y1": hi_b, "fillcolor": LIFT,
@@ -104,15 +107,18 @@ def roll_study_figure(
     if danger_zones is not None and not any(len(np.asarray(z).reshape(-1, 2)) for z in danger_zones):
         notes.append("no danger zone")
     lay[axis_key(xref)].update(title=axis_title("road frequency ω [rad/s]"))
-    lay[axis_key(yref)].update(title=axis_title("roll amplitude φ [rad]"),
+    lay[axis_key(yref)].update(title=axis_title("roll amplitude φ [°]"),
                                range=[0, 1.08 * top if top > 0 else 1.0])
     lay.update(shapes=shapes, annotations=annotations, hovermode="x unified",
-               legend={"orientation": "v", "x": 1.02, "xanchor": "left", "y": 1.0})
+               legend={"orientation": "h", "x": 0.0, "xanchor": "left", "y": -0.16, "yanchor": "top"})
     param = STUDY_PARAMETERS.get(study.parameter, (study.parameter, ""))[0]
     head = title or f"Roll vs ω for several values of the {param}"
+    sub = "linear (wheels on the road): solid; with separation: dashed"
     if notes:
-        head += "<br><sup>" + "; ".join(notes) + "</sup>"
-    return figure(data, lay, head, theme, 480, top=80, right=30)
+        sub += "; " + "; ".join(notes)
+    rows = (2 * len(study.values) + 1) // 2
+    return figure(data, lay, head, theme, 480 + 22 * rows, top=8, right=30, subtitle=sub,
+                  uirevision="study", bottom=int(60 + 1.6 * theme.font * (rows + 1)))
 
 
 def peak_roll_figure(study: ParameterStudy, theme: Theme = NORMAL, title: str | None = None) -> go.Figure:
@@ -130,12 +136,15 @@ def peak_roll_figure(study: ParameterStudy, theme: Theme = NORMAL, title: str | 
     x = np.asarray(study.values, dtype=float)
     sep = study.peaks(ROLL_INDEX, True)
     lin = study.peaks(ROLL_INDEX, False)
-    hover = f"{study.parameter} = %{{x:.4g}}<br>peak φ = %{{y:.4g}} rad<extra>%{{fullData.name}}</extra>"
+    hover = (f"{study.parameter} = %{{x:.4g}}<br>peak φ = %{{y:.3g}}° = %{{customdata:.4g}} rad"
+             "<extra>%{fullData.name}</extra>")
     data = [
-        {"type": "scatter", "mode": "lines+markers", "x": x, "y": sep, "xaxis": xref, "yaxis": yref,
+        {"type": "scatter", "mode": "lines+markers", "x": x, "y": np.degrees(sep), "customdata": sep,
+         "xaxis": xref, "yaxis": yref,
          "name": "with separation", "line": {"color": COLORS[1], "width": theme.line, "dash": "dash"},
          "marker": {"size": theme.marker}, "hovertemplate": hover},
-        {"type": "scatter", "mode": "lines+markers", "x": x, "y": lin, "xaxis": xref, "yaxis": yref,
+        {"type": "scatter", "mode": "lines+markers", "x": x, "y": np.degrees(lin), "customdata": lin,
+         "xaxis": xref, "yaxis": yref,
          "name": "without separation (wheels on the road)",
          "line": {"color": COLORS[0], "width": theme.line},
          "marker": {"size": theme.marker, "symbol": "square"},
@@ -143,15 +152,15 @@ def peak_roll_figure(study: ParameterStudy, theme: Theme = NORMAL, title: str | 
     ]
     lay[axis_key(xref)].update(title=axis_title(f"{label} [{unit}]"))
     if study.parameter == "kR" and x.size > 1 and x.min() > 0 and x.max() / x.min() > 20:
-        lay[axis_key(xref)]["type"] = "log"
-    lay[axis_key(yref)].update(title=axis_title("peak roll φ over 1–100 rad/s [rad]"), rangemode="tozero")
+        lay[axis_key(xref)].update(type="log", **log_ticks(float(x.min()), float(x.max())))
+    lay[axis_key(yref)].update(title=axis_title("peak roll φ over 1–100 rad/s [°]"), rangemode="tozero")
     lay.update(hovermode="closest",
                legend={"orientation": "h", "x": 1.0, "xanchor": "right", "y": 1.02, "yanchor": "bottom"})
     head = title or f"Peak roll against the {label}"
     diff = study.relative_difference(ROLL_INDEX)
-    head += (f"<br><sup>the linear model misses at most {100 * float(np.max(np.abs(diff))):.3g} % "
-             "of the peak with separation (curves on top of each other where they agree)</sup>")
-    return figure(data, lay, head, theme, 420, top=80)
+    sub = (f"the linear model misses at most {100 * float(np.max(np.abs(diff))):.3g} % "
+           "of the peak with separation (curves on top of each other where they agree)")
+    return figure(data, lay, head, theme, 420, top=2 * theme.font, subtitle=sub, uirevision="study-summary")
 
 
 def roll_time_series_figure(
@@ -195,16 +204,16 @@ def roll_time_series_figure(
     road = responses[0].road
     title = (f"Fig. 14 — roll angle for several mass-centre ratios, "
              f"y0 = {road.y01:g} m, ω = {road.omega:g} rad/s")
-    return figure(data, lay, title, theme, 170 * n + 120, top=70)
+    return figure(data, lay, title, theme, 170 * n + 120, top=2 * theme.font)
 
 
 def amplitude_study_figure(
     study: ParameterStudy, theme: Theme = NORMAL, title: str | None = None
 ) -> go.Figure:
-    """Separation response for several road amplitudes: body ``x/y0`` [-] and roll ``φ/y0`` [rad/m] vs ω.
+    """Separation response for several road amplitudes: body ``x/y0`` [-] and roll ``φ/y0`` [°/m] vs ω.
 
-    One colour per ``y0`` (with separation, solid) and its separation point S
-    (dotted line); the linear ratio (dashed black) is that of the first amplitude.
+    One colour per ``y0`` (with separation, dashed) and its separation point S
+    (dotted line); the linear ratio (solid black) is that of the first amplitude.
     """
     g = grid(1, 2, hspace=0.1)
     lay = g.layout
@@ -214,15 +223,18 @@ def amplitude_study_figure(
     for col, coordinate in ((1, 0), (2, 1)):
         xref, yref = g.xy[(1, col)]
         name, label, unit = COORDS[coordinate]
+        k = 180.0 / math.pi if coordinate == 1 else 1.0
+        unit = "°/m" if coordinate == 1 else unit
         first = study.sweeps[0]
-        data.append(line(first.omega, first.linear[:, coordinate] / first.y01, xref, yref,
+        data.append(line(first.omega, k * first.linear[:, coordinate] / first.y01, xref, yref,
                           name="linear (wheels on the road)", legendgroup="lin", showlegend=col == 1,
-                          line={"color": "black", "width": theme.line * 0.8, "dash": "dash"}))
+                          line={"color": "black", "width": theme.line * 0.8}))
         for i, sw in enumerate(study.sweeps):
             color = COLORS[(i + 1) % len(COLORS)]
-            data.append(line(sw.omega, sw.separation[:, coordinate] / sw.y01, xref, yref,
+            data.append(line(sw.omega, k * sw.separation[:, coordinate] / sw.y01, xref, yref,
                               name=f"y0 = {sw.y01:g} m, with separation", legendgroup=f"v{i}",
-                              showlegend=col == 1, line={"color": color, "width": theme.line}))
+                              showlegend=col == 1,
+                              line={"color": color, "width": theme.line, "dash": "dash"}))
             if sw.separation_omega is not None:
                 shapes.append(vline(sw.separation_omega, xref, yref, color=color, width=1.2, dash="dot"))
         lay[axis_key(xref)]["title"] = axis_title("road frequency ω [rad/s]")
@@ -233,5 +245,7 @@ def amplitude_study_figure(
     lay.update(shapes=shapes, annotations=annotations, hovermode="x unified",
                legend={"orientation": "h", "x": 0.0, "y": -0.18, "yanchor": "top"})
     s_text = ", ".join(f"{s:.1f}" if s is not None else "none" for s in study.separation_points())
-    head = title or f"Road amplitude study — dotted lines: separation points S = {s_text} rad/s"
-    return figure(data, lay, head, theme, 480, top=80)
+    head = title or "Road amplitude study"
+    sub = (f"linear: solid; with separation: dashed; dotted lines: separation points S = {s_text} rad/s")
+    return figure(data, lay, head, theme, 500, top=2 * theme.font, subtitle=sub, uirevision="study-summary",
+                  bottom=int(60 + 1.6 * theme.font * (len(study.sweeps) // 2 + 2)))

@@ -3,16 +3,32 @@
 Every builder ends with :func:`figure`, which applies a :class:`Theme` and
 validates the whole spec once (plain dicts until then: fast); a view with
 nothing to plot shows a :func:`message_figure` instead.
+
+Four themes: :data:`NORMAL` (desktop), :data:`PRESENTATION` (a projector:
+larger text and lines, no developer details such as compute times),
+:data:`COMPACT` (a phone: one column of plots, titles wrapped to the width)
+and :data:`PRESENTATION_COMPACT`.  A theme's ``key`` is part of the token a
+dashboard figure carries, so a figure drawn in another theme is out of date.
+
+Line language, the same in every figure: **solid** -- the linear model
+(wheels always on the road) or a measured/simulated quantity of one run;
+**dashed** -- the response with separation (lift-off); **dotted** -- a
+reference (the road, the paper's window measurement, an unstable orbit, a
+boundary reached from rest).  Roll is drawn in degrees (radians in the hover
+text and in every CSV).
 """
 
 from __future__ import annotations
 
+import math
+import re
 from dataclasses import dataclass
 
 import plotly.graph_objects as go
 
-__all__ = ["AIR", "COLORS", "LIFT", "NORMAL", "PRESENTATION", "ROAD", "TEMPLATE", "Figure", "Theme", "figure",
-           "message_figure"]
+__all__ = ["AIR", "COLORS", "COMPACT", "LIFT", "NORMAL", "PRESENTATION", "PRESENTATION_COMPACT", "ROAD",
+           "TEMPLATE", "THEMES", "Figure", "Theme", "figure", "legend_below", "legend_names", "legend_rows",
+           "log_ticks", "message_figure", "theme_for", "wrap"]
 
 #: What every builder returns (for type hints in the ui, which does not import plotly itself).
 Figure = go.Figure
@@ -20,17 +36,57 @@ Figure = go.Figure
 
 @dataclass(frozen=True)
 class Theme:
-    """Sizes of text and lines; ``scale`` multiplies the figure heights."""
+    """Sizes of text and lines, and what the figure is for.
+
+    Parameters
+    ----------
+    font : int
+        base font size [px]; titles are 3 px larger.
+    line : float
+        line width [px].
+    marker : int
+        marker size [px].
+    scale : float
+        multiplies the figure heights (for exports; the dashboard sizes its graphs itself).
+    key : str
+        short name, part of a dashboard figure's token.
+    present : bool
+        for a lecture: no developer details (compute times, cache).
+    narrow : bool
+        for a phone: one column of plots.
+    chars : int
+        characters per title line before it is wrapped.
+    width : int
+        the width a figure is drawn at, about [px] (legend rows are counted on it).
+    """
 
     font: int = 12
     line: float = 1.6
     marker: int = 7
     scale: float = 1.0
+    key: str = "n"
+    present: bool = False
+    narrow: bool = False
+    chars: int = 88
+    width: int = 860
 
 
 NORMAL = Theme()
 #: For projectors: larger text and lines (the UI shows one view at a time).
-PRESENTATION = Theme(font=19, line=3.2, marker=12, scale=1.25)
+PRESENTATION = Theme(font=17, line=3.0, marker=11, scale=1.25, key="p", present=True, chars=66, width=1000)
+#: For phones: a little smaller text, one column.
+COMPACT = Theme(font=11, line=1.5, marker=6, key="c", narrow=True, chars=42, width=360)
+PRESENTATION_COMPACT = Theme(font=13, line=2.2, marker=8, key="pc", present=True, narrow=True, chars=34,
+                             width=360)
+THEMES = {t.key: t for t in (NORMAL, PRESENTATION, COMPACT, PRESENTATION_COMPACT)}
+
+
+def theme_for(present: bool, narrow: bool = False) -> Theme:
+    """The theme of a presentation-mode flag and a narrow-screen flag."""
+    if narrow:
+        return PRESENTATION_COMPACT if present else COMPACT
+    return PRESENTATION if present else NORMAL
+
 
 #: The colour cycle of the traces.
 COLORS = ("#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf")
@@ -57,9 +113,44 @@ TEMPLATE = go.layout.Template(
     )
 )
 
+_TAG = re.compile(r"<[^>]+>")
+#: Where a title may be broken: after these separators, never inside "y0 = 0.1 m".
+_BREAKS = re.compile(r"(?<=[,;:])\s+|\s+(?=[—(])")
+
+
+def wrap(text: str, chars: int) -> list[str]:
+    """``text`` cut into lines of at most about ``chars`` visible characters.
+
+    Lines are broken only after ``,`` ``;`` ``:`` or before ``—`` ``(``, so that a
+    quantity with its value and unit (``y0 = 0.1 m``) always stays on one line;
+    existing ``<br>`` breaks are kept.
+    """
+    lines: list[str] = []
+    for part in text.split("<br>"):
+        pieces = _BREAKS.split(part)
+        current = ""
+        for piece in pieces:
+            trial = f"{current} {piece}" if current else piece
+            if current and len(_TAG.sub("", trial)) > chars:
+                lines.append(current)
+                current = piece
+            else:
+                current = trial
+        lines.append(current)
+    return lines
+
 
 def figure(
-    data: list[dict], layout: dict, title: str, theme: Theme, height: int, top: int = 60, right: int = 30
+    data: list[dict],
+    layout: dict,
+    title: str,
+    theme: Theme,
+    height: int,
+    top: int = 20,
+    right: int = 30,
+    subtitle: str | None = None,
+    uirevision: str | None = None,
+    bottom: int = 55,
 ) -> go.Figure:
     """Apply the house style (template, title, fonts, margins) and validate the whole spec once.
 
@@ -70,27 +161,105 @@ def figure(
     layout : dict
         axes, shapes, annotations, legends; annotations without a font get the theme's.
     title : str
+        wrapped to the theme's width (:func:`wrap`).
     theme : Theme
     height : int
-        figure height [px] at ``theme.scale`` 1.
-    top, right : int
-        top and right margins [px] (the top grows with the font).
+        figure height [px] at ``theme.scale`` 1 (the dashboard sizes its graphs to the screen instead).
+    top : int
+        room above the plot besides the title [px]: legends or panel heads.
+    right : int
+        right margin [px].
+    subtitle : str, optional
+        a smaller second part of the title, wrapped too.
+    uirevision : str, optional
+        what the user did (zoom, pan, 3-D camera, hidden traces) is kept over every redraw with the
+        same value: the view's key; a double click resets.
+    bottom : int
+        bottom margin [px].
     """
+    head = wrap(title, int(theme.chars * 0.85))
+    sub = wrap(subtitle, theme.chars) if subtitle else []
+    title_px = 1.4 * (theme.font + 3) * len(head) + (1.4 * theme.font * len(sub) + 6 if sub else 0)
     base = {
         "template": TEMPLATE,
-        "title": {"text": title, "x": 0.01, "xanchor": "left", "font": {"size": theme.font + 3}},
+        "title": {"text": "<br>".join(head), "x": 0.01, "xanchor": "left", "y": 1.0, "yanchor": "top",
+                  "yref": "container", "pad": {"t": 14}, "font": {"size": theme.font + 3}},
         "font": {"size": theme.font},
         "height": int(height * theme.scale),
-        "margin": {"l": 75, "r": right, "t": top + 2 * theme.font, "b": 55},
+        "margin": {"l": 50 if theme.narrow else 70, "r": min(right, 50) if theme.narrow else right,
+                   "t": int(22 + title_px + top), "b": bottom},
     }
+    if sub:
+        base["title"]["subtitle"] = {"text": "<br>".join(sub), "font": {"size": theme.font, "color": "#444"}}
+    if uirevision is not None:
+        base["uirevision"] = uirevision
     for ann in layout.get("annotations", ()):
         ann.setdefault("font", {"size": theme.font})
     for key, ax in layout.items():
         # every axis here is numeric: saying so spares plotly.js guessing the type from the data on each draw
         if key[:5] in ("xaxis", "yaxis") and isinstance(ax, dict):
             ax.setdefault("type", "linear")
+            ax.setdefault("automargin", True)
     base.update(layout)
     return go.Figure({"data": data, "layout": base})
+
+
+def legend_names(data: list[dict]) -> list[str]:
+    """The entries a horizontal legend will show: the named line and marker traces not hidden from it."""
+    out = []
+    for d in data:
+        shown = d.get("showlegend", d.get("type") in ("scatter", "scattergl", None))
+        if shown and d.get("name") and d.get("type", "scatter") in ("scatter", "scattergl"):
+            out.append(str(d["name"]))
+    return out
+
+
+def legend_rows(names: list[str], theme: Theme, width: float | None = None) -> int:
+    """How many rows a horizontal legend of ``names`` takes at the theme's font on ``width`` px."""
+    room = width or theme.width
+    rows, x = 1, 0.0
+    for name in names:
+        item = 44 + 0.6 * theme.font * len(_TAG.sub("", name))
+        if x > 0 and x + item > room:
+            rows, x = rows + 1, item
+        else:
+            x += item
+    return rows
+
+
+def legend_below(data: list[dict], theme: Theme, axis: float = 3.2,
+                 title: bool = False) -> tuple[dict, int]:
+    """A horizontal legend at the bottom of the figure, under the x-axis title, and the margin it needs.
+
+    Parameters
+    ----------
+    data : list of dict
+        the traces (their legend entries are counted).
+    theme : Theme
+    axis : float
+        the room of the tick labels and the x-axis title, in font sizes.
+    title : bool
+        the legend has a title row of its own.
+    """
+    rows = legend_rows(legend_names(data), theme) + int(title)
+    legend = {"orientation": "h", "x": 0.0, "xanchor": "left", "xref": "container", "y": 0.0,
+              "yanchor": "bottom", "yref": "container", "font": {"size": theme.font}}
+    return legend, int(axis * theme.font + 1.55 * theme.font * rows + 14)
+
+
+def log_ticks(lo: float, hi: float) -> dict:
+    """Ticks of a log axis on ``[lo, hi]`` at 1, 2 and 5 of each decade, each labelled in full.
+
+    Plotly's own log ticks label the minor values "2" and "5" without their decade; these say
+    0.002, 0.005, 0.01 ...
+    """
+    vals = []
+    for e in range(math.floor(math.log10(lo)), math.ceil(math.log10(hi)) + 1):
+        for m in (1, 2, 5):
+            v = m * 10.0**e
+            if lo * (1 - 1e-9) <= v <= hi * (1 + 1e-9):
+                vals.append(v)
+    return {"tickmode": "array", "tickvals": vals, "ticktext": [f"{v:g}" for v in vals]}
 
 
 def message_figure(message: str, title: str = "", theme: Theme = NORMAL, height: int = 300) -> go.Figure:
@@ -98,7 +267,7 @@ def message_figure(message: str, title: str = "", theme: Theme = NORMAL, height:
     layout = {
         "annotations": [
             {
-                "text": message,
+                "text": "<br>".join(wrap(message, theme.chars)),
                 "x": 0.5,
                 "y": 0.5,
                 "xref": "paper",

@@ -1,119 +1,149 @@
-"""The time-response figure (Figs. 2-4): wheels with their road and indicators, body and roll."""
+"""The time-response figure (Figs. 2-4): wheels with their road, the lift-off indicators, body and roll.
+
+Five rows sharing the time axis: left wheel ``x1`` with its road ``xr1`` [m],
+a strip with its indicator ``I1`` [-] (eq. 11), the same for the right wheel
+(``I2``, eq. 12), and body bounce ``x`` [m] with roll ``φ`` [deg] on a second
+axis whose zero is level with the first.  Every axis carries one unit.  The
+intervals in which a wheel is in the air are shaded, from the located
+events.  Traces keep their shape (:func:`.decimate.shape_indices`: at least
+48 points per road period); roll is in degrees on the axis, in radians in
+the hover text.
+"""
 
 from __future__ import annotations
+
+import math
+from dataclasses import replace
 
 import numpy as np
 import plotly.graph_objects as go
 
 from ..solver import TimeResponse
-from .decimate import MAX_POINTS, decimate_indices
+from .decimate import MAX_POINTS, shape_indices
 from .grid import axis_key, axis_title, grid
-from .theme import COLORS, NORMAL, ROAD, Theme, figure
-from .traces import line, shade_trace
+from .theme import COLORS, NORMAL, ROAD, Theme, figure, legend_names, legend_rows
+from .traces import f32, line, shade_trace
 
-__all__ = ["time_response_figure"]
+__all__ = ["TIME_ROWS", "time_response_figure"]
+
+#: The rows of the figure, top to bottom.
+TIME_ROWS = ("left wheel", "I1", "right wheel", "I2", "body")
+_HEIGHTS = (1.0, 0.2, 1.0, 0.2, 1.15)
+
+
+def _symmetric(values: np.ndarray, floor: float) -> list[float]:
+    """A range symmetric about 0 holding ``values`` (so that two such axes have their zeros level)."""
+    top = float(np.max(np.abs(values))) if values.size else 0.0
+    top = 1.08 * max(top, floor)
+    return [-top, top]
+
+
+def _timeline(t: np.ndarray, y: np.ndarray, idx: np.ndarray, xref: str, yref: str, **kw) -> dict:
+    """A line of ``y(t)`` at ``idx``, on a uniform time axis (``x0``, ``dx``) when every sample is kept."""
+    trace = line(t[idx], y[idx], xref, yref, **kw)
+    if idx.size == t.size and t.size > 2 and np.allclose(np.diff(t), t[1] - t[0], rtol=1e-9, atol=1e-12):
+        del trace["x"]
+        trace.update(x0=float(t[0]), dx=float(t[1] - t[0]))
+    return trace
 
 
 def time_response_figure(
     resp: TimeResponse, theme: Theme = NORMAL, max_points: int = MAX_POINTS, start: str | None = None
 ) -> go.Figure:
-    """Fig. 4: three stacked planes -- left wheel, right wheel, body and roll.
+    """Fig. 4: left wheel, its indicator, right wheel, its indicator, body and roll.
 
-    Planes 1 and 2: wheel hop ``x_i`` [m], road ``xr_i`` [m] and indicator
-    ``I_i`` [-] (eqs. 11-12); airborne intervals shaded from the located
-    events.  Plane 3: body bounce ``x`` [m] (left axis) and roll ``phi`` [rad]
-    (right axis).  ``start`` says in the title how the run starts (e.g.
-    "from rest", "on the period-2 orbit"); none by default.
+    Parameters
+    ----------
+    resp : TimeResponse
+    theme : Theme
+    max_points : int
+        points per trace below which nothing is thinned (the floor of 48 per road period holds anyway).
+    start : str, optional
+        how the run starts, for the title ("from rest", "on the period-2 orbit").
     """
-    g = grid(3, 1, vspace=0.11, secondary=[(3, 1)], shared_x=True, right=1.0)
+    g = grid(5, 1, row_heights=_HEIGHTS, gaps=(0.012, 0.035, 0.012, 0.035), secondary=[(5, 1)],
+             shared_x=True)
     lay = g.layout
     data: list[dict] = []
     t = resp.t
     ind = resp.indicators
     lw = theme.line
+    road = resp.road
+    period = 2.0 * math.pi / road.omega
     names = (("x1", "xr1", "I1", "left"), ("x2", "xr2", "I2", "right"))
     for w in (0, 1):
         qn, rn, iname, side = names[w]
-        legend = f"legend{w + 1}" if w else "legend"
-        xref, yref = g.xy[(w + 1, 1)]
+        first = w == 0  # one legend for the figure: both roads, both indicators, both airborne shades
+        xref, yref = g.xy[(2 * w + 1, 1)]
+        sref, sy = g.xy[(2 * w + 2, 1)]
         q = resp.q[:, 2 + w]
         xr = resp.xr[:, w]
         i_sig = ind[:, w]
-        lo = float(min(q.min(), xr.min(), i_sig.min()))
-        hi = float(max(q.max(), xr.max(), i_sig.max()))
-        pad = 0.05 * (hi - lo or 1.0)
+        lo = float(min(q.min(), xr.min()))
+        hi = float(max(q.max(), xr.max()))
+        pad = 0.06 * (hi - lo or 1e-3)
         intervals = resp.airborne_intervals(w + 1)
         if intervals:
-            data.append(
-                shade_trace(intervals, lo - pad, hi + pad, f"{side} wheel airborne", xref, yref, legend)
-            )
-        idx = decimate_indices(xr, max_points)
-        data.append(
-            line(
-                t[idx],
-                xr[idx],
-                xref,
-                yref,
-                name=f"road {rn} [m]",
-                legend=legend,
-                line={"color": ROAD, "width": lw * 0.8, "dash": "dot"},
-            )
-        )
-        idx = decimate_indices(q, max_points)
-        data.append(
-            line(
-                t[idx],
-                q[idx],
-                xref,
-                yref,
-                name=f"wheel {qn} [m]",
-                legend=legend,
-                line={"color": COLORS[w], "width": lw},
-            )
-        )
+            shade = shade_trace(intervals, lo - pad, hi + pad, f"{side} wheel airborne", xref, yref, "legend")
+            shade.update(legendgroup="air", showlegend=False)
+            data.append(shade)
+        idx = shape_indices(t, xr, period, max_points)
+        data.append(_timeline(t, xr, idx, xref, yref, name="road" if first else f"road {rn}",
+                              legendgroup="road", showlegend=first,
+                         line={"color": ROAD, "width": lw * 0.8, "dash": "dot"},
+                         hovertemplate=f"{rn} = %{{y:.4g}} m<extra></extra>"))
+        idx = shape_indices(t, q, period, max_points)
+        data.append(_timeline(t, q, idx, xref, yref, name=f"wheel {qn}",
+                         line={"color": COLORS[w], "width": lw},
+                         hovertemplate=f"{qn} = %{{y:.4g}} m<extra></extra>"))
         edges = np.flatnonzero(np.diff(i_sig)) + 1
         idx = np.unique(np.concatenate([[0, len(t) - 1], edges - 1, edges]))
-        data.append(
-            line(
-                t[idx],
-                i_sig[idx],
-                xref,
-                yref,
-                name=f"indicator {iname} [-]",
-                legend=legend,
-                line={"color": COLORS[3], "width": lw * 0.8, "shape": "hv"},
-            )
-        )
-        lay[axis_key(yref)]["title"] = axis_title(f"{side} wheel [m], {iname} [-]")
-        lay[axis_key(yref)]["range"] = [lo - pad, hi + pad]
-    xref, yref = g.xy[(3, 1)]
-    y2 = g.xy[(3, 1, 2)]
-    for i, axis, name, color in ((0, yref, "body x [m] (left axis)", COLORS[2]),
-                                 (1, y2, "roll φ [rad] (right axis)", COLORS[4])):
-        idx = decimate_indices(resp.q[:, i], max_points)
-        data.append(line(t[idx], resp.q[idx, i], xref, axis, name=name, legend="legend3",
-                          line={"color": color, "width": lw}))
-    lay[axis_key(yref)]["title"] = axis_title("body x [m]")
-    # An overlaying axis syncs its ticks to the left axis by default, which
-    # puts unreadable values like -0.000879 on the roll axis.
-    lay[axis_key(y2)].update(title=axis_title("roll φ [rad]"), showgrid=False, tickmode="auto", nticks=5,
-                        exponentformat="e", automargin=True)
+        data.append(line(t[idx], i_sig[idx], sref, sy,
+                         name=f"indicator {iname}", showlegend=False,
+                         line={"color": COLORS[3], "width": lw * 0.8, "shape": "hv"}, fill="tozeroy",
+                         fillcolor="rgba(255, 127, 14, 0.25)",
+                         hovertemplate=f"{iname} = %{{y:.2g}} (0: on the road)<extra></extra>"))
+        lay[axis_key(yref)].update(title=axis_title(f"{qn}, {rn} [m]"), range=[lo - pad, hi + pad])
+        level = 0.05 if w == 0 else -0.05
+        # on the right: its title does not run into the wheel's on the left
+        lay[axis_key(sy)].update(title=axis_title(f"{iname} [-]"), range=sorted([0.0, 1.25 * level]),
+                                 tickmode="array", tickvals=sorted([0.0, level]), showgrid=False,
+                                 zeroline=False, side="right")
+    xref, yref = g.xy[(5, 1)]
+    y2 = g.xy[(5, 1, 2)]
+    x, phi = resp.q[:, 0], resp.q[:, 1]
+    phi_deg = np.degrees(phi)
+    idx = shape_indices(t, x, period, max_points)
+    data.append(_timeline(t, x, idx, xref, yref, name="body x",
+                     line={"color": COLORS[2], "width": lw},
+                     hovertemplate="x = %{y:.4g} m<extra></extra>"))
+    idx = shape_indices(t, phi, period, max_points)
+    roll = _timeline(t, phi_deg, idx, xref, y2, name="roll φ",
+                line={"color": COLORS[4], "width": lw},
+                hovertemplate="φ = %{y:.3g}° = %{customdata:.4g} rad<extra></extra>")
+    roll["customdata"] = f32(phi[idx])
+    data.append(roll)
+    # both ranges symmetric about zero: the zeros of the two axes are level
+    lay[axis_key(yref)].update(title=axis_title("body x [m]"), range=_symmetric(x, 1e-4))
+    lay[axis_key(y2)].update(title=axis_title("roll φ [°]"), range=_symmetric(phi_deg, 1e-3), showgrid=False,
+                             tickmode="auto", nticks=6, zeroline=False)
     lay[axis_key(xref)]["title"] = axis_title("time t [s]")
-    for key, r in (("legend", 1), ("legend2", 2), ("legend3", 3)):
-        lay[key] = {
-            "orientation": "h",
-            "x": 0.0,
-            "xanchor": "left",
-            "y": g.domains[(r, 1)][1][1] + 0.005,
-            "yanchor": "bottom",
-            "bgcolor": "rgba(255,255,255,0)",
-            "font": {"size": theme.font},
-        }
+    lay["legend"] = {"orientation": "h", "x": 0.0, "xanchor": "left", "y": 1.0, "yanchor": "bottom",
+                     "bgcolor": "rgba(255,255,255,0)", "font": {"size": theme.font}}
+    if theme.present or theme.narrow:
+        lay["legend"]["font"] = {"size": theme.font - 2}
+        small = {"font": {"size": theme.font - 3}}  # axis titles no longer than a short plane
+        for key in list(lay):
+            if key.startswith("yaxis") and "title" in lay[key]:
+                lay[key]["title"] = {**lay[key]["title"], **small}
     lay["hovermode"] = "x"
-    road = resp.road
-    how = f", {start}" if start else ""
-    title = (
-        f"Time response — y01 = {road.y01:g} m, y02 = {road.y02:g} m, ω = {road.omega:g} rad/s{how} "
-        f"(planes as in Fig. 4; shaded: wheel in the air)"
-    )
-    return figure(data, lay, title, theme, 660, top=70, right=75)
+    unequal = road.y02 != road.y01
+    amp = f"y01 = {road.y01:g} m, y02 = {road.y02:g} m" if unequal else f"y0 = {road.y01:g} m"
+    title = f"Time response — {amp}, ω = {road.omega:g} rad/s"
+    sub = (f"{start + '; ' if start else ''}shaded: a wheel in the air" if theme.present or theme.narrow
+           else f"{start + '; ' if start else ''}as in Fig. 4; shaded: a wheel in the air; "
+                "I = 0 on the road, ±0.05 in the air")
+    font = theme.font - 2 if theme.present or theme.narrow else theme.font
+    rows = legend_rows(legend_names(data), replace(theme, font=font), theme.width * 0.7)
+    return figure(data, lay, title, theme, 700, top=int(8 + 1.6 * theme.font * rows), right=70, subtitle=sub,
+                  uirevision="time")
