@@ -87,7 +87,9 @@ def test_huge_values_are_refused_quickly(session):
     start = time.perf_counter()
     for cid, value in (("t_end", 1e9), ("t_end", 10**6), ("thr", 1e308), ("T", [0.0] * 10**6)):
         for result in session.forge(cid, "value", value):
-            assert result.status in (200, 204), (cid, result.body)
+            # A million-element list is a 5 MB body: refusing it unread (413) is the right answer.
+            assert result.status in (200, 204, 413), (cid, result.body)
+            assert "Traceback" not in str(result.body)
     assert time.perf_counter() - start < 30
 
 
