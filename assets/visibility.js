@@ -2,7 +2,9 @@
    presentation mode) is not recomputed or redrawn until it comes into view.  Publishes
    {"visible": [...], "stale": [...]} to the store #visible-views (dash_clientside.set_props);
    "stale" are the visible views whose figure does not carry the token the page expects
-   (#view-tokens), i.e. the ones to draw now.  The views and their graphs are the registered
+   (#view-tokens), i.e. the ones to draw now.  A token names the parameters and the display mode
+   (presentation mode, a narrow screen), so a view drawn in another mode is stale too.  A view that
+   is not a plotly graph (the moving car) carries its token as data-token.  The views and their graphs are the registered
    ones, read from #view-figures ({view: graph id}, written by the layout). */
 (function () {
   var FIGS = null;
@@ -12,7 +14,9 @@
   var t0 = performance.now();
 
   function drawnToken(view) {
-    var gd = document.querySelector('#' + FIGS[view] + ' .js-plotly-plot');
+    var el = document.getElementById(FIGS[view]);
+    if (el && el.hasAttribute('data-token')) { return el.getAttribute('data-token'); }  // not a plotly graph
+    var gd = el && el.querySelector('.js-plotly-plot');
     return gd && gd.layout && gd.layout.meta ? gd.layout.meta.token : null;
   }
 

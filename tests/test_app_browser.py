@@ -12,6 +12,7 @@ from selenium.webdriver.common.keys import Keys
 from selenium.webdriver.support.ui import WebDriverWait
 
 import halfcar
+from halfcar import figures
 from halfcar.cache import ResultCache
 from halfcar.ui import compute, ids
 
@@ -38,7 +39,9 @@ var figs = arguments[0], views = arguments[1];
 var expected = document.getElementById('view-tokens');
 expected = expected && expected.textContent ? JSON.parse(expected.textContent) : null;
 var shown = figs.map(function (id) {
-    var gd = document.querySelector('#' + id + ' .js-plotly-plot');
+    var el = document.getElementById(id);
+    if (el && el.hasAttribute('data-token')) { return el.getAttribute('data-token'); }  // the moving car
+    var gd = el && el.querySelector('.js-plotly-plot');
     return gd && gd.layout && gd.layout.meta ? gd.layout.meta.token : null;
 });
 // views off screen are drawn when they come into view (assets/visibility.js, same margin)
@@ -120,6 +123,9 @@ def test_page_loads_with_every_view_drawn_and_no_console_errors(dash_duo, tmp_pa
     assert token
     for graph in ids.FIGURES:  # each view is drawn once it comes into view
         show(dash_duo, graph)
+        if graph == ids.CAR_ANIMATION:
+            assert dash_duo.find_elements(f"#{graph} svg #car-body")  # the drawing, not a plotly graph
+            continue
         title = dash_duo.find_element(f"#{graph} .gtitle").text
         assert title, f"{graph} has no title"
         assert dash_duo.find_elements(f"#{graph} .main-svg")
@@ -143,7 +149,7 @@ def test_y0_slider_moved_with_the_keyboard_updates_the_figures(dash_duo):
     assert after != before
     assert slider_value(dash_duo, ids.Y0) == pytest.approx(0.014)
     assert dash_duo.find_element("#y0-value").text == "0.014 m"
-    assert "y01 = 0.014 m" in dash_duo.find_element(f"#{ids.FIG_TIME} .gtitle").text
+    assert "y0 = 0.014 m" in dash_duo.find_element(f"#{ids.FIG_TIME} .gtitle").text
     assert "y0=0.014" in dash_duo.driver.current_url
     assert slider_value(dash_duo, ids.Y02) == pytest.approx(0.014)  # follows y0
     assert dash_duo.get_logs() == []
@@ -295,12 +301,14 @@ def test_frequency_view_shows_the_steady_state_and_overlays_the_window_on_reques
     wait_status(dash_duo, r"steady onset: ω = 16\.\d rad/s")
     caption = dash_duo.find_element(".card .caption").text
     assert caption.startswith("What you see")
-    # the dashed unstable branch is drawn dashed in the browser too
+    # the line language in the browser too: the unstable branch dotted, the steady state with lift-off dashed
     dashes = dash_duo.driver.execute_script(
         "var gd = document.querySelector('#fig-freq .js-plotly-plot');"
-        "return gd.data.filter(function (t) { return t.name === 'period-1 orbit, unstable'; })"
-        ".map(function (t) { return t.line.dash; });")
-    assert dashes == ["dash"] * 4
+        "var of = function (n) { return gd.data.filter(function (t) { return t.name === n; })"
+        ".map(function (t) { return t.line.dash; }); };"
+        "return [of('period-1 orbit, unstable'), of('steady state, period 1'),"
+        " of('linear (wheels on the road)')];")
+    assert dashes == [["dot"] * 4, ["dash"] * 4, [None] * 4]
     box = dash_duo.find_element(f"#{ids.WINDOW} input")
     dash_duo.driver.execute_script("arguments[0].scrollIntoView({block: 'center'});", box)
     box.click()
@@ -318,7 +326,8 @@ def test_steady_start_runs_on_the_orbit_and_the_url_carries_it(dash_duo):
     wait_views(dash_duo, other_than=token)
     wait_status(dash_duo, r"start: on the stable period-2 orbit")
     assert "start=steady" in dash_duo.driver.current_url
-    assert "on the period-2 orbit" in dash_duo.find_element(f"#{ids.FIG_TIME} .gtitle").text
+    assert "on the period-2 orbit" in dash_duo.driver.execute_script(
+        "return document.querySelector('#fig-time .js-plotly-plot').layout.title.subtitle.text")
     assert dash_duo.get_logs() == []
 
 
@@ -335,4 +344,362 @@ def test_a_steady_state_preset_brings_its_view_into_sight(dash_duo):
     assert slider_value(dash_duo, ids.OMEGA) == pytest.approx(25.76)
     assert dash_duo.find_element("#omega-value").text == "25.76 rad/s"
     assert dash_duo.find_element(f"#{ids.START} input[value='steady']").is_selected()
+    assert dash_duo.get_logs() == []
+
+
+# --- a dashboard a lecturer can run live (issue 9) --------------------------------------------------------
+
+SIZES = ((390, 844), (1280, 720), (1600, 1000))
+
+_OVERLAPS_JS = """
+// pairs of text boxes of the figures on screen that overlap: titles, legends, axis titles and tick labels
+function boxes(gd) {
+  var sel = ['.gtitle', '.g-gtitle-subtitle', '.legend', '.g-xtitle', '.g-ytitle'];
+  var out = [];
+  for (var i = 1; i <= 9; i++) { sel.push('.g-x' + i + 'title', '.g-y' + i + 'title'); }
+  sel.forEach(function (s) {
+    gd.querySelectorAll(s).forEach(function (el) {
+      var r = el.getBoundingClientRect();
+      if (r.width > 0 && r.height > 0) { out.push({s: s, r: r}); }
+    });
+  });
+  return out;
+}
+var bad = [];
+document.querySelectorAll('.js-plotly-plot').forEach(function (gd) {
+  var r0 = gd.getBoundingClientRect();
+  if (gd.offsetParent === null || r0.bottom < 0 || r0.top > window.innerHeight) { return; }
+  var b = boxes(gd);
+  for (var i = 0; i < b.length; i++) {
+    for (var j = i + 1; j < b.length; j++) {
+      var p = b[i].r, q = b[j].r;
+      var w = Math.min(p.right, q.right) - Math.max(p.left, q.left);
+      var h = Math.min(p.bottom, q.bottom) - Math.max(p.top, q.top);
+      if (w > 2 && h > 2 && b[i].s !== b[j].s) {
+        bad.push(gd.parentElement.id + ': ' + b[i].s + ' x ' + b[j].s);
+      }
+    }
+  }
+});
+return bad;
+"""
+
+
+def _resize(driver, width: int, height: int) -> None:
+    """Make the viewport exactly ``width`` x ``height`` (the window has borders)."""
+    driver.set_window_size(width, height)
+    inner = driver.execute_script("return [window.innerWidth, window.innerHeight]")
+    driver.set_window_size(2 * width - inner[0], 2 * height - inner[1])
+
+
+def _rect(dash_duo, selector: str) -> dict:
+    return dash_duo.driver.execute_script(
+        "var r = document.querySelector(arguments[0]).getBoundingClientRect();"
+        "return {left: r.left, right: r.right, top: r.top, bottom: r.bottom, width: r.width,"
+        " height: r.height,"
+        " vw: window.innerWidth, vh: window.innerHeight, sw: document.documentElement.scrollWidth};",
+        selector)
+
+
+def _root(dash_duo) -> str:
+    return dash_duo.find_element(f"#{ids.ROOT}").get_attribute("class")
+
+
+def test_the_layout_fits_a_phone_a_projector_and_a_desktop(dash_duo, tmp_path):
+    dash_duo.start_server(app)
+    driver = dash_duo.driver
+    for width, height in SIZES:
+        _resize(driver, width, height)
+        open_page(dash_duo, "?y0=0.1&omega=20")
+        narrow = width <= 700
+        WebDriverWait(driver, TIMEOUT).until(lambda _d, n=narrow: ("narrow" in _root(dash_duo)) == n)
+        wait_views(dash_duo)
+        time.sleep(0.5)
+        box = _rect(dash_duo, f"#{ids.FIG_TIME}")
+        assert box["sw"] <= box["vw"] + 1, f"{width}: the page scrolls sideways ({box['sw']} px)"
+        if width <= 700:  # a phone: the panel a closed drawer, the plots the full width
+            assert "panel-closed" in _root(dash_duo)
+            assert box["width"] >= 0.85 * box["vw"], box
+            assert _rect(dash_duo, "#controls-panel")["right"] <= 0  # out of sight
+            dash_duo.find_element(f"#{ids.PANEL_TOGGLE}").click()
+            WebDriverWait(driver, TIMEOUT).until(lambda _d: _rect(dash_duo, "#controls-panel")["left"] >= -1)
+            driver.save_screenshot(str(tmp_path / f"drawer-{width}x{height}.png"))
+            dash_duo.find_element(f"#{ids.PANEL_CLOSE}").click()
+            WebDriverWait(driver, TIMEOUT).until(lambda _d: "panel-closed" in _root(dash_duo))
+        else:  # the panel can be folded away on any screen: the views take its place
+            before = _rect(dash_duo, ".views")["width"]
+            dash_duo.find_element(f"#{ids.PANEL_TOGGLE}").click()
+            WebDriverWait(driver, TIMEOUT).until(
+                lambda _d, w=before: _rect(dash_duo, ".views")["width"] > w + 200)
+            dash_duo.find_element(f"#{ids.PANEL_TOGGLE}").click()
+            WebDriverWait(driver, TIMEOUT).until(lambda _d: "panel-open" in _root(dash_duo))
+        for graph in (ids.FIG_TIME, ids.FIG_FREQ, ids.FIG_SPEED, ids.FIG_LIFTOFF):
+            show(dash_duo, graph)
+            time.sleep(0.3)
+            assert driver.execute_script(_OVERLAPS_JS) == [], (width, graph)
+        driver.execute_script("window.scrollTo(0, 0)")
+        time.sleep(0.3)
+        driver.save_screenshot(str(tmp_path / f"page-{width}x{height}.png"))
+    _resize(driver, 1280, 800)
+    assert dash_duo.get_logs() == []
+
+
+def _tokens_drawn(dash_duo) -> dict:
+    return dash_duo.driver.execute_script(
+        "var out = {}; document.querySelectorAll('.js-plotly-plot').forEach(function (gd) {"
+        " var c = gd.closest('.card');"
+        " if (c && !c.classList.contains('hidden') && gd.layout && gd.layout.meta) {"
+        " out[gd.parentElement.id || gd.id] = [gd.layout.meta.token, gd.layout.font.size]; } }); return out;")
+
+
+def test_presentation_mode_is_one_mode_for_every_view_presets_and_links(dash_duo):
+    dash_duo.start_server(app)
+    driver = dash_duo.driver
+    _resize(driver, 1280, 720)
+    open_page(dash_duo, "?y0=0.1&omega=20&present=1")
+    assert "present" in _root(dash_duo) and "panel-closed" in _root(dash_duo)  # the panel folded
+    assert dash_duo.find_element(f"#{ids.PRESENT} input").is_selected()
+    status = status_text(dash_duo)
+    assert "lift-offs" in status and " ms" not in status and "cache" not in status  # no developer details
+    time_box = _rect(dash_duo, f"#{ids.FIG_TIME}")
+    assert time_box["bottom"] <= time_box["vh"] + 1, time_box  # the time response fits one screen
+    assert driver.execute_script(_OVERLAPS_JS) == []
+    # every view, also the ones opened later, in the presentation theme
+    for key in ids.VIEWS:
+        dash_duo.find_element(f"#{ids.VIEW} input[value='{key}']").click()
+        wait_views(dash_duo)
+        WebDriverWait(driver, TIMEOUT).until(
+            lambda _d: all(tok.endswith("|p") for tok, _ in _tokens_drawn(dash_duo).values()))
+        drawn = _tokens_drawn(dash_duo)
+        assert all(size == figures.PRESENTATION.font for _tok, size in drawn.values()), drawn
+        assert driver.execute_script(_OVERLAPS_JS) == [], key
+        assert driver.execute_script("return window.scrollY") < 5  # shown at the top
+    # a preset keeps presentation mode and shows its view
+    dash_duo.find_element(f"#{ids.PANEL_TOGGLE}").click()
+    _preset(dash_duo, "Fig. 5").click()
+    WebDriverWait(driver, TIMEOUT).until(lambda _d: dash_duo.find_element(
+        f"#{ids.VIEW} input[value='phase']").is_selected())
+    wait_views(dash_duo)
+    assert dash_duo.find_element(f"#{ids.PRESENT} input").is_selected() and "present=1" in driver.current_url
+    assert all(tok.endswith("|p") for tok, _ in _tokens_drawn(dash_duo).values())
+    assert not dash_duo.find_element(f"#{ids.FIG_TIME}").is_displayed()
+    # off again: every view back to the desktop theme as it comes into view
+    dash_duo.find_element(f"#{ids.PRESENT} input").click()
+    WebDriverWait(driver, TIMEOUT).until(lambda _d: "present" not in _root(dash_duo).split())
+    for graph in ids.FIGURES:
+        show(dash_duo, graph)
+    drawn = _tokens_drawn(dash_duo)
+    assert len(drawn) >= 5 and all(tok.endswith("|n") and size == figures.NORMAL.font
+                                   for tok, size in drawn.values()), drawn
+    assert "present" not in driver.current_url
+    _resize(driver, 1280, 800)
+    assert dash_duo.get_logs() == []
+
+
+_CAMERA_JS = """
+var gd = document.querySelector('#fig-phase .js-plotly-plot');
+var sc = gd._fullLayout.scene._scene;
+return {layout: gd.layout.scene.camera || null, now: sc.getCamera()};
+"""
+
+
+def _drag(driver, x: float, y: float, dx: float, dy: float, steps: int = 10) -> None:
+    """Press at (x, y) in the viewport, move by (dx, dy) in steps, release: a user's drag."""
+    from selenium.webdriver.common.actions.action_builder import ActionBuilder
+
+    ab = ActionBuilder(driver)
+    ab.pointer_action.move_to_location(int(x), int(y)).pointer_down().pause(0.1)
+    for i in range(1, steps + 1):
+        ab.pointer_action.move_to_location(int(x + dx * i / steps), int(y + dy * i / steps)).pause(0.03)
+    ab.pointer_action.pointer_up()
+    ab.perform()
+
+
+_CAMERA_JS = """
+var gd = document.querySelector('#fig-phase .js-plotly-plot');
+var sc = gd._fullLayout.scene._scene, box = sc.container.getBoundingClientRect();
+return {layout: gd.layout.scene.camera || null, view: Array.from(sc.glplot.camera.eye),
+        box: [box.left, box.top, box.width, box.height]};
+"""
+
+
+def test_the_3d_camera_and_the_2d_zoom_survive_a_slider_change(dash_duo):
+    dash_duo.start_server(app)
+    driver = dash_duo.driver
+    open_page(dash_duo, "?y0=0.1&omega=20")
+    show(dash_duo, ids.FIG_PHASE)
+    before = driver.execute_script(_CAMERA_JS)
+    left, top, width, height = before["box"]
+    _drag(driver, left + width / 2, top + height / 2, 100, 40)
+    time.sleep(1.0)  # a redraw after the drag used to snap it back here
+    turned = driver.execute_script(_CAMERA_JS)
+    assert max(abs(a - b) for a, b in zip(turned["view"], before["view"], strict=True)) > 0.05
+    eye = turned["layout"]["eye"]
+    assert [eye["x"], eye["y"], eye["z"]] == pytest.approx(turned["view"], abs=1e-6)
+    token = view_state(dash_duo)["expected"]
+    dash_duo.find_element(f"#{ids.K} [role=slider]").send_keys(Keys.ARROW_RIGHT)
+    wait_views(dash_duo, other_than=token)
+    time.sleep(1.0)
+    kept = driver.execute_script(_CAMERA_JS)
+    assert kept["layout"]["eye"] == pytest.approx(eye, abs=1e-6)  # gd.layout.scene.camera: the user's
+    assert kept["view"] == pytest.approx(turned["view"], abs=1e-6)  # and what the scene shows
+    # the time response's zoom: drag a box, change a slider, the range stays
+    show(dash_duo, ids.FIG_TIME)
+    box = _rect(dash_duo, "#fig-time .nsewdrag")
+    _drag(driver, box["left"] + 0.2 * box["width"], box["top"] + 0.5 * box["height"], 0.3 * box["width"], 0)
+    time.sleep(0.5)
+    js = "return document.querySelector('#fig-time .js-plotly-plot')._fullLayout.xaxis.range"
+    zoomed = driver.execute_script(js)
+    assert zoomed[1] - zoomed[0] < 3.0, zoomed
+    token = view_state(dash_duo)["expected"]
+    dash_duo.find_element(f"#{ids.K} [role=slider]").send_keys(Keys.ARROW_LEFT)
+    wait_views(dash_duo, other_than=token)
+    assert driver.execute_script(js) == pytest.approx(zoomed, abs=1e-6)
+    assert dash_duo.get_logs() == []
+
+
+def _in_viewport(dash_duo, element_id: str) -> bool:
+    r = _rect(dash_duo, f"#{element_id}")
+    return r["top"] >= -5 and r["top"] < 0.6 * r["vh"]
+
+
+def test_presets_and_view_links_bring_their_figure_into_the_viewport(dash_duo):
+    dash_duo.start_server(app)
+    driver = dash_duo.driver
+    open_page(dash_duo)
+    for label, graph in (("Fig. 5", ids.FIG_PHASE), ("Figs. 9–12", ids.FIG_FREQ), ("Fig. 4", ids.FIG_TIME),
+                         ("Fig. 13", ids.FIG_FREQ)):
+        _preset(dash_duo, label).click()
+        WebDriverWait(driver, TIMEOUT).until(lambda _d, g=graph: _in_viewport(dash_duo, g))
+    open_page(dash_duo, "?y0=0.1&view=liftoff")
+    WebDriverWait(driver, TIMEOUT).until(lambda _d: _in_viewport(dash_duo, ids.FIG_LIFTOFF))
+    assert dash_duo.get_logs() == []
+
+
+_REQUESTS_JS = """
+return performance.getEntriesByType('resource')
+  .filter(function (e) { return e.name.indexOf('_dash-update-component') >= 0; }).length;
+"""
+
+
+def _settled(driver, quiet: float = 1.5) -> None:
+    """Wait until the page has sent no request to the server for ``quiet`` seconds."""
+    end = time.monotonic() + TIMEOUT
+    last, since = driver.execute_script(_REQUESTS_JS), time.monotonic()
+    while time.monotonic() < end:
+        time.sleep(0.2)
+        now = driver.execute_script(_REQUESTS_JS)
+        if now != last:
+            last, since = now, time.monotonic()
+        elif time.monotonic() - since >= quiet:
+            return
+    raise AssertionError("the page kept sending requests")
+
+
+def _car(dash_duo) -> dict:
+    return dash_duo.driver.execute_script(
+        "var el = document.getElementById('car-animation'), c = document.getElementById('time-cursor');"
+        "return {frame: +(el.getAttribute('data-frame') || 0), token: el.getAttribute('data-token'),"
+        " text: el.querySelector('#car-time').textContent, body: el.querySelector('#car-body')"
+        ".getAttribute('transform'), cursor: c ? c.getAttribute('data-t') : null,"
+        " air: el.querySelectorAll('.wheel.airborne').length};")
+
+
+def test_the_car_moves_in_the_browser_in_step_with_the_time_cursor(dash_duo):
+    dash_duo.start_server(app)
+    driver = dash_duo.driver
+    open_page(dash_duo, "?y0=0.1&omega=20")
+    still = _car(dash_duo)
+    assert still["token"] == json_tokens(dash_duo)["car"] and "t = 0.000 s" in still["text"]
+    labels = [e.get_attribute("data-control") for e in dash_duo.find_elements("#car-animation .sym")]
+    assert {"m", "Ix", "k", "c", "kR", "kt", "p", "m1", "m2"} <= set(labels)  # every symbol names its control
+    dash_duo.driver.execute_script(
+        "document.getElementById('play').scrollIntoView({block: 'center'});")  # the car and its buttons
+    _settled(driver)  # the page's own requests (which views are on screen, scrolling) are over
+    requests = driver.execute_script(_REQUESTS_JS)
+    dash_duo.find_element(f"#{ids.PLAY}").click()
+    t0 = time.monotonic()
+    time.sleep(2.0)
+    moving = _car(dash_duo)
+    fps = moving["frame"] / (time.monotonic() - t0)
+    assert fps >= 30, fps  # at least 30 frames per second
+    assert driver.execute_script(_REQUESTS_JS) == requests  # no request to the server while it plays
+    assert moving["body"] != still["body"] and moving["text"] != still["text"]
+    t_car = float(re.search(r"t = ([\d.]+) s", moving["text"]).group(1))
+    assert abs(float(moving["cursor"]) - t_car) < 0.05  # the cursor on the time plot shows the same time
+    WebDriverWait(driver, TIMEOUT).until(lambda _d: _car(dash_duo)["air"] > 0)  # a wheel in the air: marked
+    dash_duo.find_element(f"#{ids.PLAY}").click()  # pause
+    paused = _car(dash_duo)
+    time.sleep(0.3)
+    assert _car(dash_duo)["frame"] == paused["frame"]
+    # scrubbing and the exaggeration factor, written on the drawing
+    driver.execute_script("var s = document.getElementById('car-scrub'); s.value = '500';"
+                          "s.dispatchEvent(new Event('input', {bubbles: true}));")
+    assert "t = 2.500 s" in _car(dash_duo)["text"]
+    dash_duo.find_element(f"#{ids.CAR_SCALE} input[value='5']").click()
+    WebDriverWait(driver, TIMEOUT).until(
+        lambda _d: "×5" in dash_duo.find_element("#car-scale-note").text)
+    assert dash_duo.get_logs() == []
+
+
+def json_tokens(dash_duo) -> dict:
+    import json
+
+    return json.loads(dash_duo.find_element(f"#{ids.VIEW_TOKENS}").get_attribute("textContent"))
+
+
+def test_play_omega_steps_the_road_frequency_and_every_view_follows(dash_duo):
+    dash_duo.start_server(app)
+    driver = dash_duo.driver
+    open_page(dash_duo, "?y0=0.1&omega=8")
+    driver.execute_script("window.halfcarPlayOmega.hold = 150;")
+    dash_duo.find_element(f"#{ids.PLAY_OMEGA}").click()
+    steps = "return window.halfcarPlayOmega.log.length"
+    WebDriverWait(driver, 120).until(lambda _d: driver.execute_script(steps) >= 12)
+    dash_duo.find_element(f"#{ids.PLAY_OMEGA}").click()  # stop
+    log = driver.execute_script("return window.halfcarPlayOmega.log")
+    plan = driver.execute_script("return window.halfcarPlayOmega.plan.omegas")
+    visited = sorted({round(s["omega"], 2) for s in log})
+    assert len(visited) >= 10 and visited[0] == 1.0 and visited[-1] > 40, visited
+    assert all(s["ok"] for s in log)  # every step shown
+    steps = sorted(s["ms"] for s in log)
+    print("play-omega step latencies [ms]:", [round(v) for v in steps])
+    assert steps[len(steps) // 2] < 400  # generous on a shared machine; docs/performance-dashboard.md
+    time.sleep(1.0)  # a step under way when it was stopped is shown too
+    omega = slider_value(dash_duo, ids.OMEGA)
+    assert any(omega == pytest.approx(w, abs=0.01) for w in plan)
+    # the markers of the frequency response and the lift-off map follow
+    for graph in (ids.FIG_FREQ, ids.FIG_LIFTOFF):
+        show(dash_duo, graph)
+    x0 = driver.execute_script(
+        "return document.querySelector('#fig-freq .js-plotly-plot').layout.shapes[0].x0")
+    assert x0 == pytest.approx(omega)
+    cross = driver.execute_script(
+        "return document.querySelector('#fig-liftoff .js-plotly-plot').data"
+        ".filter(function (t) { return t.name === 'current (ω, y0)'; })[0].x[0]")
+    assert cross == pytest.approx(omega)
+    assert dash_duo.get_logs() == []
+
+
+def test_every_control_has_a_tooltip_and_the_speed_sets_omega(dash_duo):
+    dash_duo.start_server(app)
+    driver = dash_duo.driver
+    open_page(dash_duo)
+    missing = driver.execute_script(
+        "var out = []; document.querySelectorAll('#controls-panel input, #controls-panel button,"
+        " #controls-panel [role=slider], .card-head input, .card-head button, .topbar input, .topbar button,"
+        " .study-controls input, .study-controls button').forEach(function (el) {"
+        " if (!el.closest('[title]')) { out.push(el.id || el.outerHTML.slice(0, 80)); } }); return out;")
+    assert missing == []
+    k = dash_duo.find_element(f"#{ids.K}").find_element(By.XPATH, "./ancestor::*[@title][1]")
+    assert "k [N/m]" in k.get_attribute("title")  # symbol, unit, meaning
+    # the vehicle speed sets omega by eq. 13
+    dash_duo.find_element(f"#{ids.DRIVE} input").click()
+    thumb = dash_duo.find_element(f"#{ids.SPEED} [role=slider]")
+    for _ in range(40):
+        thumb.send_keys(Keys.ARROW_RIGHT)  # 40 -> 80 km/h
+    expected = 2 * 3.141592653589793 * 80 / (3.6 * 8)
+    WebDriverWait(driver, TIMEOUT).until(lambda _d: abs(slider_value(dash_duo, ids.OMEGA) - expected) < 0.01)
+    assert "= 17.45 rad/s" in dash_duo.find_element(f"#{ids.OMEGA_READOUT}").text
+    assert "v=80" in driver.current_url
     assert dash_duo.get_logs() == []

@@ -80,16 +80,16 @@ def test_figure_draws_n_points_for_period_n_and_the_cloud_where_chaotic():
     x, y = np.asarray(periodic.x), np.asarray(periodic.y)
     assert (x == 10.0).sum() == 1 and (x == 20.0).sum() == 2  # one point for period 1, two for period 2
     assert sorted(y[x == 20.0]) == pytest.approx([-0.02, 0.02])
-    assert list(np.asarray(periodic.customdata)[x == 20.0]) == [2, 2]
+    assert list(np.asarray(periodic.customdata)[x == 20.0, 0]) == [2, 2]
     chaos = next(tr for tr in up if "chaotic" in tr.hovertemplate)
     assert len(chaos.x) == 8 and set(chaos.x) == {30.0}  # all M samples: the cloud
-    assert np.asarray(chaos.customdata)[0] == pytest.approx(0.8)
+    assert np.asarray(chaos.customdata)[0, 0] == pytest.approx(0.8)
     assert "Lyapunov exponent" in chaos.hovertemplate
     down_periodic = next(tr for tr in down if "period %{customdata" in tr.hovertemplate)
     assert float(np.asarray(down_periodic.y)[np.asarray(down_periodic.x) == 10.0][0]) == pytest.approx(0.03)
     now = fig.layout.shapes[figures.BIF_OMEGA_SHAPES[0]]
     assert now.x0 == now.x1 == 20.0 and now.visible
-    assert "click a point" in fig.layout.title.text
+    assert "click a point" in fig.layout.title.subtitle.text
     with pytest.raises(ValueError, match="coordinate"):
         figures.bifurcation_figure(_synthetic(), 5)
 
@@ -97,8 +97,10 @@ def test_figure_draws_n_points_for_period_n_and_the_cloud_where_chaotic():
 def test_figure_shows_the_chosen_coordinate_with_its_unit():
     d = _synthetic()
     fig = figures.bifurcation_figure(d, 1)
-    assert fig.layout.yaxis.title.text == "roll φ(kT) [rad]"
+    assert fig.layout.yaxis.title.text == "roll φ(kT) [°]"  # degrees on the axis, radians in the hover
     assert "φ(kT)" in fig.data[0].hovertemplate and "rad" in fig.data[0].hovertemplate
+    cd = np.asarray(fig.data[0].customdata)
+    assert np.allclose(np.asarray(fig.data[0].y), np.degrees(cd[:, 1]), rtol=1e-5)
 
 
 def test_placeholder_keeps_the_axes_and_the_current_omega_line():
@@ -126,7 +128,7 @@ def test_view_requests_the_job_when_not_cached_and_draws_the_diagram_when_it_is(
     out = run_bifurcation(calls.append, ids.BIF_REQUEST, 0, {"token": subs["sweep"]["token"]}, subs["sweep"],
                           subs["point"], "phi")
     assert out.layout.meta["token"] == expected
-    assert out.layout.yaxis.title.text == "roll φ(kT) [rad]"
+    assert out.layout.yaxis.title.text == "roll φ(kT) [°]"
     total = 2 * SMALL["BIF_POINTS"]
     assert calls[0][:2] == (0, total) and calls[-1][:2] == (total, total) and "done" in calls[-1][2]
     assert all(a[0] <= b[0] for a, b in itertools.pairwise(calls))

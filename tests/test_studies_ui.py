@@ -48,7 +48,7 @@ def _run(kind="kR", p=(0.3, 0.5, 3), kR="25000, 1000", y0="0.02, 0.1", threshold
 
 
 def test_anti_roll_study_reports_progress_to_the_total_and_the_cache_serves_a_rerun():
-    (fig, summary, message, style), calls = _run("kR", kR="25000, 1000")
+    (fig, summary, message, style, done), calls = _run("kR", kR="25000, 1000")
     assert [c[:2] for c in calls][:3] == [(0, 2), (1, 2), (2, 2)]
     assert calls[-1][0] == calls[-1][1] == 2 and "done" in calls[-1][2]
     assert style == {}
@@ -57,17 +57,18 @@ def test_anti_roll_study_reports_progress_to_the_total_and_the_cache_serves_a_re
     assert len(fig.data) == 4 and "kR = 1000 N m/rad" in fig.data[2].name
     assert [t.name for t in summary.data] == ["with separation", "without separation (wheels on the road)"]
     # the same study again: every sweep from the cache, same numbers
-    (fig2, _, message2, _), _ = _run("kR", kR="25000, 1000")
+    (fig2, _, message2, _, done2), _ = _run("kR", kR="25000, 1000")
+    assert done2 == done and done["vehicle"] and done["inputs"][0] == "kR"  # what the result is for
     assert "2 from the cache" in _text(message2)
     assert list(fig2.data[0].y) == list(fig.data[0].y)
 
 
 def test_mass_centre_study_matches_the_engine_and_lists_danger_zones():
-    (fig, summary, message, _), calls = _run("p", p=(0.3, 0.5, 3), threshold=2.0)
+    (fig, summary, message, _, _), calls = _run("p", p=(0.3, 0.5, 3), threshold=2.0)
     assert calls[-1][:2] == (3, 3)
     vehicle = halfcar.TABLE1.with_ratio(DEFAULTS[ids.P])
     direct = halfcar.studies.mass_centre_study(vehicle, (0.3, 0.4, 0.5), 0.1)
-    assert list(summary.data[0].y) == pytest.approx(list(direct.peaks()), rel=1e-12)
+    assert list(summary.data[0].customdata) == pytest.approx(list(direct.peaks()), rel=1e-12)  # [rad]
     zones = direct.danger_zones(math.radians(2.0))
     assert len(zones[0]) > 0 and len(zones[2]) == 0  # p = 0.5: no roll on an equal road
     drawn = [s for s in fig.layout.shapes if (s.name or "").startswith("danger zone")]
@@ -76,10 +77,20 @@ def test_mass_centre_study_matches_the_engine_and_lists_danger_zones():
 
 
 def test_amplitude_study_uses_its_own_amplitudes():
-    (fig, summary, _, _), calls = _run("y0", y0="0.02; 0.1")
+    (fig, summary, _, _, _), calls = _run("y0", y0="0.02; 0.1")
     assert calls[-1][:2] == (2, 2)
     assert "y0 = 0.02 m" in fig.data[0].name and "y0 = 0.1 m" in fig.data[2].name
-    assert "separation points" in summary.layout.title.text
+    assert "separation points" in summary.layout.title.subtitle.text
+
+
+def test_the_studys_own_road_amplitude_is_used_and_lifts_the_wheels():
+    panel = run_study(lambda _p: None, "kR", 0.3, 0.5, 3, "25000", "", 7.0, _store(y0=0.01))  # panel: 0.01 m
+    run = run_study(lambda _p: None, "kR", 0.3, 0.5, 3, "25000", "", 7.0, _store(y0=0.01), 0.1)
+    assert "y0 = 0.1 m" in run[0].layout.title.text and "y0 = 0.01 m" in panel[0].layout.title.text
+    s_panel = float(panel[2].children[1].children[1].children[0].children[1].children)
+    s_study = float(run[2].children[1].children[1].children[0].children[1].children)
+    assert s_study < 20.0 < 40.0 < s_panel  # at 0.1 m the wheels leave the road from ~13 rad/s on
+    assert run[4]["inputs"][-1] == 0.1
 
 
 @pytest.mark.parametrize(
@@ -101,7 +112,7 @@ def test_amplitude_study_uses_its_own_amplitudes():
     ],
 )
 def test_invalid_input_gives_a_message_not_a_traceback(kwargs, match):
-    (_, _, message, style), calls = _run(**kwargs)
+    (_, _, message, style, _), calls = _run(**kwargs)
     assert style == {"display": "none"} and calls == []
     text = _text(message)
     assert "Invalid study input" in text and match in text, text
@@ -114,7 +125,7 @@ def test_invalid_input_gives_a_message_not_a_traceback(kwargs, match):
 ])
 def test_invalid_params_store_gives_a_message(store, match):
     calls: list = []
-    _, _, message, style = run_study(calls.append, "kR", 0.3, 0.5, 3, "1000", "", 7.0, store)
+    _, _, message, style, _ = run_study(calls.append, "kR", 0.3, 0.5, 3, "1000", "", 7.0, store)
     assert style == {"display": "none"} and calls == [] and match in _text(message)
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import io
+import json
 import math
 import re
 
@@ -256,7 +257,7 @@ def test_phase_view_switches_between_fig5_and_fig6():
     wheels = phase_view(_sub(store, "time"), "wheels")
     body = phase_view(_sub(store, "time"), "body")
     assert "Fig. 5" in wheels.layout.title.text and "Fig. 6" in body.layout.title.text
-    assert "x1 [m]" == wheels.layout.xaxis.title.text and "φ [rad]" == body.layout.xaxis2.title.text
+    assert "x1 [m]" == wheels.layout.xaxis.title.text and "φ [°]" == body.layout.xaxis2.title.text  # degrees
     assert "Fig. 5" in phase_view(_sub(store, "time"), "nonsense").layout.title.text
 
 
@@ -303,16 +304,48 @@ def test_liftoff_view_marks_the_current_point():
     assert float(marks[1].x[0]) == pytest.approx(3.6 * 16 * 25 / (2 * math.pi))
 
 
-def test_presentation_mode_enlarges_figures_and_shows_one_view():
+def test_presentation_mode_enlarges_figures_and_is_kept_by_presets_and_reset():
     store = _store("")
     small, _ = time_view(_sub(store, "time"), [])
     big, _ = time_view(_sub(store, "time"), ["on"])
     assert big.layout.font.size > small.layout.font.size
-    root, cards = cb.layout_mode(["on"], "freq", list(ids.VIEWS))
-    assert root == "app present"
-    assert [c == "card" for c in cards] == [v == "freq" for v in ids.VIEWS]
-    root, cards = cb.layout_mode([], "freq", list(ids.VIEWS))
-    assert root == "app" and set(cards) == {"card"}
+    assert big.layout.meta["token"].endswith("|p") and small.layout.meta["token"].endswith("|n")
+    phone, _ = time_view(_sub(store, "time"), {"present": False, "narrow": True})
+    assert phone.layout.meta["token"].endswith("|c")
+    first = cb.sync_state(None, "?present=1", {}, None)
+    assert first["mode"] == {"present": True, "narrow": False, "key": "p"}
+    assert json.loads(first["tokens"])["time"].endswith("|p")
+    widgets = dict(first["controls"])
+    for trigger in ({"type": ids.PRESET, "index": "fig9"}, ids.RESET):
+        out = cb.sync_state(trigger, first["search"], widgets, first["store"], None, first["mode"])
+        assert out["controls"][ids.PRESENT] == ["on"], trigger  # a preset does not leave the mode
+        assert "present=1" in out["search"] and out["mode"] is no_update
+    preset = cb.sync_state({"type": ids.PRESET, "index": "fig9"}, "", widgets, None)
+    assert preset["controls"][ids.VIEW] == "freq"
+    # switching it off (or onto a phone) is a new mode: the views on screen are redrawn in it
+    widgets[ids.PRESENT] = []
+    out = cb.sync_state(ids.PRESENT, "?present=1", widgets, first["store"], None, first["mode"])
+    assert out["mode"]["key"] == "n" and out["_mode_changed"] and out["search"] == ""
+    drawn = cb.state_views(out["_values"], out["_subs"], out["_old"], {"visible": ["time"], "stale": []},
+                           out["_mode"], True)
+    assert drawn["time"].layout.meta["token"].endswith("|n") and drawn["freq"] is no_update
+    out = cb.sync_state(ids.SCREEN, "", widgets, first["store"], {"narrow": True}, out["mode"])
+    assert out["mode"]["key"] == "c"
+
+
+def test_speed_input_sets_omega_by_eq13():
+    widgets = cb.to_widgets(state.preset_controls("table1"))
+    widgets[ids.DRIVE], widgets[ids.SPEED], widgets[ids.WAVELENGTH] = ["on"], 80.0, 8.0
+    out = cb.sync_state(ids.SPEED, "", widgets, None)
+    omega = 2 * math.pi * 80.0 / (3.6 * 8.0)
+    assert out["controls"][ids.OMEGA] == pytest.approx(omega, abs=0.005)
+    assert out["store"]["road"]["omega"] == pytest.approx(omega, abs=0.005) and out["omega_disabled"]
+    assert out["search"] == "?v=80&drive=1" or "v=80" in out["search"]
+    values, warnings = state.parse_query(out["search"])
+    assert values[ids.DRIVE] and values[ids.OMEGA] == pytest.approx(omega, abs=0.005) and warnings == []
+    widgets[ids.SPEED], widgets[ids.WAVELENGTH] = 250.0, 1.0  # 436 rad/s: beyond the slider
+    out = cb.sync_state(ids.SPEED, "", widgets, None)
+    assert out["controls"][ids.OMEGA] == 100.0 and "outside 1–100 rad/s" in _text(out["message"])
 
 
 # --- export ------------------------------------------------------------------------------------------
@@ -363,7 +396,7 @@ def test_moving_omega_rewrites_only_the_time_and_point_substores():
     import json
 
     expected = json.loads(out["tokens"])
-    assert expected["freq"] == f"{first['subs']['sweep']['token']}:{subs['point']['token']}"
+    assert expected["freq"] == f"{first['subs']['sweep']['token']}:{subs['point']['token']}|n"
 
 
 def test_point_only_updates_are_patches_that_move_the_markers():
@@ -378,7 +411,7 @@ def test_point_only_updates_are_patches_that_move_the_markers():
     for i in figures.FREQ_OMEGA_SHAPES:
         assert full.layout.shapes[i].x0 == 25.0  # the current-omega lines come first
         assert targets[("layout", "shapes", i, "x0")] == 30.0
-    assert targets[("layout", "meta")]["token"] == f"{sweep['token']}:{moved['token']}"
+    assert targets[("layout", "meta")]["token"] == f"{sweep['token']}:{moved['token']}|n"
     full_map = liftoff_view(vehicle, point, 8.0)
     for i in figures.LIFTOFF_MARKER_TRACES:
         assert full_map.data[i].name == "current (ω, y0)"
@@ -454,7 +487,7 @@ def test_time_view_starts_on_the_converged_orbit():
     store = _store("?y0=0.1&omega=41.5&start=steady")
     fig, status = time_view(_sub(store, "time"))
     assert "start: on the stable period-2 orbit" in _text(status)
-    assert "on the period-2 orbit" in fig.layout.title.text
+    assert "on the period-2 orbit" in fig.layout.title.subtitle.text
     orbit = compute.start_orbit(state.vehicle_of(store), state.road_of(store)).result
     resp = compute.time_response(state.vehicle_of(store), state.road_of(store), 5.0, "steady").result
     assert np.allclose(resp.q[0], orbit.state[:4], atol=1e-12)  # it starts on the orbit
@@ -467,7 +500,7 @@ def test_time_view_starts_on_the_converged_orbit():
     assert any("one period-2 orbit" in h for h in heads) and any("on the period-2 orbit" in h for h in heads)
     # from rest as before, and it says so
     fig, status = time_view(_sub(_store("?y0=0.1&omega=41.5"), "time"))
-    assert "start: from rest" in _text(status) and "from rest" in fig.layout.title.text
+    assert "start: from rest" in _text(status) and "from rest" in fig.layout.title.subtitle.text
 
 
 def test_time_view_says_so_where_no_periodic_orbit_is_found():
@@ -476,7 +509,7 @@ def test_time_view_says_so_where_no_periodic_orbit_is_found():
     assert orbit.period is None
     fig, status = time_view(_sub(store, "time"))
     assert "no stable periodic orbit found" in _text(status) and "settled motion" in _text(status)
-    assert "from the settled motion" in fig.layout.title.text
+    assert "from the settled motion" in fig.layout.title.subtitle.text
     resp = compute.time_response(state.vehicle_of(store), state.road_of(store), 5.0, "steady").result
     assert np.allclose(resp.q[0], orbit.state[:4])  # the settled state the search ended on
     heads = [a.text for a in phase_view(_sub(store, "time"), "body").layout.annotations]

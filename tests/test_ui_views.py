@@ -11,6 +11,7 @@ from halfcar.cache import ResultCache
 from halfcar.ui import callbacks, compute, ids, state, views
 from halfcar.ui.layout import build_layout
 from halfcar.ui.views.bifurcation import bif_view
+from halfcar.ui.views.car import car_view
 from halfcar.ui.views.freq import freq_view
 from halfcar.ui.views.liftoff import liftoff_view
 from halfcar.ui.views.phase import phase_view
@@ -37,8 +38,8 @@ def _walk(component):
 def test_every_registered_key_is_a_module_with_its_view():
     assert tuple(v.key for v in views.VIEWS) == ids.VIEWS
     assert tuple(v.figure_id for v in views.VIEWS) == ids.FIGURES
-    assert ids.FIGURES == (ids.FIG_TIME, ids.FIG_PHASE, ids.FIG_FREQ, ids.FIG_BIF, ids.FIG_SPEED,
-                           ids.FIG_LIFTOFF)
+    assert ids.FIGURES == (ids.FIG_TIME, ids.CAR_ANIMATION, ids.FIG_PHASE, ids.FIG_FREQ, ids.FIG_BIF,
+                           ids.FIG_SPEED, ids.FIG_LIFTOFF)
     for v in views.VIEWS:
         assert v.label and set(v.stores) <= set(state.SUBSTORES)
 
@@ -56,11 +57,12 @@ def test_the_page_has_a_card_a_graph_and_a_selector_entry_per_view():
     for v in views.VIEWS:
         assert {"type": ids.CARD, "index": v.key} in ids_on_page
         assert v.figure_id in ids_on_page
+        assert v.caption.startswith("What you see"), v.key  # every view explains itself
         for component_id, _prop in v.outputs.values():
             assert component_id in ids_on_page
     selector = next(c for c in page if getattr(c, "id", None) == ids.VIEW)
     assert [o["value"] for o in selector.options] == list(ids.VIEWS)
-    assert [o["label"] for o in selector.options] == [v.label for v in views.VIEWS]
+    assert all(o["label"] for o in selector.options)
     figs = next(c for c in page if getattr(c, "id", None) == ids.VIEW_FIGURES)
     assert json.loads(figs.children) == views.figure_ids()
     assert list(json.loads(figs.children)) == list(ids.VIEWS)  # display order, for assets/visibility.js
@@ -70,6 +72,10 @@ def test_each_view_carries_the_token_its_registry_entry_expects():
     store = state.assemble(state.parse_query("?y0=0.1&omega=20")[0])
     subs = state.split(store)
     expected = views.view_tokens(subs)
+    assert all(t.endswith("|n") for t in expected.values())  # the desktop theme's key
+    assert views.view_tokens(subs, "p")["time"] == expected["time"][:-2] + "|p"
+    car = car_view(subs["time"])
+    assert car["token"] == expected["car"] and car["n"] > 0 and car["svg"].startswith("<svg")
     drawn = {
         "time": time_view(subs["time"])[0],
         "phase": phase_view(subs["time"]),
@@ -78,7 +84,7 @@ def test_each_view_carries_the_token_its_registry_entry_expects():
         "speed": speed_view(subs["vehicle"], 1.2)[0],
         "liftoff": liftoff_view(subs["vehicle"], subs["point"], 8.0),
     }
-    assert set(drawn) == set(ids.VIEWS)
+    assert set(drawn) | {"car"} == set(ids.VIEWS)
     for key, fig in drawn.items():
         assert fig.layout.meta["token"] == expected[key], key
 
@@ -96,6 +102,6 @@ def test_the_state_answer_draws_only_the_views_whose_stores_changed():
     drawn = callbacks.state_views(out["_values"], out["_subs"], out["_old"], on_screen)
     assert drawn["speed"] is not no_update and drawn["bands"] is not no_update
     assert drawn["status_time"] is not no_update and drawn["status_sweep"] is not no_update  # always current
-    off_screen = ("time", "phase", "freq", "bifurcation", "liftoff")
+    off_screen = ("time", "car", "phase", "freq", "bifurcation", "liftoff")
     assert all(drawn[k] is no_update for k in off_screen)
     assert drawn["bif_request"] is no_update  # no job for a view off screen

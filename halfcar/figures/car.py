@@ -110,7 +110,7 @@ def _geometry(vehicle: VehicleParams) -> CarGeometry:
         scale=round(scale, 3), cx=round(cx, 2), cy=150.0, wheel_x=(round(cx - b1 * scale, 2),
                                                                    round(cx + b2 * scale, 2)),
         wheel_y=296.0, radius=round(radius, 2), attach=(round(-b1 * scale, 2), round(b2 * scale, 2)),
-        attach_y=46.0, bar_y=62.0, bar_x=round(0.5 * (b2 - b1) * scale, 2), hub=0.0,
+        attach_y=46.0, bar_y=62.0, bar_x=round(0.5 * (b2 - b1) * scale, 2), hub=round(0.5 * radius, 2),
         damper_dx=16.0, static=tuple(float(v) for v in vehicle.static_compressions),
     )
 
@@ -228,9 +228,9 @@ def car_drawing(vehicle: VehicleParams, y0: float | None = None) -> tuple[str, C
         links.append(f'<line id="car-rod-{n}" class="rod"/>')
     links.append('<polyline id="car-bar" class="bar"/>')
     side = 1 if g.attach[0] < 0 else -1
-    labels_k = (_label("k", g.wheel_x[0] - 14 * side, 0.5 * (g.cy + g.attach_y + g.wheel_y), vals, "end")
-                + _label("c", g.wheel_x[0] + g.damper_dx + 12, 0.5 * (g.cy + g.attach_y + g.wheel_y) + 14,
-                         vals, "start"))
+    mid_y = 0.5 * (g.cy + g.attach_y + g.wheel_y - g.hub)
+    labels_k = (_label("k", g.wheel_x[0] - 14 * side, mid_y + 6, vals, "end")
+                + _label("c", g.wheel_x[0] + side * (g.damper_dx + 10), mid_y - 8, vals, "start"))
     svg = (
         f'<svg xmlns="http://www.w3.org/2000/svg" class="car-svg" viewBox="0 0 {_W} {_H}" '
         f'role="img" aria-label="the half-car seen from the front, moving with the time response">'

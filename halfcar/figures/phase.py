@@ -29,7 +29,7 @@ _PAIRS = {
     "body": ((0, "x", "m", "body bounce", 1.0), (1, "φ", "°", "roll", 180.0 / math.pi)),
 }
 #: The helices' initial camera: close enough for the helix to fill its cell, the time axis across.
-HELIX_CAMERA = {"eye": {"x": 0.35, "y": -1.75, "z": 0.7}, "center": {"x": 0.0, "y": 0.0, "z": -0.08}}
+HELIX_CAMERA = {"eye": {"x": 0.4, "y": -2.05, "z": 0.8}, "center": {"x": 0.0, "y": 0.0, "z": -0.05}}
 
 
 def phase_portrait_figure(

@@ -13,8 +13,16 @@ one round trip per control change), so moving omega does not recompute the
 sweep; when only the current point moves, the frequency response and the
 lift-off map get a :class:`dash.Patch` that moves their markers instead of a
 new figure.  The view callbacks read the sub-stores as State and redraw only
-on a theme, phase-pair, threshold or wavelength change, or when a view comes
+on a phase-pair, threshold or wavelength change, or when a view comes
 into view out of date.
+
+The display mode (presentation mode, a phone-sized screen) is part of the
+state: the state callback writes it to ``ids.MODE`` and redraws the views on
+screen in the new mode; every view's token names its mode, so a view drawn
+in another mode is redrawn when it comes into view.  Presets and Reset keep
+presentation mode (it is not a parameter).  The page's own behaviour (the
+panel, the cards shown in presentation mode, scrolling to a view) is client
+side, in assets/panel.js.
 """
 
 from __future__ import annotations
@@ -22,7 +30,18 @@ from __future__ import annotations
 import json
 from typing import Any
 
-from dash import ALL, Input, Output, State, callback, clientside_callback, ctx, html, no_update
+from dash import (
+    ALL,
+    ClientsideFunction,
+    Input,
+    Output,
+    State,
+    callback,
+    clientside_callback,
+    ctx,
+    html,
+    no_update,
+)
 
 from . import ids
 from .layout import value_label_id
@@ -30,9 +49,11 @@ from .state import (
     DEFAULTS,
     PRESETS,
     SLIDER_SPECS,
+    apply_drive,
     assemble,
     checked,
     encode_query,
+    mode_of,
     parse_query,
     preset_controls,
     previous_subs,
@@ -45,7 +66,6 @@ __all__ = [
     "CONTROL_IDS",
     "SLIDER_SPECS",
     "from_widgets",
-    "layout_mode",
     "state_views",
     "sync_state",
     "to_widgets",
@@ -65,8 +85,11 @@ CONTROL_IDS = (
     ids.START,
     ids.WINDOW,
     ids.BIF_COORD,
+    ids.DRIVE,
 )
-_CHECKS = (ids.UNEQUAL, ids.PRESENT, ids.WINDOW)
+_CHECKS = (ids.UNEQUAL, ids.PRESENT, ids.WINDOW, ids.DRIVE)
+#: Controls that are not parameters: a preset or Reset leaves them as they are.
+_KEPT = (ids.PRESENT,)
 
 
 def to_widgets(values: dict[str, Any]) -> dict[str, Any]:
@@ -96,7 +119,8 @@ def _messages(warnings: list[str], error: str | None) -> list:
 
 
 def sync_state(
-    trigger: Any, search: str | None, widgets: dict[str, Any], current: dict | None
+    trigger: Any, search: str | None, widgets: dict[str, Any], current: dict | None, screen: Any = None,
+    old_mode: Any = None,
 ) -> dict[str, Any]:
     """Reconcile URL, presets and controls into control values, the params stores and the URL.
 
@@ -113,22 +137,30 @@ def sync_state(
     current : dict or None
         the params store as it is (unchanged stores are not rewritten, so
         nothing is recomputed).
+    screen : dict, optional
+        ``{"narrow": bool}`` from the page (assets/panel.js): a phone-sized screen.
+    old_mode : dict, optional
+        the display mode the views were drawn in (``ids.MODE``).
 
     Returns
     -------
     dict with ``controls`` (widget values or ``no_update`` each), ``y02_disabled``,
-    ``store``, ``subs`` (the sub-stores by dependency, each or ``no_update``),
-    ``tokens`` (JSON of the views' expected tokens), ``search`` and ``message``.
+    ``omega_disabled`` (ω follows the vehicle speed), ``store``, ``subs`` (the sub-stores by
+    dependency, each or ``no_update``), ``mode`` (the display mode or ``no_update``), ``tokens``
+    (JSON of the views' expected tokens), ``search`` and ``message``.
     """
     warnings: list[str] = []
+    kept = {k: from_widgets(widgets or {}).get(k) for k in _KEPT}
+    kept = {k: bool(v) for k, v in kept.items() if v is not None}
     if trigger is None or trigger == ids.URL:
         values, warnings = parse_query(search)
         out_controls = to_widgets(values)
     elif isinstance(trigger, dict) and trigger.get("type") == ids.PRESET and trigger.get("index") in PRESETS:
-        values = preset_controls(trigger["index"])
+        values = preset_controls(trigger["index"], kept)
         out_controls = to_widgets(values)
     elif trigger == ids.RESET:
         values = dict(DEFAULTS)
+        values.update(kept)
         values[ids.Y02] = values[ids.Y0]
         out_controls = to_widgets(values)
     else:
@@ -137,28 +169,43 @@ def sync_state(
         if not values[ids.UNEQUAL] and values[ids.Y02] != values[ids.Y0]:
             values[ids.Y02] = values[ids.Y0]
             out_controls[ids.Y02] = values[ids.Y0]
-    return _state_out(values, out_controls, warnings, search, current)
+        before = values.get(ids.OMEGA)
+        note = apply_drive(values)
+        if note:
+            warnings.append(note)
+        if values.get(ids.OMEGA) != before:
+            out_controls[ids.OMEGA] = values[ids.OMEGA]
+    return _state_out(values, out_controls, warnings, search, current, mode_of(values[ids.PRESENT], screen),
+                      old_mode)
 
 
 def _state_out(
-    values: dict[str, Any], out_controls: dict, warnings: list[str], search: str | None, current: Any
+    values: dict[str, Any], out_controls: dict, warnings: list[str], search: str | None, current: Any,
+    mode: dict[str, Any] | None = None, old_mode: Any = None,
 ) -> dict[str, Any]:
-    """The outputs of :func:`sync_state`; ``_values``, ``_subs`` and ``_old`` (private) say what changed."""
+    """The outputs of :func:`sync_state`; ``_values``, ``_subs``, ``_old`` and ``_mode_changed``
+    (private) say what changed."""
+    mode = mode or mode_of(values.get(ids.PRESENT), None)
     store = assemble(values)
     subs = split(store)
     old = previous_subs(current)  # `current` went through JSON (ints for whole floats), or is forged
     new_search = encode_query(values)
+    same_mode = isinstance(old_mode, dict) and old_mode.get("key") == mode["key"]
     return {
         "controls": out_controls,
         "y02_disabled": not values[ids.UNEQUAL],
+        "omega_disabled": bool(values.get(ids.DRIVE)),
         "store": no_update if store == current else store,
         "subs": {k: no_update if old.get(k) == sub else sub for k, sub in subs.items()},
-        "tokens": json.dumps(view_tokens(subs), sort_keys=True),
+        "mode": no_update if same_mode else mode,
+        "tokens": json.dumps(view_tokens(subs, mode["key"]), sort_keys=True),
         "search": no_update if new_search == (search or "") else new_search,
         "message": _messages(warnings, store["error"]),
         "_values": values,
         "_subs": subs,
         "_old": old,
+        "_mode": mode,
+        "_mode_changed": not same_mode and old_mode is not None,
     }
 
 
@@ -171,7 +218,8 @@ _SUB_IDS = {
 
 
 def state_views(
-    values: dict[str, Any], subs: dict[str, dict], old: dict[str, dict], visible: Any
+    values: dict[str, Any], subs: dict[str, dict], old: dict[str, dict], visible: Any,
+    mode: dict[str, Any] | None = None, mode_changed: bool = False,
 ) -> dict[str, Any]:
     """The views whose inputs changed with the state, drawn in the same answer (one round trip).
 
@@ -180,17 +228,20 @@ def state_views(
     When only the current point moved, the frequency response and the lift-off
     map on screen (and up to date) get a :class:`dash.Patch` moving their markers.
     Every sub-store is validated again by the views (:func:`.state.restore`);
-    what each view draws is its ``update`` (:class:`.views.View`).
+    what each view draws is its ``update`` (:class:`.views.View`).  A new
+    display mode (``mode_changed``) redraws every view on screen in it.
     """
     out: dict[str, Any] = {k: no_update for k in STATE_OUTPUTS}
     changed = {k for k, sub in subs.items() if old.get(k) != sub}
+    if mode_changed:
+        changed.add("mode")
     if not changed:
         return out
     vis = visibility(visible)
     draw = {v: vis.draws(v, False) for v in ids.VIEWS}
     fresh = {v: draw[v] and v not in vis.stale for v in ids.VIEWS}  # drawn at the previous step
     on_screen = {v: vis.visible is not None and v in vis.visible for v in ids.VIEWS}
-    change = Change(values, subs, frozenset(changed), draw, fresh, on_screen)
+    change = Change(values, subs, frozenset(changed), draw, fresh, on_screen, mode)
     for view in VIEWS:
         out.update(view.update(change))
     return out
@@ -200,8 +251,10 @@ def state_views(
     output={
         "controls": {k: Output(k, "value") for k in CONTROL_IDS},
         "y02_disabled": Output(ids.Y02, "disabled"),
+        "omega_disabled": Output(ids.OMEGA, "disabled"),
         "store": Output(ids.STORE, "data"),
         "subs": {k: Output(v, "data") for k, v in _SUB_IDS.items()},
+        "mode": Output(ids.MODE, "data"),
         "tokens": Output(ids.VIEW_TOKENS, "children"),
         "search": Output(ids.URL, "search"),
         "message": Output(ids.STATUS_PARAMS, "children"),
@@ -212,35 +265,60 @@ def state_views(
         "widgets": {k: Input(k, "value") for k in CONTROL_IDS},
         "presets": Input({"type": ids.PRESET, "index": ALL}, "n_clicks"),
         "reset": Input(ids.RESET, "n_clicks"),
+        "screen": Input(ids.SCREEN, "data"),
         "current": State(ids.STORE, "data"),
         "visible": State(ids.VISIBLE, "data"),
+        "old_mode": State(ids.MODE, "data"),
     },
     prevent_initial_call="initial_duplicate",
 )
-def on_state(search, widgets, presets, reset, current, visible):
-    """The state and, in the same answer, the views on screen whose inputs changed."""
-    out = sync_state(ctx.triggered_id, search, widgets, current)
+def on_state(search, widgets, presets, reset, screen, current, visible, old_mode):
+    """The state and, in the same answer, the views on screen whose inputs (or display mode) changed."""
+    out = sync_state(ctx.triggered_id, search, widgets, current, screen, old_mode)
     values, subs, old = out.pop("_values"), out.pop("_subs"), out.pop("_old")
-    out["views"] = state_views(values, subs, old, visible)
+    mode, mode_changed = out.pop("_mode"), out.pop("_mode_changed")
+    out["views"] = state_views(values, subs, old, visible, mode, mode_changed)
     return out
 
 
-def layout_mode(present: Any, view: str, order: list[str]) -> tuple[str, list[str]]:
-    """Root class and card classes: in presentation mode only the chosen view is shown."""
-    on = checked(present)
-    classes = ["card" if not on or v == view else "card hidden" for v in order]
-    return ("app present" if on else "app"), classes
+# --- the page: panel, cards in presentation mode, scrolling to a view (client side, assets/panel.js) ----
 
+clientside_callback(
+    ClientsideFunction(namespace="page", function_name="screen"),
+    Output(ids.SCREEN, "data"),
+    Input(ids.URL, "pathname"),
+)
 
-@callback(
+clientside_callback(
+    ClientsideFunction(namespace="page", function_name="panel"),
+    Output(ids.PANEL, "data"),
+    Input(ids.PANEL_TOGGLE, "n_clicks"),
+    Input(ids.PANEL_CLOSE, "n_clicks"),
+    Input(ids.PANEL_SHADE, "n_clicks"),
+    Input(ids.PRESENT, "value"),
+    Input(ids.SCREEN, "data"),
+    Input({"type": ids.PRESET, "index": ALL}, "n_clicks"),
+    State(ids.PANEL, "data"),
+)
+
+clientside_callback(
+    ClientsideFunction(namespace="page", function_name="layout"),
     Output(ids.ROOT, "className"),
     Output({"type": ids.CARD, "index": ALL}, "className"),
     Input(ids.PRESENT, "value"),
     Input(ids.VIEW, "value"),
+    Input(ids.PANEL, "data"),
+    Input(ids.SCREEN, "data"),
 )
-def on_layout_mode(present, view):
-    order = [o["id"]["index"] for o in ctx.outputs_list[1]]
-    return layout_mode(present, view, order)
+
+clientside_callback(
+    ClientsideFunction(namespace="page", function_name="omegaReadout"),
+    Output(ids.OMEGA_READOUT, "children"),
+    Input(ids.SPEED, "drag_value"),
+    Input(ids.SPEED, "value"),
+    Input(ids.WAVELENGTH, "value"),
+    Input(ids.DRIVE, "value"),
+)
 
 
 # --- value labels (client side: they follow the thumb while dragging) ---------------------------
@@ -270,22 +348,12 @@ def _register_value_labels() -> None:
 _register_value_labels()
 
 
-# --- presets bring their view into sight (client side) ------------------------------------------
+# --- presets and view= links bring their view into sight (client side) ---------------------------------
 
 clientside_callback(
-    """function(clicks) {
-        var trig = window.dash_clientside.callback_context.triggered_id;
-        var map = document.getElementById('""" + ids.PRESET_VIEWS + """');
-        var views = map && map.textContent ? JSON.parse(map.textContent) : {};
-        var view = trig && typeof trig === 'object' ? views[trig.index] : null;
-        var graph = view ? document.getElementById('fig-' + view) : null;
-        var card = graph ? graph.closest('.card') : null;
-        if (card && !document.querySelector('.app.present')) {
-            card.scrollIntoView({block: 'start', behavior: 'smooth'});
-        }
-        return window.dash_clientside.no_update;
-    }""",
+    ClientsideFunction(namespace="page", function_name="scrollToView"),
     Output(ids.PRESET_SCROLL, "data"),
+    Input(ids.VIEW, "value"),
     Input({"type": ids.PRESET, "index": ALL}, "n_clicks"),
     prevent_initial_call=True,
 )

@@ -19,9 +19,10 @@ M2 = "m2"
 KT = "kt"
 B = "b"
 T_END = "t_end"
+SPEED = "v"  # vehicle speed [km/h]: sets omega by eq. 13 when DRIVE is ticked
 
 #: Sliders of the design card (in display order).
-SLIDERS = (M, P, K, C, KR, Y0, OMEGA, Y02)
+SLIDERS = (M, P, K, C, KR, Y0, OMEGA, Y02, SPEED)
 #: Number boxes of the collapsed "more parameters" group.
 MORE = (IX, M1, M2, KT, B, T_END)
 
@@ -35,6 +36,7 @@ VIEW = "view"  # radio: which view presentation mode shows
 START = "start"  # radio: a run starts "rest" (the paper) | "steady" (on the converged orbit)
 WINDOW = "window"  # checklist: overlay the paper's window measurement on the steady frequency response
 BIF_COORD = "coord"  # radio: coordinate of the bifurcation diagram, "x" | "phi" | "x1" | "x2"
+DRIVE = "drive"  # checklist: omega from the vehicle speed SPEED on the road wavelength WAVELENGTH (eq. 13)
 
 # --- structure -----------------------------------------------------------------
 URL = "url"
@@ -53,20 +55,36 @@ PRESET_SCROLL = "preset-scroll"  # store written by the client-side scroll to a 
 RESET = "reset"
 MORE_DETAILS = "more-details"
 ROOT = "root"
+#: Written by assets/screen.js: {"narrow": bool} (a phone-sized screen: one column, the panel a drawer).
+SCREEN = "screen"
+#: Written by the state callback: {"present": bool, "narrow": bool, "key": theme key}; every view reads it.
+MODE = "mode-store"
+PANEL = "panel"  # store {"open": bool}: the control panel shown (a drawer on a phone)
+PANEL_TOGGLE = "panel-toggle"  # button in the top bar
+PANEL_CLOSE = "panel-close"  # button in the drawer
+PANEL_SHADE = "panel-shade"  # the dimmed page behind the drawer (a click closes it)
+OMEGA_READOUT = "omega-readout"  # "omega = 2 pi v / (3.6 T) = ..." under the speed slider
+PLAY_OMEGA = "play-omega"  # button: step omega across the slider's range (assets/playomega.js)
+OMEGA_PLAN = "omega-plan"  # store: the frequencies play-omega visits, once the server has them ready
+OMEGA_PREFETCH = "omega-prefetch"  # store: a request to prepare them (written by assets/playomega.js)
+STUDIES_LINK = "studies-link"  # link to the design-studies card
 
 # --- views -----------------------------------------------------------------------
 #: The registry of the views, in display order: the keys are the card indices, the values of
 #: the presentation-mode selector and of the URL's ``view=``; each names its module
 #: ``halfcar/ui/views/<key>.py``.  Adding a view is adding its key here (and its modules).
-VIEWS = ("time", "phase", "freq", "bifurcation", "speed", "liftoff")
+VIEWS = ("time", "car", "phase", "freq", "bifurcation", "speed", "liftoff")
+#: Views whose graph has an id of its own (the moving car is not a plotly graph).
+GRAPH_IDS = {"car": "car-animation"}
 
 
 def figure_id(view: str) -> str:
-    """The id of a view's graph: ``fig-<view>``."""
-    return f"fig-{view}"
+    """The id of a view's graph: ``fig-<view>``, or its own (:data:`GRAPH_IDS`)."""
+    return GRAPH_IDS.get(view, f"fig-{view}")
 
 
 FIG_TIME = "fig-time"
+CAR_ANIMATION = "car-animation"  # the moving car (an SVG, animated by assets/car.js)
 FIG_PHASE = "fig-phase"
 FIG_FREQ = "fig-freq"
 FIG_BIF = "fig-bifurcation"
@@ -93,6 +111,14 @@ DOWNLOAD_BIF = "download-bif"
 #: Pattern-matching id type of the views' "what you see" lines: {"type": CAPTION, "index": view}.
 CAPTION = "caption"
 
+# --- the moving car (halfcar/ui/views/car.py, assets/car.js) ----------------------------------------
+PLAY = "play"  # button: play / pause the animation
+CAR_SPEED = "car-speed"  # range input: playback speed, 0.1x to 1x of real time
+CAR_SCRUB = "car-scrub"  # range input: the time shown [s]
+CAR_SCALE = "car-scale"  # radio: displacements drawn x1, x2, x5, x10, x20
+CAR_DATA = "car-data"  # store: the run to animate and the drawing (assets/car.js reads it)
+CAR_CLOCK = "car-clock"  # the time shown and the wheels' contact, in words
+
 # --- bifurcation view (halfcar/ui/views/bifurcation.py) --------------------------------------------
 BIF_RUN = "bif-run"  # button: compute the diagram (background job)
 BIF_CANCEL = "bif-cancel"
@@ -118,3 +144,6 @@ STUDY_MESSAGE = "study-message"  # the outcome: an error, or the summary table
 STUDY_RESULT = "study-result"  # container of the result figures (hidden until a study has run)
 STUDY_FIG = "study-fig"  # roll vs omega per value, danger zones
 STUDY_FIG_SUMMARY = "study-fig-summary"  # peak roll vs the parameter (Fig. 15) / amplitude study
+STUDY_Y0 = "study-y0"  # road amplitude of the mass-centre and anti-roll studies [m]
+STUDY_DONE = "study-done"  # store: the inputs of the result on screen (to mark it stale)
+STUDY_STALE = "study-stale"  # the note shown when the inputs changed since the result

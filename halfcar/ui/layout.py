@@ -1,7 +1,12 @@
-"""The dashboard's component tree: controls on the left, views on the right.
+"""The dashboard's component tree: a top bar, the control panel, the views.
 
-The view cards come from the registered views (:mod:`.views`), the "Design
-studies" card from :mod:`.studies`.
+The view cards come from the registered views (:mod:`.views`; a view and
+its companion share a row: the moving car beside the time response), the
+"Design studies" card from :mod:`.studies`.  On a wide screen the panel is
+a column on the left that can be folded away (``ids.PANEL_TOGGLE``); on a
+phone it is a drawer over the page.  Presentation mode folds it, shows one
+view (with its companion) at a time and its selector in the top bar.  Every
+control has a tooltip (:data:`.state.HELP`): its symbol, unit and meaning.
 """
 
 from __future__ import annotations
@@ -11,10 +16,15 @@ from collections.abc import Sequence
 
 from dash import dcc, html
 
+from .. import WAVELENGTHS
 from . import ids
-from .state import DEFAULTS, MORE_SPECS, PRESETS, SLIDER_SPECS, Control, preset_view
+from .state import DEFAULTS, HELP, MORE_SPECS, PRESETS, SLIDER_SPECS, Control, preset_view
 from .studies import studies_panel
 from .views import VIEWS, figure_ids
+
+#: The views' names in the presentation-mode selector (one line in the top bar).
+SHORT = {"time": "Time", "car": "Car", "phase": "Phase", "freq": "Frequency", "bifurcation": "Bifurcation",
+         "speed": "Speeds", "liftoff": "Lift-off"}
 
 
 def _marks(spec: Control) -> dict:
@@ -30,6 +40,7 @@ def _slider(spec: Control) -> html.Div:
     unit = "" if spec.unit == "-" else f" {spec.unit}"
     return html.Div(
         className="control",
+        title=HELP.get(spec.id, spec.label),
         children=[
             html.Label(
                 htmlFor=spec.id,
@@ -60,6 +71,7 @@ def _slider(spec: Control) -> html.Div:
 def _number(spec: Control) -> html.Div:
     return html.Div(
         className="control number",
+        title=HELP.get(spec.id, spec.label),
         children=[
             html.Label(
                 htmlFor=spec.id, children=[spec.label, html.Span(f" [{spec.unit}]", className="unit")]
@@ -81,7 +93,7 @@ def _section(title: str, children: Sequence) -> html.Section:
 
 
 def controls_panel() -> html.Aside:
-    """Left panel: presets, design sliders, excitation, more parameters."""
+    """The control panel: presets, design sliders, road and speed, more parameters."""
     presets = html.Div(
         className="presets",
         children=[
@@ -104,15 +116,52 @@ def controls_panel() -> html.Aside:
     road = [
         _slider(SLIDER_SPECS[ids.Y0]),
         _slider(SLIDER_SPECS[ids.OMEGA]),
-        dcc.Checklist(
-            id=ids.UNEQUAL,
-            options=[{"label": " unequal road (set y02 on its own, Fig. 3)", "value": "on"}],
-            value=[],
-            className="checklist",
+        html.Div(
+            className="control drive",
+            title=HELP[ids.DRIVE],
+            children=[
+                dcc.Checklist(
+                    id=ids.DRIVE,
+                    options=[{"label": " set ω from a vehicle speed (eq. 13: v = 3.6·T·ω/2π)",
+                              "value": "on"}],
+                    value=[],
+                    className="checklist",
+                ),
+                html.Div(className="drive-inputs", children=[
+                    _slider(SLIDER_SPECS[ids.SPEED]),
+                    html.Label(
+                        className="control inline",
+                        title=HELP[ids.WAVELENGTH],
+                        children=[
+                            html.Span(["Road wavelength T", html.Span(" [m]", className="unit")]),
+                            dcc.Dropdown(
+                                id=ids.WAVELENGTH,
+                                value=DEFAULTS[ids.WAVELENGTH],
+                                clearable=False,
+                                searchable=False,
+                                options=[{"label": f"{w:g} m", "value": w} for w in WAVELENGTHS],
+                                className="dropdown",
+                            ),
+                        ],
+                    ),
+                    html.Div(id=ids.OMEGA_READOUT, className="readout", role="status"),
+                ]),
+            ],
+        ),
+        html.Div(
+            className="control",
+            title=HELP[ids.UNEQUAL],
+            children=[dcc.Checklist(
+                id=ids.UNEQUAL,
+                options=[{"label": " unequal road (set y02 on its own, Fig. 3)", "value": "on"}],
+                value=[],
+                className="checklist",
+            )],
         ),
         _slider(SLIDER_SPECS[ids.Y02]),
         html.Div(
             className="control start",
+            title=HELP[ids.START],
             children=[
                 html.Label("Time response and phase portraits start", htmlFor=ids.START),
                 dcc.RadioItems(
@@ -135,9 +184,16 @@ def controls_panel() -> html.Aside:
             *[_number(MORE_SPECS[k]) for k in ids.MORE],
         ],
     )
+    head = html.Div(className="panel-head", children=[
+        html.Span("Controls", className="panel-title"),
+        html.Button("✕", id=ids.PANEL_CLOSE, n_clicks=0, className="panel-close",
+                    title="fold the controls away", **{"aria-label": "close the controls"}),
+    ])
     return html.Aside(
+        id="controls-panel",
         className="controls",
         children=[
+            head,
             _section("Presets", [presets]),
             _section("Design", design),
             _section("Road", road),
@@ -146,8 +202,25 @@ def controls_panel() -> html.Aside:
     )
 
 
+def _cards() -> list:
+    """The view cards in registry order; a view and its companion in one row."""
+    out: list = []
+    done: set[str] = set()
+    by_key = {v.key: v for v in VIEWS}
+    for v in VIEWS:
+        if v.key in done:
+            continue
+        done.add(v.key)
+        if v.companion and v.companion in by_key and v.companion not in done:
+            done.add(v.companion)
+            out.append(html.Div(className="card-row", children=[v.card(), by_key[v.companion].card()]))
+        else:
+            out.append(v.card())
+    return out
+
+
 def views_panel() -> html.Main:
-    """Right panel: status line, presentation view selector, the view cards, the design studies."""
+    """The status line, the view cards, the design studies."""
     status = html.Div(
         id=ids.STATUS,
         className="status",
@@ -157,49 +230,66 @@ def views_panel() -> html.Main:
             *[html.Div(id=v.status, className=v.status) for v in VIEWS if v.status],
         ],
     )
+    return html.Main(className="views", children=[status, *_cards(), studies_panel()])
+
+
+def build_layout() -> html.Div:
+    """The whole page."""
     selector = dcc.RadioItems(
         id=ids.VIEW,
         value=DEFAULTS[ids.VIEW],
         inline=True,
         className="view-selector",
-        options=[{"label": v.label, "value": v.key} for v in VIEWS],
+        options=[{"label": SHORT.get(v.key, v.label), "value": v.key} for v in VIEWS],
     )
-    cards = [v.card() for v in VIEWS]
-    return html.Main(className="views", children=[status, selector, *cards, studies_panel()])
-
-
-def build_layout() -> html.Div:
-    """The whole page."""
     header = html.Header(
         className="topbar",
         children=[
-            html.H1("Half-car wheel\u2013road separation lab"),
+            html.Button("☰ Controls", id=ids.PANEL_TOGGLE, n_clicks=0, className="panel-toggle",
+                        title="show or fold away the control panel", **{"aria-controls": "controls-panel"}),
+            html.H1([html.Span("Half-car wheel\u2013road separation lab", className="long"),
+                     html.Span("Half-car lab", className="short")]),
             html.Span(
                 "Quy et al. (2025), 4-DOF roll-plane half-car with tyres that leave the road",
                 className="subtitle",
             ),
-            dcc.Checklist(
-                id=ids.PRESENT,
-                options=[{"label": " Presentation mode", "value": "on"}],
-                value=[],
-                className="present-toggle",
+            html.Div(selector, className="selector-wrap", title=HELP[ids.VIEW]),
+            html.A("Design studies ↓", href="#study-panel", id=ids.STUDIES_LINK, className="jump",
+                   title="jump to the design studies at the end of the page"),
+            html.Div(
+                title=HELP[ids.PRESENT],
+                children=dcc.Checklist(
+                    id=ids.PRESENT,
+                    options=[{"label": " Presentation mode", "value": "on"}],
+                    value=[],
+                    className="present-toggle",
+                ),
             ),
         ],
     )
     return html.Div(
         id=ids.ROOT,
-        className="app",
+        className="app panel-open",
         children=[
             dcc.Location(id=ids.URL, refresh=False),
             dcc.Store(id=ids.STORE),
             *[dcc.Store(id=i) for i in (ids.STORE_TIME, ids.STORE_SWEEP, ids.STORE_VEHICLE, ids.STORE_POINT)],
+            dcc.Store(id=ids.SCREEN),
+            dcc.Store(id=ids.MODE),
+            dcc.Store(id=ids.PANEL),
             html.Div(id=ids.VIEW_TOKENS, hidden=True),
             html.Div(json.dumps(figure_ids()), id=ids.VIEW_FIGURES, hidden=True),
             html.Div(json.dumps({name: preset_view(name) for name in PRESETS}), id=ids.PRESET_VIEWS,
                      hidden=True),
+            html.Div(json.dumps({v.key: v.companion for v in VIEWS if v.companion}), id="view-companions",
+                     hidden=True),
             dcc.Store(id=ids.PRESET_SCROLL),
             dcc.Store(id=ids.VISIBLE),
             header,
-            html.Div(className="body", children=[controls_panel(), views_panel()]),
+            html.Div(className="body", children=[
+                controls_panel(),
+                html.Div(id=ids.PANEL_SHADE, className="panel-shade", n_clicks=0),
+                views_panel(),
+            ]),
         ],
     )

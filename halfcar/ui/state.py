@@ -17,6 +17,7 @@ from typing import Any
 from urllib.parse import parse_qsl, urlencode
 
 from .. import TABLE1, WAVELENGTHS, Road, VehicleParams
+from ..figures.theme import theme_for
 from ..params import FIELD_LIMITS, TRACK_WIDTH, check_real
 from . import ids
 
@@ -54,6 +55,7 @@ SLIDER_SPECS: dict[str, Control] = {
         Control(ids.Y0, "Road amplitude y0", "m", 0.0, 0.15, 0.001, 0.01, "{:.3f}"),
         Control(ids.OMEGA, "Excitation frequency ω", "rad/s", 1.0, 100.0, 0.5, 8.0, "{:.1f}"),
         Control(ids.Y02, "Right-wheel amplitude y02", "m", 0.0, 0.15, 0.001, 0.01, "{:.3f}"),
+        Control(ids.SPEED, "Vehicle speed v", "km/h", 5.0, 250.0, 1.0, 40.0, "{:.0f}"),
     )
 }
 
@@ -93,6 +95,41 @@ DEFAULTS: dict[str, Any] = {
     ids.START: "rest",
     ids.WINDOW: False,
     ids.BIF_COORD: "x",
+    ids.DRIVE: False,
+}
+
+#: The tooltip of every control: symbol, unit, meaning (and where it acts).
+HELP: dict[str, str] = {
+    ids.M: "m [kg] — mass of the car body (sprung mass) carried by the two suspensions",
+    ids.P: "p = b1/b [-] — where the body's mass centre sits across the track: b1 from the left "
+           "suspension, b2 = b − b1 from the right; 0.5 is the middle",
+    ids.K: "k [N/m] — stiffness of each suspension spring (left and right alike)",
+    ids.C: "c [N s/m] — damping coefficient of each suspension damper",
+    ids.KR: "kR [N m/rad] — roll stiffness of the anti-roll bar: the moment it adds per radian of body roll",
+    ids.Y0: "y0 [m] — amplitude of the sinusoidal road under both wheels, xr = y0 sin ωt",
+    ids.OMEGA: "ω [rad/s] — road frequency: how fast the road goes up and down under the wheels "
+               "(v = 3.6·T·ω/2π km/h on a road of wavelength T, eq. 13)",
+    ids.Y02: "y02 [m] — road amplitude under the right wheel when the road is unequal (Fig. 3)",
+    ids.SPEED: "v [km/h] — vehicle speed; with the wavelength T it sets ω = 2π·v/(3.6·T) (eq. 13)",
+    ids.IX: "Ix [kg m²] — roll moment of inertia of the body about its mass centre",
+    ids.M1: "m1 [kg] — mass of the left wheel (unsprung mass)",
+    ids.M2: "m2 [kg] — mass of the right wheel (unsprung mass)",
+    ids.KT: "kt [N/m] — tyre stiffness; the tyre only pushes, so a wheel whose tyre extends past its "
+            "static compression x_T leaves the road",
+    ids.B: "b = b1 + b2 [m] — track width between the two suspensions",
+    ids.T_END: "t_end [s] — simulated duration of the time response, the phase portraits and the moving car",
+    ids.UNEQUAL: "set the right-wheel road amplitude y02 on its own (Fig. 3) instead of y02 = y0",
+    ids.START: "from rest: the paper's start at static equilibrium (a transient first); on the steady "
+               "state: on the periodic orbit the motion settles on, so the run is steady from t = 0",
+    ids.DRIVE: "drive at a speed: ω follows from the vehicle speed v and the road wavelength T by eq. 13",
+    ids.WAVELENGTH: "T [m] — road wavelength: the distance after which the road profile repeats; "
+                    "used by eq. 13 (speed axes and the speed input)",
+    ids.PHASE_PAIR: "which pair of coordinates the phase portraits show",
+    ids.THRESHOLD: "x/y0 [-] — body response above which a frequency (and its speed) is to be avoided",
+    ids.WINDOW: "overlay the paper's measurement: the peak over the second half of a run from rest",
+    ids.BIF_COORD: "the coordinate sampled once per road period in the bifurcation diagram",
+    ids.PRESENT: "presentation mode: larger text, one view at a time, the panel folded away, no timings",
+    ids.VIEW: "the view presentation mode shows",
 }
 
 
@@ -192,14 +229,61 @@ PRESETS: dict[str, Preset] = {
 }
 
 
+def omega_at_speed(speed: float, wavelength: float) -> float:
+    """The road frequency of a vehicle speed on a wavelength, eq. 13 read backwards [rad/s].
+
+    ``v = 3.6·T·ω/2π`` [km/h], so ``ω = 2π·v/(3.6·T)``.
+    """
+    return 2.0 * math.pi * float(speed) / (3.6 * float(wavelength))
+
+
+def apply_drive(values: dict[str, Any]) -> str | None:
+    """With the speed input on, set ``values[omega]`` from ``v`` and ``T`` (eq. 13), inside the ω slider.
+
+    Returns a warning when the speed asks for a frequency outside the slider's range (then ω is
+    the nearest end), else None.
+    """
+    if not values.get(ids.DRIVE):
+        return None
+    try:
+        omega = omega_at_speed(float(values[ids.SPEED]), float(values[ids.WAVELENGTH]))
+    except (TypeError, ValueError, ZeroDivisionError):
+        return None
+    if not math.isfinite(omega):
+        return None
+    spec = SLIDER_SPECS[ids.OMEGA]
+    clipped = min(max(omega, spec.lo), spec.hi)
+    values[ids.OMEGA] = round(clipped, 2)
+    if clipped != omega:
+        return (f"v = {float(values[ids.SPEED]):g} km/h on T = {float(values[ids.WAVELENGTH]):g} m is "
+                f"ω = {omega:.1f} rad/s, outside {spec.lo:g}–{spec.hi:g} rad/s: ω set to {clipped:g}")
+    return None
+
+
+def mode_of(present: Any, screen: Any) -> dict[str, Any]:
+    """The display mode every view is drawn in: presentation mode, a narrow (phone) screen, the theme key.
+
+    ``screen`` comes from the browser (assets/screen.js): anything but ``{"narrow": true}`` is a wide
+    screen.
+    """
+    on = checked(present)
+    narrow = isinstance(screen, dict) and screen.get("narrow") is True
+    return {"present": on, "narrow": narrow, "key": theme_for(on, narrow).key}
+
+
 def preset_view(name: str) -> str:
     """The view preset ``name`` brings into sight (the one presentation mode shows)."""
     return PRESETS[name].values.get(ids.VIEW, DEFAULTS[ids.VIEW])
 
 
-def preset_controls(name: str) -> dict[str, Any]:
-    """All control values of preset ``name`` (Table 1 defaults plus its overrides)."""
+def preset_controls(name: str, keep: dict[str, Any] | None = None) -> dict[str, Any]:
+    """All control values of preset ``name`` (Table 1 defaults plus its overrides).
+
+    ``keep`` are the controls that are not parameters and stay as they are (presentation mode: a
+    preset in presentation mode stays in it).
+    """
     values = dict(DEFAULTS)
+    values.update(keep or {})
     values.update(PRESETS[name].values)
     if not values[ids.UNEQUAL]:
         values[ids.Y02] = values[ids.Y0]
@@ -267,7 +351,7 @@ def parse_query(search: str | None) -> tuple[dict[str, Any], list[str]]:
                 )
                 continue
             values[key] = v
-        elif key in (ids.UNEQUAL, ids.PRESENT, ids.WINDOW):
+        elif key in (ids.UNEQUAL, ids.PRESENT, ids.WINDOW, ids.DRIVE):
             if raw.lower() in _BOOL:
                 values[key] = _BOOL[raw.lower()]
             else:
@@ -315,22 +399,32 @@ def parse_query(search: str | None) -> tuple[dict[str, Any], list[str]]:
         values[ids.UNEQUAL] = True
     if not values[ids.UNEQUAL]:
         values[ids.Y02] = values[ids.Y0]
+    if ids.SPEED in seen and ids.DRIVE not in seen:
+        values[ids.DRIVE] = True
+    note = apply_drive(values)
+    if note:
+        warnings.append(note)
     return values, warnings
 
 
 def encode_query(values: dict[str, Any]) -> str:
     """The URL query (``?…``) carrying every control that differs from its default.
 
-    ``y02`` is written only on an unequal road; ``p`` to 4 decimals.
+    ``y02`` is written only on an unequal road, ``v`` (which turns the speed input on) only
+    with the speed input on, and then ``omega`` not at all (it follows from ``v`` and ``T``).
     """
     out: list[tuple[str, str]] = []
     for key, spec in NUMERIC_SPECS.items():
         if key == ids.Y02 and not values.get(ids.UNEQUAL):
             continue
+        if key == ids.SPEED and not values.get(ids.DRIVE):
+            continue
+        if key == ids.OMEGA and values.get(ids.DRIVE):
+            continue  # it follows from v and T
         v = values.get(key)
         if v is None:
             continue
-        if key == ids.Y02 or not _same(v, spec.default):
+        if key in (ids.Y02, ids.SPEED) or not _same(v, spec.default):
             out.append((key, _num(v)))
     for key in (ids.UNEQUAL, ids.PRESENT, ids.WINDOW):
         if bool(values.get(key)) != DEFAULTS[key]:

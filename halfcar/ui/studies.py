@@ -26,13 +26,13 @@ from collections.abc import Callable
 from typing import Any
 
 import numpy as np
-from dash import ALL, Input, Output, State, callback, ctx, dcc, html
+from dash import ALL, ClientsideFunction, Input, Output, State, callback, clientside_callback, ctx, dcc, html
 
 from .. import figures, studies
 from ..cache import ResultCache
 from ..params import check_real
 from . import compute, ids
-from .state import StoreError, restore
+from .state import StoreError, restore, split
 
 __all__ = ["DEFAULTS", "KINDS", "on_run_study", "parse_inputs", "run_study", "studies_panel"]
 
@@ -53,6 +53,9 @@ DEFAULTS: dict[str, Any] = {
     "kR": "25000, 1000",
     "y0": "0.02, 0.05, 0.1",
     "threshold": 7.0,
+    # the road amplitude of the mass-centre and anti-roll studies: one at which the wheels leave the road
+    # (the panel's default, 0.01 m, is below the static tyre compression: nothing would happen)
+    "study_y0": 0.1,
 }
 _P_BOX = (0.0, False, 1.0, False, "-")
 _KR_BOX = (0.0, True, 1e8, True, "N m/rad")
@@ -152,8 +155,8 @@ def _summary(study: studies.ParameterStudy, zones: list, threshold: float, hits:
     head = html.Tr([
         html.Th(f"{study.parameter}" + ("" if unit == "-" else f" [{unit}]")),
         html.Th("S [rad/s]"),
-        html.Th("peak roll, separation [rad] (°)"),
-        html.Th("peak roll, linear [rad]"),
+        html.Th("peak roll, with separation"),
+        html.Th("peak roll, linear"),
         html.Th(f"danger zones: roll > {math.degrees(threshold):.3g}° [rad/s]"),
     ])
     rows = []
@@ -162,13 +165,13 @@ def _summary(study: studies.ParameterStudy, zones: list, threshold: float, hits:
         rows.append(html.Tr([
             html.Td(f"{v:.6g}"),
             html.Td("no lift-off" if s is None else f"{s:.2f}"),
-            html.Td(f"{a:.4g} ({math.degrees(a):.2f}°)"),
-            html.Td(f"{b:.4g}"),
+            html.Td(f"{math.degrees(a):.2f}° ({a:.4g} rad)"),
+            html.Td(f"{math.degrees(b):.2f}° ({b:.4g} rad)"),
             html.Td(bands),
         ]))
     n = len(study.values)
-    note = (f"{n} sweep{'s' if n > 1 else ''} of 400 frequencies (1–100 rad/s) in {seconds:.1f} s, "
-            f"{hits} from the cache.")
+    note = [f"{n} sweep{'s' if n > 1 else ''} of 400 frequencies (1–100 rad/s)",
+            html.Span(f" in {seconds:.1f} s, {hits} from the cache", className="dev"), "."]
     return html.Div(className="study-summary", children=[
         html.P(note, className="study-note"),
         html.Table(className="bands-table study-table", children=[html.Thead(head), html.Tbody(rows)]),
@@ -176,7 +179,8 @@ def _summary(study: studies.ParameterStudy, zones: list, threshold: float, hits:
 
 
 def run_study(set_progress: SetProgress, kind: Any, p_from: Any, p_to: Any, p_count: Any, kR_text: Any,
-              y0_text: Any, threshold_deg: Any, store: Any) -> tuple[Any, Any, Any, dict]:
+              y0_text: Any, threshold_deg: Any, store: Any,
+              study_y0: Any = None) -> tuple[Any, Any, Any, dict, Any]:
     """Run a design study on the current vehicle (the body of :func:`on_run_study`).
 
     Parameters
@@ -187,27 +191,34 @@ def run_study(set_progress: SetProgress, kind: Any, p_from: Any, p_to: Any, p_co
         the panel's inputs (see :func:`parse_inputs`).
     store : dict
         the params store (``ids.STORE``): the vehicle and, for the p and kR
-        studies, the road amplitude ``y0`` [m].
+        studies without ``study_y0``, the road amplitude ``y0`` [m].
+    study_y0 : float, optional
+        the road amplitude of the p and kR studies [m] (the panel's field; by default 0.1 m, where
+        the wheels leave the road).
 
     Returns
     -------
-    (figure, summary figure, message, result style)
+    (figure, summary figure, message, result style, inputs)
         the roll-vs-omega figure with the danger zones, the peak-roll figure
         (the amplitude-study figure for ``y0``), the summary table or an error
-        message, and the style of the result container (hidden on error).
+        message, the style of the result container (hidden on error), and the
+        inputs the result is for (:func:`study_inputs`; the page marks the result
+        stale when they change).
     """
     hidden = {"display": "none"}
     blank = figures.message_figure("No study result.", "Design study")
+    done = study_inputs(kind, p_from, p_to, p_count, kR_text, y0_text, threshold_deg, study_y0, store)
     try:
         kind, values, threshold = parse_inputs(kind, p_from, p_to, p_count, kR_text, y0_text, threshold_deg)
         params = restore(store, "store")
+        y0 = params.y0 if study_y0 is None else _number("study y0", study_y0, _Y0_BOX)
     except StoreError as exc:
         text = f"{exc} — fix the parameters on the left first." if exc.invalid else \
             "The parameters are not ready yet; run the study again in a moment."
-        return blank, blank, _error(text), hidden
+        return blank, blank, _error(text), hidden, None
     except ValueError as exc:
-        return blank, blank, _error(f"Invalid study input: {exc}"), hidden
-    vehicle, y0 = params.vehicle, params.y0
+        return blank, blank, _error(f"Invalid study input: {exc}"), hidden, None
+    vehicle = params.vehicle
     label = KINDS[kind][0]
     total = len(values)
     # A cache object of our own: in a worker process (diskcache or Celery), not the parent's connection.
@@ -223,7 +234,7 @@ def run_study(set_progress: SetProgress, kind: Any, p_from: Any, p_to: Any, p_co
             hits += hit
             set_progress((i + 1, total, f"{label}: {i + 1} of {total} sweeps"))
     except ValueError as exc:  # a value the parameter classes refuse (e.g. p moving b1 out of range)
-        return blank, blank, _error(f"Invalid study input: {exc}"), hidden
+        return blank, blank, _error(f"Invalid study input: {exc}"), hidden, None
     seconds = time.perf_counter() - start
     set_progress((total, total, f"{label}: {total} of {total} sweeps, done in {seconds:.1f} s"))
     study = studies.ParameterStudy(parameter=kind, values=np.asarray(values, dtype=float),
@@ -232,7 +243,7 @@ def run_study(set_progress: SetProgress, kind: Any, p_from: Any, p_to: Any, p_co
     y0_text_ = "" if kind == "y0" else f", y0 = {y0:g} m"
     fig = figures.roll_study_figure(
         study, zones, threshold,
-        title=f"{label}: roll with separation (solid) and linear (dotted){y0_text_}; shaded: danger zones",
+        title=f"{label}: roll against ω{y0_text_}; shaded: danger zones",
     )
     if kind == "y0":
         summary = figures.amplitude_study_figure(study)
@@ -240,14 +251,31 @@ def run_study(set_progress: SetProgress, kind: Any, p_from: Any, p_to: Any, p_co
         summary = figures.peak_roll_figure(
             study, title=f"Peak roll over 1–100 rad/s against {kind}{y0_text_}"
         )
-    return fig, summary, _summary(study, zones, threshold, hits, seconds), {}
+    return fig, summary, _summary(study, zones, threshold, hits, seconds), {}, done
+
+
+def study_inputs(kind: Any, p_from: Any, p_to: Any, p_count: Any, kR_text: Any, y0_text: Any,
+                 threshold_deg: Any, study_y0: Any, store: Any) -> dict[str, Any]:
+    """What a study result depends on, as the page can compare it: the panel's inputs and the vehicle.
+
+    ``vehicle`` is the token of the vehicle sub-store (``ids.STORE_VEHICLE``), or None for a store
+    that is not valid.
+    """
+    try:
+        restore(store, "store")
+        vehicle = split(store)["vehicle"]["token"]
+    except (StoreError, KeyError, TypeError):
+        vehicle = None
+    return {"inputs": [kind, p_from, p_to, p_count, kR_text, y0_text, threshold_deg, study_y0],
+            "vehicle": vehicle}
 
 
 # --- layout ----------------------------------------------------------------------------------
 
 
-def _field(label: str, unit: str, component) -> html.Label:
-    return html.Label(className="study-field", children=[
+def _field(label: str, unit: str, component, title: str | None = None) -> html.Label:
+    return html.Label(className="study-field", title=title or f"{label}" + (f" [{unit}]" if unit else ""),
+                      children=[
         html.Span([label, html.Span(f" [{unit}]", className="unit")] if unit else label), component,
     ])
 
@@ -260,6 +288,12 @@ def studies_panel() -> html.Section:
         return dcc.Input(id=id_, type="number", value=value, step="any", className="number-input short", **kw)
 
     rows = [
+        html.Div(id={"type": ids.STUDY_ROW, "index": "road"}, className="study-row", children=[
+            _field("road amplitude y0 of the study", "m",
+                   num(ids.STUDY_Y0, d["study_y0"], min=0.001, max=1.0)),
+            html.Span("(the mass-centre and anti-roll studies; the wheels leave the road above ≈ 0.013 m)",
+                      className="study-hint"),
+        ]),
         html.Div(id={"type": ids.STUDY_ROW, "index": "p"}, className="study-row", children=[
             _field("p from", "-", num(ids.STUDY_P_FROM, d["p_from"], min=0.01, max=0.99)),
             _field("to", "-", num(ids.STUDY_P_TO, d["p_to"], min=0.01, max=0.99)),
@@ -285,8 +319,10 @@ def studies_panel() -> html.Section:
         html.Div(className="study-row", children=[
             _field("danger zone: roll above", "deg",
                    num(ids.STUDY_THRESHOLD, d["threshold"], min=0.1, max=89)),
-            html.Button("Run study", id=ids.STUDY_RUN, n_clicks=0, className="study-run"),
-            html.Button("Cancel", id=ids.STUDY_CANCEL, n_clicks=0, disabled=True, className="study-cancel"),
+            html.Button("Run study", id=ids.STUDY_RUN, n_clicks=0, className="study-run",
+                        title="one frequency sweep per value, as a background job"),
+            html.Button("Cancel", id=ids.STUDY_CANCEL, n_clicks=0, disabled=True, className="study-cancel",
+                        title="stop the study"),
             html.Label(className="study-progress", children=[
                 html.Progress(id=ids.STUDY_PROGRESS, value=0, max=1),
                 html.Span("idle", id=ids.STUDY_PROGRESS_TEXT, className="study-progress-text",
@@ -294,18 +330,23 @@ def studies_panel() -> html.Section:
             ]),
         ]),
         html.P(className="study-hint", children=(
-            "Uses the vehicle on the left (p and kR studies: its road amplitude y0 too); "
-            "one frequency sweep, with and without separation, per value.")),
+            "Uses the vehicle on the left; one frequency sweep, with and without separation, per value. "
+            "Linear (wheels on the road) is drawn solid, with separation dashed, as everywhere.")),
     ])
     graph_config = {"displaylogo": False, "modeBarButtonsToRemove": ["lasso2d", "select2d"],
                     "toImageButtonOptions": {"format": "png", "scale": 2, "filename": "halfcar-study"}}
     return html.Section(id=ids.STUDY_PANEL, className="card study-panel", children=[
-        html.Div(className="card-head", children=[html.H2("Design studies")]),
+        html.Div(className="card-head", children=[
+            html.H2("Design studies"),
+            html.A("↑ back to the views", href="#root", className="jump-back"),
+        ]),
         controls,
         html.Div(id=ids.STUDY_MESSAGE, className="study-message"),
-        html.Div(id=ids.STUDY_RESULT, style={"display": "none"}, children=[
-            dcc.Graph(id=ids.STUDY_FIG, config=graph_config, className="graph"),
-            dcc.Graph(id=ids.STUDY_FIG_SUMMARY, config=graph_config, className="graph"),
+        html.P(id=ids.STUDY_STALE, className="study-stale", role="status"),
+        dcc.Store(id=ids.STUDY_DONE),
+        html.Div(id=ids.STUDY_RESULT, style={"display": "none"}, className="study-result", children=[
+            dcc.Graph(id=ids.STUDY_FIG, config=graph_config, className="study-graph"),
+            dcc.Graph(id=ids.STUDY_FIG_SUMMARY, config=graph_config, className="study-graph"),
         ]),
     ])
 
@@ -323,7 +364,10 @@ def on_study_kind(kind: Any) -> list[dict]:
     The rows come from the request's own output list, not from a State the
     client could forge to another length.
     """
-    return [{} if isinstance(out.get("id"), dict) and out["id"].get("index") == kind else {"display": "none"}
+    def shown(index: Any) -> bool:
+        return index == kind or (index == "road" and kind in ("p", "kR"))
+
+    return [{} if isinstance(out.get("id"), dict) and shown(out["id"].get("index")) else {"display": "none"}
             for out in ctx.outputs_list]
 
 
@@ -332,6 +376,7 @@ def on_study_kind(kind: Any) -> list[dict]:
     Output(ids.STUDY_FIG_SUMMARY, "figure"),
     Output(ids.STUDY_MESSAGE, "children"),
     Output(ids.STUDY_RESULT, "style"),
+    Output(ids.STUDY_DONE, "data"),
     Input(ids.STUDY_RUN, "n_clicks"),
     State(ids.STUDY_KIND, "value"),
     State(ids.STUDY_P_FROM, "value"),
@@ -341,6 +386,7 @@ def on_study_kind(kind: Any) -> list[dict]:
     State(ids.STUDY_Y0_VALUES, "value"),
     State(ids.STUDY_THRESHOLD, "value"),
     State(ids.STORE, "data"),
+    State(ids.STUDY_Y0, "value"),
     background=True,
     running=[
         (Output(ids.STUDY_RUN, "disabled"), True, False),
@@ -354,6 +400,34 @@ def on_study_kind(kind: Any) -> list[dict]:
     cancel=[Input(ids.STUDY_CANCEL, "n_clicks")],
     prevent_initial_call=True,
 )
-def on_run_study(set_progress, n_clicks, kind, p_from, p_to, p_count, kR_text, y0_text, threshold, store):
+def on_run_study(set_progress, n_clicks, kind, p_from, p_to, p_count, kR_text, y0_text, threshold, store,
+                 study_y0):
     """Background job: the study with a progress report after each sweep (see :func:`run_study`)."""
-    return run_study(set_progress, kind, p_from, p_to, p_count, kR_text, y0_text, threshold, store)
+    return run_study(set_progress, kind, p_from, p_to, p_count, kR_text, y0_text, threshold, store, study_y0)
+
+
+# A cancelled study says so (the bar stops where it was); a result whose inputs changed since is marked
+# stale, in the browser (assets/studies.js).
+clientside_callback(
+    ClientsideFunction(namespace="studies", function_name="cancelled"),
+    Output(ids.STUDY_PROGRESS_TEXT, "children", allow_duplicate=True),
+    Input(ids.STUDY_CANCEL, "n_clicks"),
+    State(ids.STUDY_PROGRESS_TEXT, "children"),
+    prevent_initial_call=True,
+)
+
+clientside_callback(
+    ClientsideFunction(namespace="studies", function_name="stale"),
+    Output(ids.STUDY_STALE, "children"),
+    Output(ids.STUDY_RESULT, "className"),
+    Input(ids.STUDY_DONE, "data"),
+    Input(ids.STUDY_KIND, "value"),
+    Input(ids.STUDY_P_FROM, "value"),
+    Input(ids.STUDY_P_TO, "value"),
+    Input(ids.STUDY_P_COUNT, "value"),
+    Input(ids.STUDY_KR_VALUES, "value"),
+    Input(ids.STUDY_Y0_VALUES, "value"),
+    Input(ids.STUDY_THRESHOLD, "value"),
+    Input(ids.STUDY_Y0, "value"),
+    Input(ids.STORE_VEHICLE, "data"),
+)

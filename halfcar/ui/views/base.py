@@ -3,9 +3,12 @@
 A view function reads the sub-stores it shows (validated again: they come
 from the browser, :func:`.state.restore`), computes through the cache
 (:mod:`..compute`) and returns a figure stamped with the token of its inputs
-(:func:`tag`), or a message figure carrying the token the page expects
-(:func:`message_for`), so that the page can tell an up-to-date view from a
-stale one.
+and of the display mode it is drawn in (:func:`tag`, :func:`token_of`), or a
+message figure carrying the token the page expects (:func:`message_for`), so
+that the page can tell an up-to-date view from a stale one.  The display
+mode (presentation mode, a phone-sized screen) is one store, ``ids.MODE``,
+that every view reads: a view drawn in another mode is out of date like one
+drawn for other parameters, and is redrawn when it comes into view.
 """
 
 from __future__ import annotations
@@ -17,7 +20,7 @@ from typing import Any
 
 from dash import ctx, dcc, html
 
-from ...figures.theme import NORMAL, PRESENTATION, Figure, Theme, message_figure
+from ...figures.theme import Figure, Theme, message_figure, theme_for
 from .. import compute, ids
 from ..state import SLIDER_SPECS, Restored, StoreError, checked, restore, visibility
 
@@ -30,6 +33,7 @@ __all__ = [
     "View",
     "cache_text",
     "caption",
+    "dev",
     "draws",
     "export_name",
     "message_for",
@@ -48,7 +52,10 @@ DASH = "\u2013"
 GRAPH_CONFIG = {
     "displaylogo": False,
     "toImageButtonOptions": {"format": "png", "scale": 2},
-    "modeBarButtonsToRemove": ["lasso2d", "select2d"],
+    # a short toolbar (export, zoom, pan, reset) so that it does not cover the title
+    "modeBarButtonsToRemove": ["lasso2d", "select2d", "zoomIn2d", "zoomOut2d", "autoScale2d",
+                               "toggleSpikelines", "hoverClosestCartesian", "hoverCompareCartesian",
+                               "tableRotation", "resetCameraLastSave3d", "hoverClosest3d", "zoom3d", "pan3d"],
 }
 
 
@@ -80,6 +87,7 @@ class Change:
     draw: dict[str, bool]
     fresh: dict[str, bool]
     on_screen: dict[str, bool] | None = None
+    mode: dict[str, Any] | None = None
 
     def seen(self, view: str) -> bool:
         """Whether the page has reported ``view`` on screen."""
@@ -87,8 +95,12 @@ class Change:
 
     @property
     def present(self) -> Any:
-        """The presentation-mode control's value."""
-        return self.values.get(ids.PRESENT)
+        """The display mode the views are drawn in (``ids.MODE``; the presentation control if unset)."""
+        return self.mode if self.mode is not None else self.values.get(ids.PRESENT)
+
+    def redraw(self, stores: tuple[str, ...]) -> bool:
+        """Whether a view showing ``stores`` is out of date: one of them, or the display mode, changed."""
+        return "mode" in self.changed or any(s in self.changed for s in stores)
 
 
 def _nothing() -> list:
@@ -118,6 +130,15 @@ class View:
         components below its graph (a table, a ``dcc.Download``).
     status : str, optional
         the id of its part of the status line, if it has one.
+    height, narrow_height : int
+        the height of its graph on a desktop and on a phone [px] (in presentation mode it fills the
+        screen).
+    caption : str
+        its "what you see" line, under the graph.
+    companion : str, optional
+        a view shown beside it (side by side on a wide screen, both in presentation mode).
+    graph : callable, optional
+        its graph component, if not a ``dcc.Graph`` (the moving car).
     """
 
     key: str
@@ -128,37 +149,51 @@ class View:
     tools: Callable[[], list] = _nothing
     extra: Callable[[], list] = _nothing
     status: str | None = None
+    height: int = 560
+    narrow_height: int = 560
+    caption: str = ""
+    companion: str | None = None
+    graph: Callable[[], Any] | None = None
 
     @property
     def figure_id(self) -> str:
         """The id of its graph."""
         return ids.figure_id(self.key)
 
-    def token(self, subs: dict[str, dict[str, Any]]) -> str:
-        """The token its figure carries (``layout.meta.token``) once it shows ``subs``."""
-        return ":".join(subs[s]["token"] for s in self.stores)
+    def token(self, subs: dict[str, dict[str, Any]], theme: str = "n") -> str:
+        """The token its figure carries (``layout.meta.token``) once it shows ``subs`` in theme ``theme``."""
+        return ":".join(subs[s]["token"] for s in self.stores) + "|" + theme
 
     def card(self) -> html.Section:
-        """Its card: head with the label and the tools, the graph, the extra components."""
+        """Its card: head with the label and the tools, the graph, its caption, the extra components."""
+        sizes = {"--h": f"{self.height}px", "--hn": f"{self.narrow_height}px"}
+        if self.graph is not None:
+            graph = self.graph()
+            graph.style = {**sizes, **(getattr(graph, "style", None) or {})}
+        else:  # the graph fills a box whose height the page sets (fixed, or the screen in presentation mode)
+            graph = html.Div(className="graph", style=sizes, children=dcc.Graph(
+                id=self.figure_id,
+                responsive=True,
+                config={
+                    **GRAPH_CONFIG,
+                    "toImageButtonOptions": {
+                        **GRAPH_CONFIG["toImageButtonOptions"],
+                        "filename": f"halfcar-{self.key}",
+                    },
+                },
+                className="graph-inner",
+                style={"height": "100%"},
+            ))
         return html.Section(
             id={"type": ids.CARD, "index": self.key},
-            className="card",
+            className=f"card card-{self.key}",
             children=[
                 html.Div(
                     className="card-head",
                     children=[html.H2(self.label), html.Div(self.tools(), className="tools")],
                 ),
-                dcc.Graph(
-                    id=self.figure_id,
-                    config={
-                        **GRAPH_CONFIG,
-                        "toImageButtonOptions": {
-                            **GRAPH_CONFIG["toImageButtonOptions"],
-                            "filename": f"halfcar-{self.key}",
-                        },
-                    },
-                    className="graph",
-                ),
+                graph,
+                *([caption(self.key, self.caption)] if self.caption else []),
                 *self.extra(),
             ],
         )
@@ -167,9 +202,15 @@ class View:
 # --- drawing a view ----------------------------------------------------------------------------
 
 
-def theme_of(present: Any) -> Theme:
-    """The figure theme of the presentation-mode control's value."""
-    return PRESENTATION if checked(present) else NORMAL
+def theme_of(mode: Any) -> Theme:
+    """The figure theme of the display mode (``ids.MODE``'s value) or of a presentation-mode value.
+
+    ``mode`` comes from the browser: a dict ``{"present": bool, "narrow": bool}``, or the
+    presentation check box's value (a list, a bool); anything else is the desktop theme.
+    """
+    if isinstance(mode, dict):
+        return theme_for(mode.get("present") is True, mode.get("narrow") is True)
+    return theme_for(checked(mode))
 
 
 def restore_all(*pairs: tuple[Any, str]) -> list[Restored]:
@@ -183,12 +224,12 @@ def tag(fig: Figure, token: str) -> Figure:
     return fig
 
 
-def token_of(*stores: Restored) -> str:
-    """The token of a figure showing ``stores``."""
-    return ":".join(r.token for r in stores)
+def token_of(*stores: Restored, theme: Theme) -> str:
+    """The token of a figure showing ``stores`` in ``theme``."""
+    return ":".join(r.token for r in stores) + "|" + theme.key
 
 
-def _refused(exc: StoreError, pairs: tuple[tuple[Any, str], ...]) -> str:
+def _refused(exc: StoreError, pairs: tuple[tuple[Any, str], ...], theme: Theme) -> str:
     """The token a view carries while it shows a message: what :meth:`View.token` expects."""
     toks = []
     for sub, kind in pairs:
@@ -196,12 +237,12 @@ def _refused(exc: StoreError, pairs: tuple[tuple[Any, str], ...]) -> str:
             toks.append(restore(sub, kind).token)
         except StoreError as e:
             toks.append(e.token)
-    return ":".join(toks)
+    return ":".join(toks) + "|" + theme.key
 
 
 def message_for(exc: StoreError, pairs: tuple[tuple[Any, str], ...], title: str, theme: Theme) -> Figure:
     """The message figure of a store that cannot be shown, with the token the page expects."""
-    return tag(message_figure(str(exc), title, theme), _refused(exc, pairs))
+    return tag(message_figure(str(exc), title, theme), _refused(exc, pairs, theme))
 
 
 def status_error(exc: StoreError) -> list:
@@ -217,6 +258,11 @@ def ms(seconds: float) -> str:
 def cache_text(hit: bool) -> str:
     """Whether the result came from the cache, for the status line."""
     return "cache hit" if hit else "cache miss, computed"
+
+
+def dev(text: str) -> html.Span:
+    """A developer's detail in the status line (a compute time, the cache): hidden in presentation mode."""
+    return html.Span(text, className="dev")
 
 
 #: The visibility store as a triggered prop id (assets/visibility.js writes it).

@@ -40,11 +40,10 @@ from ...figures.bifurcation import BIF_OMEGA_SHAPES, bifurcation_figure, bifurca
 from ...figures.theme import message_figure
 from .. import compute, ids
 from ..export import columns_to_csv
-from ..state import BIF_COORDS, DEFAULTS, StoreError, restore, visibility
+from ..state import BIF_COORDS, DEFAULTS, HELP, StoreError, restore, visibility
 from .base import (
     Change,
     View,
-    caption,
     draws,
     export_name,
     message_for,
@@ -75,7 +74,7 @@ POLL_MS = 100
 PROGRESS_EVERY = 0.08
 TITLE = "Bifurcation diagram"
 CAPTION = (
-    "What you see: once per road period T = 2π/ω the state is sampled after the motion has settled "
+    "What you see: once per road period 2π/ω the state is sampled after the motion has settled "
     "(continuing from the previous ω, as a slow sweep would). One point per ω: period 1; n points: "
     "period n; a vertical smear: no periodic motion (hover: the Lyapunov exponent). Blue dots: upward "
     "sweep, red circles: downward sweep — where they differ, two attractors coexist (hysteresis). "
@@ -129,7 +128,7 @@ def bif_view(
         sw, pt = restore_all(*pairs)
     except StoreError as exc:
         return message_for(exc, pairs, TITLE, theme), no_update
-    tok = token_of(sw, pt)
+    tok = token_of(sw, pt, theme=theme)
     if point_only:
         patch = Patch()
         for i in BIF_OMEGA_SHAPES:
@@ -208,7 +207,7 @@ def run_bifurcation(set_progress: SetProgress, trigger: Any, n_clicks: Any, requ
         return message_for(exc, pairs, TITLE, theme)
     if not _triggered(trigger, n_clicks, request, sw.token):
         return no_update
-    tok = token_of(sw, pt)
+    tok = token_of(sw, pt, theme=theme)
     total = 2 * len(compute.bifurcation_grid())
     set_progress((0, total, f"0 of {total} frequencies (up and down sweeps)"))
     # A cache object of our own: in a worker process (diskcache or Celery), not the parent's connection.
@@ -219,8 +218,8 @@ def run_bifurcation(set_progress: SetProgress, trigger: Any, n_clicks: Any, requ
     except ValueError as exc:
         set_progress((0, total, "failed"))
         return tag(message_figure(f"Bifurcation diagram not computed: {exc}", TITLE, theme), tok)
-    where = "from the cache" if got.hit else f"computed in {ms(got.seconds)}"
-    set_progress((total, total, f"done: {total} frequencies, {where}"))
+    where = "" if theme.present else (", from the cache" if got.hit else f", computed in {ms(got.seconds)}")
+    set_progress((total, total, f"done: {total} frequencies{where}"))
     return tag(bifurcation_figure(got.result, _coordinate(coord), pt.omega, theme), tok)
 
 
@@ -242,7 +241,7 @@ def _update(change: Change) -> dict[str, Any]:
     if not change.draw["bifurcation"]:
         return {}
     coord = change.values.get(ids.BIF_COORD)
-    if "sweep" in change.changed or ("point" in change.changed and not change.fresh["bifurcation"]):
+    if change.redraw(("sweep",)) or ("point" in change.changed and not change.fresh["bifurcation"]):
         fig, request = bif_view(subs["sweep"], subs["point"], coord, change.present,
                                 request=change.seen("bifurcation"))
         return {"bifurcation": fig, "bif_request": request}
@@ -254,25 +253,28 @@ def _update(change: Change) -> dict[str, Any]:
 
 def _tools() -> list:
     return [
-        dcc.RadioItems(
+        html.Div(title=HELP[ids.BIF_COORD], children=dcc.RadioItems(
             id=ids.BIF_COORD,
             value=DEFAULTS[ids.BIF_COORD],
             inline=True,
             options=[{"label": f" {label}", "value": value}
                      for value, label in zip(BIF_COORDS, ("x", "φ", "x1", "x2"), strict=True)],
-        ),
-        html.Button("Compute", id=ids.BIF_RUN, n_clicks=0, className="study-run"),
-        html.Button("Cancel", id=ids.BIF_CANCEL, n_clicks=0, disabled=True, className="study-cancel"),
+        )),
+        html.Button("Compute", id=ids.BIF_RUN, n_clicks=0, className="study-run",
+                    title="compute the diagram for these parameters (a background job of a few seconds)"),
+        html.Button("Cancel", id=ids.BIF_CANCEL, n_clicks=0, disabled=True, className="study-cancel",
+                    title="stop the job"),
         html.Label(className="study-progress", children=[
             html.Progress(id=ids.BIF_PROGRESS, value=0, max=1),
             html.Span("", id=ids.BIF_PROGRESS_TEXT, className="study-progress-text", role="status"),
         ]),
-        html.Button("Download diagram (CSV)", id=ids.DOWNLOAD_BIF_BTN, n_clicks=0, className="download"),
+        html.Button("Download diagram (CSV)", id=ids.DOWNLOAD_BIF_BTN, n_clicks=0, className="download",
+                    title="one row per sample: omega, direction, sample, x, phi [rad], x1, x2 (the CLI's)"),
     ]
 
 
 def _extra() -> list:
-    return [caption("bifurcation", CAPTION), dcc.Store(id=ids.BIF_REQUEST), dcc.Download(id=ids.DOWNLOAD_BIF)]
+    return [dcc.Store(id=ids.BIF_REQUEST), dcc.Download(id=ids.DOWNLOAD_BIF)]
 
 
 VIEW = View(
@@ -283,6 +285,9 @@ VIEW = View(
     update=_update,
     tools=_tools,
     extra=_extra,
+    height=580,
+    narrow_height=620,
+    caption=CAPTION,
 )
 
 
@@ -290,14 +295,14 @@ VIEW = View(
     Output(ids.FIG_BIF, "figure"),
     Output(ids.BIF_REQUEST, "data", allow_duplicate=True),
     Input(ids.BIF_COORD, "value"),
-    Input(ids.PRESENT, "value"),
     Input(ids.VISIBLE, "data"),
     State(ids.STORE_SWEEP, "data"),
     State(ids.STORE_POINT, "data"),
+    State(ids.MODE, "data"),
     prevent_initial_call=True,
 )
-def on_bif(coord, present, visible, sweep_sub, point):
-    """Redraw on a coordinate or theme change, or when the view comes into view out of date."""
+def on_bif(coord, visible, sweep_sub, point, present):
+    """Redraw on a coordinate change, or when the view comes into view out of date."""
     (draw,) = draws(visible, "bifurcation")
     if not draw:
         return no_update, no_update
@@ -312,7 +317,7 @@ def on_bif(coord, present, visible, sweep_sub, point):
     State(ids.STORE_SWEEP, "data"),
     State(ids.STORE_POINT, "data"),
     State(ids.BIF_COORD, "value"),
-    State(ids.PRESENT, "value"),
+    State(ids.MODE, "data"),
     background=True,
     interval=POLL_MS,
     running=[

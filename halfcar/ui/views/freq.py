@@ -21,13 +21,12 @@ from ...figures.frequency import FREQ_OMEGA_SHAPES, steady_response_figure
 from ...figures.theme import message_figure
 from .. import compute, ids
 from ..export import columns_to_csv
-from ..state import DEFAULTS, ROLLOVER_DEG, StoreError, checked, restore
+from ..state import DEFAULTS, HELP, ROLLOVER_DEG, StoreError, checked, restore
 from .base import (
     DASH,
     Change,
     View,
     cache_text,
-    caption,
     draws,
     export_name,
     message_for,
@@ -45,11 +44,12 @@ __all__ = ["CAPTION", "VIEW", "freq_view", "on_download_sweep", "on_download_win
 
 #: The line language of the figure, said once under it.
 CAPTION = (
-    "What you see: blue — linear, wheels on the road; solid — the stable steady state of a slow upward "
-    "sweep, coloured by period (red 1, orange 2, purple 4, brown 8, pink 16; thin: its peak in each of "
-    "its road periods); red dashed — the unstable period-1 orbit; grey cloud — no periodic steady state "
-    "(where its per-period peaks fall; dark: chaotic); black symbols — bifurcations (hover); S — first "
-    "lift-off from rest; onset — the steady orbit grazes the road. Click to set ω."
+    "What you see: blue solid — linear, wheels always on the road; dashed — the steady state with "
+    "lift-off a slow upward sweep settles on, coloured by period (red 1, orange 2, purple 4, brown 8, "
+    "pink 16; thin: its peak in each of its road periods); red dotted — the period-1 orbit where it is "
+    "unstable; grey cloud — no periodic steady state (dark: chaotic); black symbols — bifurcations "
+    "(hover). S, the separation point: the lowest ω at which a run from rest lifts a wheel. Onset: the "
+    "lowest ω at which the settled (steady) motion lifts one. Click to set ω."
 )
 
 
@@ -75,7 +75,7 @@ def freq_view(
         sw_in, pt = restore_all(*pairs)
     except StoreError as exc:
         return message_for(exc, pairs, "Frequency response", theme), status_error(exc)
-    tok = token_of(sw_in, pt)
+    tok = token_of(sw_in, pt, theme=theme)
     omega = pt.omega
     if point_only:
         patch = Patch()
@@ -99,24 +99,27 @@ def freq_view(
         if S is not None
         else f"no separation on 1{DASH}100 rad/s",
         className="item",
+        title="S: the lowest road frequency at which a run from rest (the paper's measurement) lifts a wheel",
     )
     if not draw:
-        return no_update, [html.Span(f"{head}, {cache_text(got.hit)}", className="item"), s_part]
+        return no_update, [html.Span(f"{head}, {cache_text(got.hit)}", className="item dev"), s_part]
     try:
         st = compute.steady_sweep(sw_in.vehicle, sw_in.y01, sw_in.y02)
     except ValueError as exc:
         msg = f"Steady-state response not computed: {exc}"
         return tag(message_figure(msg, "Frequency response", theme), tok), [
-            html.Span(f"{head}, {cache_text(got.hit)}", className="item"), s_part,
+            html.Span(f"{head}, {cache_text(got.hit)}", className="item dev"), s_part,
             html.Span(msg, className="item error"),
         ]
     onset = st.result.steady_onset
     parts = [
         html.Span(f"{head}, steady state {ms(st.seconds)}, {cache_text(got.hit and st.hit)}",
-                  className="item"),
+                  className="item dev"),
         s_part,
         html.Span(f"steady onset: ω = {onset:.1f} rad/s" if onset is not None
-                  else f"the steady orbit stays on the road on 1{DASH}100 rad/s", className="item"),
+                  else f"the steady orbit stays on the road on 1{DASH}100 rad/s", className="item",
+                  title="the steady onset: the lowest road frequency at which the settled periodic motion "
+                        "lifts a wheel (it grazes the road there)"),
     ]
     fig = steady_response_figure(st.result, sw, sw_in.vehicle, omega, theme, ROLLOVER_DEG,
                                  show_window=checked(show_window))
@@ -154,6 +157,9 @@ def _update(change: Change) -> dict[str, Any]:
         fig, status = freq_view(subs["sweep"], subs["point"], change.present, draw=change.draw["freq"],
                                 show_window=window)
         return {"freq": fig, "status_sweep": status}
+    if "mode" in change.changed and change.draw["freq"]:
+        fig, _ = freq_view(subs["sweep"], subs["point"], change.present, show_window=window)
+        return {"freq": fig}
     if "point" in change.changed and change.draw["freq"]:
         point_only = change.fresh["freq"]
         fig, _ = freq_view(subs["sweep"], subs["point"], change.present, point_only=point_only,
@@ -164,22 +170,23 @@ def _update(change: Change) -> dict[str, Any]:
 
 def _tools() -> list:
     return [
-        dcc.Checklist(
+        html.Div(title=HELP[ids.WINDOW], children=dcc.Checklist(
             id=ids.WINDOW,
             options=[{"label": " overlay the paper's window measurement", "value": "on"}],
             value=["on"] if DEFAULTS[ids.WINDOW] else [],
             className="checklist",
-        ),
+        )),
         html.Button("Download steady sweep (CSV)", id=ids.DOWNLOAD_SWEEP_BTN, n_clicks=0,
-                    className="download"),
+                    className="download", title="the steady state per frequency (amplitudes in m and rad, "
+                                                "period, stability): the CLI's sweep --response steady"),
         html.Button("Download window sweep (CSV)", id=ids.DOWNLOAD_WINDOW_BTN, n_clicks=0,
-                    className="download"),
+                    className="download", title="the paper's measurement per frequency (peak over the second "
+                                                "half of a run from rest): the CLI's sweep"),
     ]
 
 
 def _extra() -> list:
-    return [caption("freq", CAPTION), dcc.Download(id=ids.DOWNLOAD_SWEEP),
-            dcc.Download(id=ids.DOWNLOAD_WINDOW)]
+    return [dcc.Download(id=ids.DOWNLOAD_SWEEP), dcc.Download(id=ids.DOWNLOAD_WINDOW)]
 
 
 VIEW = View(
@@ -191,21 +198,24 @@ VIEW = View(
     tools=_tools,
     extra=_extra,
     status=ids.STATUS_SWEEP,
+    height=780,
+    narrow_height=1500,
+    caption=CAPTION,
 )
 
 
 @callback(
     Output(ids.FIG_FREQ, "figure"),
     Output(ids.STATUS_SWEEP, "children"),
-    Input(ids.PRESENT, "value"),
     Input(ids.WINDOW, "value"),
     Input(ids.VISIBLE, "data"),
     State(ids.STORE_SWEEP, "data"),
     State(ids.STORE_POINT, "data"),
+    State(ids.MODE, "data"),
     prevent_initial_call=True,
 )
-def on_freq(present, window, visible, sweep_sub, point):
-    """Redraw on a theme or overlay change, or when the view comes into view out of date.
+def on_freq(window, visible, sweep_sub, point, present):
+    """Redraw on an overlay change, or when the view comes into view out of date.
 
     (The state callback draws the rest.)
     """

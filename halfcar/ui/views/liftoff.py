@@ -11,22 +11,23 @@ from __future__ import annotations
 
 from typing import Any
 
-from dash import Input, Output, Patch, State, callback, dcc, html, no_update
+from dash import Input, Output, Patch, State, callback, html, no_update
 
-from ... import WAVELENGTHS, vehicle_speed
+from ... import vehicle_speed
 from ...figures.liftoff import LIFTOFF_MARKER_TRACES, liftoff_map_figure
 from .. import compute, ids
-from ..state import DEFAULTS, StoreError, check_wavelength
-from .base import Change, View, caption, draws, message_for, restore_all, tag, theme_of, token_of
+from ..state import HELP, StoreError, check_wavelength
+from .base import Change, View, draws, message_for, restore_all, tag, theme_of, token_of
 
 __all__ = ["CAPTION", "VIEW", "liftoff_view", "on_liftoff"]
 
 #: Where the two boundaries differ, and why (under the figure).
 CAPTION = (
-    "Two boundaries: above y0* (solid, dashed: left, right wheel) the steady motion lifts a wheel; above "
-    "y0_rest (dotted) a run from rest already does, within the paper's window. The transient from rest "
-    "overshoots the steady state, so a wheel leaves the road from rest at a smaller y0 — and, for a fixed "
-    "y0, at a lower ω (the paper's separation point S) — than once the motion has settled (orange band)."
+    "What you see: two boundaries. Above y0* (the steady onset; blue left wheel, red right wheel) the "
+    "settled motion lifts a wheel; above y0_rest (dotted, the first lift-off from rest) a run from rest "
+    "already does, within the paper's window. The transient from rest overshoots the steady state, so a "
+    "wheel leaves the road from rest at a smaller y0 — and, for a fixed y0, at a lower ω (the separation "
+    "point S) — than once the motion has settled (orange band). The right plot is the same against speed."
 )
 
 
@@ -48,7 +49,7 @@ def liftoff_view(
         T = check_wavelength(wavelength)
     except StoreError as exc:
         return message_for(exc, pairs, "Lift-off map", theme)
-    tok = token_of(veh, pt)
+    tok = token_of(veh, pt, theme=theme)
     omega, y0 = pt.omega, pt.y0
     speed = float(vehicle_speed(omega, T))
     if point_only:
@@ -67,37 +68,21 @@ def liftoff_view(
 def _update(change: Change) -> dict[str, Any]:
     """A new vehicle or point, when on screen: a patch if only the point moved and the map is up to date."""
     changed = change.changed
-    if not ("vehicle" in changed or "point" in changed) or not change.draw["liftoff"]:
+    if not change.redraw(("vehicle", "point")) or not change.draw["liftoff"]:
         return {}
     fig = liftoff_view(
         change.subs["vehicle"],
         change.subs["point"],
         change.values.get(ids.WAVELENGTH),
         change.present,
-        point_only="vehicle" not in changed and change.fresh["liftoff"],
+        point_only="vehicle" not in changed and "mode" not in changed and change.fresh["liftoff"],
     )
     return {"liftoff": fig}
 
 
 def _tools() -> list:
-    return [
-        html.Label(
-            [
-                "speed axis for wavelength T ",
-                dcc.Dropdown(
-                    id=ids.WAVELENGTH,
-                    value=DEFAULTS[ids.WAVELENGTH],
-                    clearable=False,
-                    options=[{"label": f"{w:g} m", "value": w} for w in WAVELENGTHS],
-                    className="dropdown",
-                ),
-            ]
-        )
-    ]
-
-
-def _extra() -> list:
-    return [caption("liftoff", CAPTION)]
+    return [html.Span("speed axis: the road wavelength T of the Road panel", className="tool-note",
+                      title=HELP[ids.WAVELENGTH])]
 
 
 VIEW = View(
@@ -107,20 +92,22 @@ VIEW = View(
     outputs={"liftoff": (ids.FIG_LIFTOFF, "figure")},
     update=_update,
     tools=_tools,
-    extra=_extra,
+    height=560,
+    narrow_height=900,
+    caption=CAPTION,
 )
 
 
 @callback(
     Output(ids.FIG_LIFTOFF, "figure"),
     Input(ids.WAVELENGTH, "value"),
-    Input(ids.PRESENT, "value"),
     Input(ids.VISIBLE, "data"),
     State(ids.STORE_VEHICLE, "data"),
     State(ids.STORE_POINT, "data"),
+    State(ids.MODE, "data"),
     prevent_initial_call=True,
 )
-def on_liftoff(wavelength, present, visible, sub, point):
+def on_liftoff(wavelength, visible, sub, point, present):
     (draw,) = draws(visible, "liftoff")
     if not draw:
         return no_update

@@ -10,12 +10,12 @@ from __future__ import annotations
 
 from typing import Any
 
-from dash import dcc
+from dash import dcc, html
 
 from ...figures.phase import phase_portrait_figure
 from ...figures.theme import message_figure
 from .. import compute, ids
-from ..state import DEFAULTS, PHASE_PAIRS, StoreError
+from ..state import DEFAULTS, HELP, PHASE_PAIRS, StoreError
 from .base import Change, View, message_for, restore_all, run_start, tag, theme_of, token_of
 
 __all__ = ["VIEW", "phase_view"]
@@ -29,7 +29,7 @@ def phase_view(sub: dict | None, pair: str = "wheels", present: Any = False):
         (r,) = restore_all(*pairs)
     except StoreError as exc:
         return message_for(exc, pairs, "Phase portraits", theme)
-    tok = token_of(r)
+    tok = token_of(r, theme=theme)
     try:
         start = run_start(r)
         resp = compute.time_response(r.vehicle, r.road, r.t_end, r.start).result
@@ -45,15 +45,15 @@ def phase_view(sub: dict | None, pair: str = "wheels", present: Any = False):
 
 
 def _update(change: Change) -> dict[str, Any]:
-    """A new simulation: the figure when on screen."""
-    if "time" not in change.changed or not change.draw["phase"]:
+    """A new simulation (or display mode): the figure when on screen."""
+    if not change.redraw(("time",)) or not change.draw["phase"]:
         return {}
     return {"phase": phase_view(change.subs["time"], change.values.get(ids.PHASE_PAIR), change.present)}
 
 
 def _tools() -> list:
     return [
-        dcc.RadioItems(
+        html.Div(title=HELP[ids.PHASE_PAIR], children=dcc.RadioItems(
             id=ids.PHASE_PAIR,
             value=DEFAULTS[ids.PHASE_PAIR],
             inline=True,
@@ -61,7 +61,7 @@ def _tools() -> list:
                 {"label": " wheels x1, x2 (Fig. 5)", "value": "wheels"},
                 {"label": " body x, roll φ (Fig. 6)", "value": "body"},
             ],
-        )
+        ))
     ]
 
 
@@ -72,4 +72,10 @@ VIEW = View(
     outputs={"phase": (ids.FIG_PHASE, "figure")},
     update=_update,
     tools=_tools,
+    height=800,
+    narrow_height=1400,
+    caption=("What you see: (a, b) each coordinate's velocity against its position once the motion has "
+             "settled — an ellipse while the wheels stay on the road, a distorted loop (several, for "
+             "period n) when they leave it; (c, d) the same from the start, unrolled along time: the "
+             "helix shows the transient dying out. Drag a helix to turn it; the view is kept."),
 )

@@ -12,7 +12,7 @@ from ...figures.speed import resonance_speed_figure
 from ...figures.theme import message_figure
 from ...params import check_real
 from .. import compute, ids
-from ..state import DEFAULTS, THRESHOLD_LIMITS, StoreError
+from ..state import DEFAULTS, HELP, THRESHOLD_LIMITS, StoreError
 from .base import DASH, Change, View, draws, message_for, restore_all, status_error, tag, theme_of, token_of
 
 __all__ = ["VIEW", "bands_table", "on_speed", "speed_view"]
@@ -48,7 +48,7 @@ def speed_view(sub: dict | None, threshold: Any = None, present: Any = False) ->
         (r,) = restore_all(*pairs)
     except StoreError as exc:
         return message_for(exc, pairs, "Resonance speed", theme), status_error(exc)
-    tok = token_of(r)
+    tok = token_of(r, theme=theme)
     note = None
     try:
         thr = check_real("threshold", threshold, THRESHOLD_LIMITS)
@@ -89,8 +89,8 @@ def speed_view(sub: dict | None, threshold: Any = None, present: Any = False) ->
 
 
 def _update(change: Change) -> dict[str, Any]:
-    """A new vehicle: the figure and the table, when on screen."""
-    if "vehicle" not in change.changed or not change.draw["speed"]:
+    """A new vehicle (or display mode): the figure and the table, when on screen."""
+    if not change.redraw(("vehicle",)) or not change.draw["speed"]:
         return {}
     fig, table = speed_view(change.subs["vehicle"], change.values.get(ids.THRESHOLD), change.present)
     return {"speed": fig, "bands": table}
@@ -99,7 +99,8 @@ def _update(change: Change) -> dict[str, Any]:
 def _tools() -> list:
     return [
         html.Label(
-            [
+            title=HELP[ids.THRESHOLD],
+            children=[
                 "avoid x/y0 above ",
                 dcc.Input(
                     id=ids.THRESHOLD,
@@ -110,7 +111,7 @@ def _tools() -> list:
                     debounce=True,
                     className="number-input short",
                 ),
-            ]
+            ],
         )
     ]
 
@@ -127,6 +128,13 @@ VIEW = View(
     update=_update,
     tools=_tools,
     extra=_extra,
+    height=640,
+    narrow_height=880,
+    caption=("What you see: top, how much the body moves per metre of road (linear) against the road "
+             "frequency ω, with its two resonances ω01, ω02; bottom, the speed at which each road "
+             "wavelength T gives that frequency, eq. 13: v = 3.6·T·ω/2π [km/h]. Where a line meets a "
+             "resonance is a speed to avoid on that road; the shaded bands are where x/y0 exceeds the "
+             "threshold."),
 )
 
 
@@ -134,11 +142,11 @@ VIEW = View(
     Output(ids.FIG_SPEED, "figure"),
     Output(ids.BANDS_TABLE, "children"),
     Input(ids.THRESHOLD, "value"),
-    Input(ids.PRESENT, "value"),
     Input(ids.VISIBLE, "data"),
     State(ids.STORE_VEHICLE, "data"),
+    State(ids.MODE, "data"),
     prevent_initial_call=True,
 )
-def on_speed(threshold, present, visible, sub):
+def on_speed(threshold, visible, sub, present):
     (draw,) = draws(visible, "speed")
     return speed_view(sub, threshold, present) if draw else (no_update, no_update)

@@ -54,7 +54,7 @@ def time_view(sub: dict | None, present: Any = False, draw: bool = True) -> tupl
         (r,) = restore_all(*pairs)
     except StoreError as exc:
         return message_for(exc, pairs, "Time response", theme), status_error(exc)
-    tok = token_of(r)
+    tok = token_of(r, theme=theme)
     try:
         start = run_start(r)
         got = compute.time_response(r.vehicle, r.road, r.t_end, r.start)
@@ -68,11 +68,15 @@ def time_view(sub: dict | None, present: Any = False, draw: bool = True) -> tupl
     a1, a2 = resp.airborne_fraction(1), resp.airborne_fraction(2)
     parts = [
         html.Span(
-            f"Time response ({resp.t[-1]:g} s): {ms(got.seconds)}, {cache_text(got.hit)}", className="item"
+            f"Time response ({resp.t[-1]:g} s): {ms(got.seconds)}, {cache_text(got.hit)}",
+            className="item dev",
         ),
         html.Span(start.status, title=start.detail, className="item start"),
-        html.Span(f"lift-offs: left {n1}, right {n2}", className="item lift" if n1 + n2 else "item"),
-        html.Span(f"airborne: left {a1:.1%}, right {a2:.1%}", className="item"),
+        html.Span(f"lift-offs: left {n1}, right {n2}", className="item lift" if n1 + n2 else "item",
+                  title="a lift-off: the tyre extends past its static compression x_T, so it no longer "
+                        "touches the road (indicator I = ±0.05 in the time response)"),
+        html.Span(f"airborne: left {a1:.1%}, right {a2:.1%}", className="item",
+                  title="the share of the run each wheel spends in the air"),
     ]
     if n1 + n2 == 0:
         parts.append(html.Span("both wheels stay on the road", className="item ok"))
@@ -95,17 +99,21 @@ def time_csv(store: dict | None) -> dict | None:
 
 
 def _update(change: Change) -> dict[str, Any]:
-    """A new simulation: the status always, the figure when on screen."""
-    if "time" not in change.changed:
+    """A new simulation: the status always, the figure when on screen (also in a new display mode)."""
+    if not change.redraw(("time",)):
         return {}
     fig, status = time_view(change.subs["time"], change.present, draw=change.draw["time"])
+    if "time" not in change.changed:  # only the display mode changed
+        status = no_update
     return {"time": fig, "status_time": status}
 
 
 def _tools() -> list:
     return [
         html.Button(
-            "Download time response (CSV)", id=ids.DOWNLOAD_TIME_BTN, n_clicks=0, className="download"
+            "Download time response (CSV)", id=ids.DOWNLOAD_TIME_BTN, n_clicks=0, className="download",
+            title="every sample of the run (at least 400 per second and 64 per road period): t, x, "
+                  "phi [rad], x1, x2, their rates, xr1, xr2, I1, I2 — the CLI's simulate columns",
         )
     ]
 
@@ -113,6 +121,14 @@ def _tools() -> list:
 def _extra() -> list:
     return [dcc.Download(id=ids.DOWNLOAD_TIME)]
 
+
+#: What the view shows, in one line under it.
+CAPTION = (
+    "What you see: the road under each wheel (dotted) and the wheel's motion; below each wheel its "
+    "indicator I (eqs. 11–12): 0 while the tyre touches the road, ±0.05 while the wheel is in the air "
+    "(shaded); at the bottom the body's bounce x and its roll φ (in degrees, right axis). The line "
+    "moving across the plots is the time the car drawing shows."
+)
 
 VIEW = View(
     key="time",
@@ -123,6 +139,10 @@ VIEW = View(
     tools=_tools,
     extra=_extra,
     status=ids.STATUS_TIME,
+    height=700,
+    narrow_height=760,
+    caption=CAPTION,
+    companion="car",
 )
 
 
@@ -131,12 +151,12 @@ VIEW = View(
     Output(ids.STATUS_TIME, "children"),
     Output(ids.FIG_PHASE, "figure"),
     Input(ids.PHASE_PAIR, "value"),
-    Input(ids.PRESENT, "value"),
     Input(ids.VISIBLE, "data"),
     State(ids.STORE_TIME, "data"),
+    State(ids.MODE, "data"),
     prevent_initial_call=True,
 )
-def on_time(pair, present, visible, sub):
+def on_time(pair, visible, sub, present):
     """Time response and phase portraits in one request: they share the simulation.
 
     The status line is always up to date (it is always on screen); the figures only when on screen.
