@@ -13,11 +13,13 @@ animation frames have run (so the new figures are painted).
 Run::
 
     SE_CHROMEDRIVER=/usr/bin/chromedriver .venv/bin/python benchmarks/bench_app.py \\
-        [--presses 3] [--rounds 1] [--json out.json] [--query "?present=1&view=freq&y0=0.1"]
+        [--presses 3] [--rounds 1] [--json out.json] [--query "?present=1&view=freq&y0=0.1"] [--play]
 
 ``--query`` is the page the changes start from (default ``?y0=0.05&omega=15``,
-the time response on screen); with ``present=1&view=<key>`` one view fills the
-screen, so its latency is measured alone.
+the time response and the moving car on screen); with ``present=1&view=<key>``
+one view fills the screen, so its latency is measured alone.  ``--play`` also
+times *Play ω* (assets/playomega.js): each step from setting ω to every view on
+screen showing it (the runs were computed into the cache before the first step).
 
 Targets (2-core machine): median <= 300 ms uncached, <= 100 ms cached.
 """
@@ -61,7 +63,8 @@ function viewState(figs, views) {
     var el = document.getElementById(figs[i]);
     var r = el && el.offsetParent !== null ? el.getBoundingClientRect() : null;
     if (!r || r.bottom <= -150 || r.top >= window.innerHeight + 150) { return true; }
-    var gd = document.querySelector('#' + figs[i] + ' .js-plotly-plot');
+    if (el.hasAttribute('data-token')) { return el.getAttribute('data-token') === expected[v]; }  // the car
+    var gd = el.querySelector('.js-plotly-plot');
     return gd && gd.layout && gd.layout.meta && gd.layout.meta.token === expected[v];
   });
   return {expected: el ? el.textContent : null, ok: ok};
@@ -143,7 +146,21 @@ def _summary(samples: list[float]) -> dict:
     }
 
 
-def run(presses: int = 3, rounds: int = 1, query: str = "?y0=0.05&omega=15") -> dict:
+def _play_omega(driver, timeout: float = 180.0) -> dict:
+    """Run Play ω once over its steps (held 300 ms each); the per-step latency summary [ms]."""
+    driver.execute_script("window.halfcarPlayOmega.hold = 300;")
+    driver.find_element("id", ids.PLAY_OMEGA).click()
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if not driver.execute_script("return window.halfcarPlayOmega.playing"):
+            break
+        time.sleep(0.2)
+    log = driver.execute_script("return window.halfcarPlayOmega.log")
+    return {**_summary([s["ms"] for s in log]), "visited": len({s["omega"] for s in log}),
+            "shown": all(s["ok"] for s in log)}
+
+
+def run(presses: int = 3, rounds: int = 1, query: str = "?y0=0.05&omega=15", play: bool = False) -> dict:
     """Time ``presses`` uncached and as many cached changes per control from page ``query``; the summary."""
     port = _free_port()
     cache = tempfile.mkdtemp(prefix="halfcar-bench-cache-")
@@ -181,7 +198,9 @@ def run(presses: int = 3, rounds: int = 1, query: str = "?y0=0.05&omega=15") -> 
                         time.sleep(0.3)  # let the server settle between changes
         all_u = [v for vs in uncached.values() for v in vs]
         all_c = [v for vs in cached.values() for v in vs]
+        extra = {"play_omega": _play_omega(driver)} if play else {}
         return {
+            **extra,
             "uncached": _summary(all_u),
             "cached": _summary(all_c),
             "per_control": {
@@ -204,8 +223,9 @@ def main() -> None:
     parser.add_argument("--json", type=Path, help="also write the summary here")
     parser.add_argument("--query", default="?y0=0.05&omega=15",
                         help="URL query of the page the changes start from (default ?y0=0.05&omega=15)")
+    parser.add_argument("--play", action="store_true", help="also time the steps of Play ω")
     args = parser.parse_args()
-    result = run(args.presses, args.rounds, args.query)
+    result = run(args.presses, args.rounds, args.query, args.play)
     print(f"{'':10s} {'uncached median / worst [ms]':>30s} {'cached median / worst [ms]':>30s}")
     for control, r in result["per_control"].items():
         u, c = r["uncached"], r["cached"]
@@ -218,6 +238,10 @@ def main() -> None:
         f"{'all':10s} {u['median_ms']:>18.1f} / {u['worst_ms']:<9.1f} {c['median_ms']:>18.1f} / "
         f"{c['worst_ms']:<9.1f}   (n = {u['n']} + {c['n']})"
     )
+    if "play_omega" in result:
+        p = result["play_omega"]
+        print(f"play ω: {p['visited']} frequencies, step median / worst {p['median_ms']:.1f} / "
+              f"{p['worst_ms']:.1f} ms (all shown: {p['shown']})")
     if args.json:
         args.json.write_text(json.dumps(result, indent=2))
 

@@ -27,6 +27,7 @@ Usage::
     python benchmarks/load.py [--users 50] [--changes 40] [--workers 2] [--no-kill]
     python benchmarks/load.py --think 2 --users 60 --changes 40          # the class of 60
     python benchmarks/load.py --ramp 8 4 3 2.5 2 --users 60 --changes 20 --no-kill
+    python benchmarks/load.py --ramp 20 10 5 --users 20 --changes 6 --views time,phase --no-kill
 """
 
 from __future__ import annotations
@@ -163,7 +164,7 @@ def user(base: str, changes: int, seed: int, stats: Stats, kill_at: threading.Ev
 
 
 def thinking_user(base: str, changes: int, seed: int, stats: Stats, kill_at: threading.Event,
-                  think: float, total: int) -> None:
+                  think: float, total: int, screens: tuple = SCREENS) -> None:
     """A student: think (exponential, mean ``think`` s), move one slider of its own, look at its views."""
     rng = random.Random(seed)
     session = DashSession(http_transport(base, timeout=60.0))
@@ -177,8 +178,8 @@ def thinking_user(base: str, changes: int, seed: int, stats: Stats, kill_at: thr
             time.sleep(0.2 * (attempt + 1))
     else:
         return
-    screens, weights = zip(*SCREENS, strict=True)
-    views = rng.choices(screens, weights)[0]
+    choices, weights = zip(*screens, strict=True)
+    views = rng.choices(choices, weights)[0]
     session.props[("visible-views", "data")] = {"visible": list(views), "stale": []}
     stats.add(requests=len(session.calls))
     for _ in range(changes):
@@ -209,12 +210,13 @@ def _p(lat: list[float], q: float) -> float:
 
 
 def run_phase(base: str, users: int, changes: int, think: float, kill_at: threading.Event,
-              seed0: int = 0) -> tuple[Stats, float]:
+              seed0: int = 0, screens: tuple = SCREENS) -> tuple[Stats, float]:
     stats = Stats()
     start = time.perf_counter()
     with ThreadPoolExecutor(users) as pool:
         for seed in range(users):
-            pool.submit(thinking_user, base, changes, seed0 + seed, stats, kill_at, think, users * changes)
+            pool.submit(thinking_user, base, changes, seed0 + seed, stats, kill_at, think, users * changes,
+                        screens)
     return stats, time.perf_counter() - start
 
 
@@ -239,7 +241,8 @@ def think_main(args: argparse.Namespace) -> None:
         print(f"server start to first page: {startup:.2f} s; {args.workers} workers; server log {log}")
         for i, think in enumerate(thinks):
             phase_kill = kill_at if i == len(thinks) - 1 else threading.Event()
-            stats, wall = run_phase(base, args.users, args.changes, think, phase_kill, seed0=1000 * i)
+            screens = ((args.views.split(","), 1.0),) if args.views else SCREENS
+            stats, wall = run_phase(base, args.users, args.changes, think, phase_kill, 1000 * i, screens)
             lat = sorted(stats.change_seconds)
             rows.append((think, args.users / think, len(lat) / wall, _p(lat, 0.5), _p(lat, 0.95),
                          lat[-1] if lat else float("nan"), stats))
@@ -273,6 +276,8 @@ def main() -> None:
     parser.add_argument("--think", type=float, help="mean think time before each change [s] (lecture hall)")
     parser.add_argument("--ramp", type=float, nargs="+", metavar="THINK",
                         help="several think times in a row on one server (the last one with the kill)")
+    parser.add_argument("--views", help="think mode: every user has these views on screen, e.g. time,phase "
+                                        "(default: the mix of SCREENS)")
     args = parser.parse_args()
     if args.think or args.ramp:
         think_main(args)
