@@ -12,6 +12,8 @@ import shutil
 import sys
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:  # `pytest` as well as `python -m pytest` can import app.py and halfcar
     sys.path.insert(0, str(ROOT))
@@ -45,3 +47,21 @@ def pytest_setup_options():
             options.binary_location = binary
             break
     return options
+
+
+@pytest.fixture(scope="session")
+def _kernels_compiled():
+    """Every kernel the dashboard uses, compiled once (as `make app` does before it listens).
+
+    On a fresh clone numba compiles them here, not inside a page load that a
+    browser test waits on with a timeout.
+    """
+    from halfcar.warmup import warm_up
+
+    warm_up()
+
+
+@pytest.fixture(autouse=True)
+def _browser_tests_start_warm(request):
+    if "dash_duo" in request.fixturenames:
+        request.getfixturevalue("_kernels_compiled")

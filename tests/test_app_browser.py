@@ -25,11 +25,9 @@ TIMEOUT = 60
 
 
 @pytest.fixture(scope="module", autouse=True)
-def warm_engine(tmp_path_factory):
-    """Compile the kernels before any browser waits on them; use a fresh on-disk cache."""
+def fresh_cache(tmp_path_factory):
+    """A fresh on-disk cache (the kernels are compiled by conftest before any browser test)."""
     compute.set_cache(ResultCache(tmp_path_factory.mktemp("browser-cache")))
-    halfcar.simulate(halfcar.TABLE1, halfcar.Road.equal(0.1, 20.0), t_end=1.0, samples=11)
-    halfcar.sweep(halfcar.TABLE1, 0.1, omega=halfcar.frequency_grid(10.0, 20.0, 4))
     yield
     compute.set_cache(None)
 
