@@ -532,3 +532,18 @@ def test_freq_view_shows_the_steady_response_and_the_status_names_both_onsets():
     other = _store("?y0=0.1&omega=20&m=430")
     fig, status = freq_view(_sub(other, "sweep"), _sub(other, "point"), draw=False)
     assert fig is no_update and "steady" not in _text(status) and "separation point S" in _text(status)
+
+
+def test_a_broken_continuation_is_a_message_not_a_500(monkeypatch):
+    """If the period-1 continuation breaks down (it raises RuntimeError), the view says so."""
+    widgets = cb.to_widgets(state.preset_controls("fig4"))
+    store = cb.sync_state(ids.Y0, "", widgets, None)["store"]
+
+    def broken(*_args, **_kwargs):
+        raise RuntimeError("the period-1 continuation failed")
+
+    monkeypatch.setattr(compute, "steady_sweep", broken)
+    fig, status = freq_view(_sub(store, "sweep"), _sub(store, "point"))
+    assert "Steady-state response not computed" in fig.layout.annotations[0].text
+    assert "continuation failed" in _text(status)
+    assert sweep_csv(store) is None

@@ -105,7 +105,7 @@ def freq_view(
         return no_update, [html.Span(f"{head}, {cache_text(got.hit)}", className="item dev"), s_part]
     try:
         st = compute.steady_sweep(sw_in.vehicle, sw_in.y01, sw_in.y02)
-    except ValueError as exc:
+    except (ValueError, RuntimeError) as exc:  # RuntimeError: the period-1 continuation broke down
         msg = f"Steady-state response not computed: {exc}"
         return tag(message_figure(msg, "Frequency response", theme), tok), [
             html.Span(f"{head}, {cache_text(got.hit)}", className="item dev"), s_part,
@@ -134,7 +134,7 @@ def sweep_csv(store: dict | None) -> dict | None:
         return None
     try:
         st = compute.steady_sweep(r.vehicle, r.road.y01, r.road.y02).result
-    except ValueError:
+    except (ValueError, RuntimeError):
         return None
     return dcc.send_string(columns_to_csv(st.columns()), f"halfcar_steady_sweep_{export_name(r)}.csv")
 
