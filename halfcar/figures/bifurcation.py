@@ -98,7 +98,9 @@ def bifurcation_figure(
             xs_.append(np.full(ys.size, w))
             ys_.append(ys)
             cd_.append(np.full(ys.size, n if n > 0 else diagram.lyapunov[d, k]))
-        size = max(3, theme.marker - 3) if direction == "up" else max(5, theme.marker - 1)
+        # a diagram is thousands of points: small dots (the down sweep an open ring around them),
+        # only a little larger on a projector, else the chaotic bands are solid ink
+        size = (4 if direction == "up" else 6) + (1 if theme.present else 0)
         shown = False
         for key, note in (
             ("periodic", "period %{customdata[0]:.0f}"),
