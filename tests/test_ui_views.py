@@ -14,6 +14,7 @@ from halfcar.ui.views.bifurcation import bif_view
 from halfcar.ui.views.car import car_view
 from halfcar.ui.views.freq import freq_view
 from halfcar.ui.views.liftoff import liftoff_view
+from halfcar.ui.views.periodicity import pmap_view
 from halfcar.ui.views.phase import phase_view
 from halfcar.ui.views.speed import speed_view
 from halfcar.ui.views.time import time_view
@@ -39,7 +40,7 @@ def test_every_registered_key_is_a_module_with_its_view():
     assert tuple(v.key for v in views.VIEWS) == ids.VIEWS
     assert tuple(v.figure_id for v in views.VIEWS) == ids.FIGURES
     assert ids.FIGURES == (ids.FIG_TIME, ids.CAR_ANIMATION, ids.FIG_PHASE, ids.FIG_FREQ, ids.FIG_BIF,
-                           ids.FIG_SPEED, ids.FIG_LIFTOFF)
+                           ids.FIG_SPEED, ids.FIG_LIFTOFF, ids.FIG_PMAP)
     for v in views.VIEWS:
         assert v.label and set(v.stores) <= set(state.SUBSTORES)
 
@@ -83,6 +84,7 @@ def test_each_view_carries_the_token_its_registry_entry_expects():
         "bifurcation": bif_view(subs["sweep"], subs["point"])[0],
         "speed": speed_view(subs["vehicle"], 1.2)[0],
         "liftoff": liftoff_view(subs["vehicle"], subs["point"], 8.0),
+        "periodicity": pmap_view(subs["vehicle"], subs["point"])[0],
     }
     assert set(drawn) | {"car"} == set(ids.VIEWS)
     for key, fig in drawn.items():

@@ -10,7 +10,8 @@ keep the full resolution; they never go through these figures.
 One module per view: :mod:`.time` (Figs. 2-4), :mod:`.phase` (Figs. 5-6),
 :mod:`.frequency` (the steady-state response; Figs. 7, 9-12), :mod:`.bifurcation`
 (stroboscopic samples against omega), :mod:`.speed` (Fig. 8), :mod:`.liftoff`
-(the lift-off map), :mod:`.studies` (Figs. 13-15, design studies).  They share
+(the lift-off map), :mod:`.periodicity` (the (omega, y0) periodicity map),
+:mod:`.studies` (Figs. 13-15, design studies).  They share
 :mod:`.theme` (sizes, colours, template, the final assembly), :mod:`.grid`
 (subplot grids), :mod:`.traces` (lines, shaded intervals, reference lines)
 and :mod:`.decimate`.  The builders are re-exported here:
@@ -29,6 +30,7 @@ from .frequency import (
     steady_response_figure,
 )
 from .liftoff import LIFTOFF_MARKER_TRACES, liftoff_map_figure
+from .periodicity import PMAP_MARKER_TRACE, periodicity_figure
 from .phase import phase_portrait_figure
 from .speed import resonance_speed_figure
 from .studies import (
@@ -48,6 +50,7 @@ __all__ = [
     "MAX_POINTS",
     "MAX_POINTS_3D",
     "NORMAL",
+    "PMAP_MARKER_TRACE",
     "PRESENTATION",
     "STUDY_PARAMETERS",
     "Theme",
@@ -61,6 +64,7 @@ __all__ = [
     "linear_response_figure",
     "message_figure",
     "peak_roll_figure",
+    "periodicity_figure",
     "phase_portrait_figure",
     "resonance_speed_figure",
     "roll_study_figure",

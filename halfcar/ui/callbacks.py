@@ -86,6 +86,7 @@ CONTROL_IDS = (
     ids.WINDOW,
     ids.BIF_COORD,
     ids.DRIVE,
+    ids.PMAP_GRID,
 )
 _CHECKS = (ids.UNEQUAL, ids.PRESENT, ids.WINDOW, ids.DRIVE)
 #: Controls that are not parameters: a preset or Reset leaves them as they are.

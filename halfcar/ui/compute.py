@@ -5,19 +5,25 @@ Each function takes validated parameter dataclasses and returns a
 background callback later without change: the functions are pure, picklable
 inputs in, immutable results out.
 
-The bifurcation diagram is the one long computation (a background job): it
+The bifurcation diagram is a long computation (a background job): it
 reports progress and can be cancelled, and the views can ask whether the
 cache has it without computing it (:func:`cached_bifurcation`).  Its grid
 and run lengths are module settings (:data:`BIF_POINTS`, :data:`BIF_SETTLE`,
 :data:`BIF_SAMPLES`), so tests can use a small one; every one of them is
 part of the cache key.
+
+The (omega, y0) periodicity map is the other background job: one cache entry
+per amplitude row (:func:`periodicity_map`, :func:`cached_periodicity_map`),
+on a grid chosen by name (:data:`PMAP_SIZES`).
 """
 
 from __future__ import annotations
 
 import contextvars
+import threading
 import time
 from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from typing import Any, Generic, TypeVar
 
@@ -25,6 +31,7 @@ import numpy as np
 
 from .. import analysis, solver
 from ..cache import ResultCache, default_cache
+from ..flow import single_threaded_blas
 from ..params import Road, VehicleParams
 
 T = TypeVar("T")
@@ -221,3 +228,106 @@ def cached_bifurcation(vehicle: VehicleParams, y01: float, y02: float,
         return None
     finally:
         _peek.reset(token)
+
+
+# --- the (omega, y0) periodicity map: one cached upward sweep per amplitude -----------------------------
+
+#: Grid sizes of the periodicity map: name -> (frequencies, amplitudes).  "medium" is the default.
+PMAP_SIZES = {"coarse": (40, 15), "medium": (60, 24), "fine": (120, 48)}
+#: Frequency range of the map [rad/s]; its amplitudes run from ``Y0_MAX / rows`` to ``Y0_MAX`` [m].
+PMAP_OMEGA_MIN, PMAP_OMEGA_MAX, PMAP_Y0_MAX = 1.0, 100.0, 0.15
+#: Road periods settled / sampled at each cell (those of :func:`halfcar.periodicity_map`).
+PMAP_SETTLE, PMAP_SAMPLES = 100, 32
+#: Rows computed at once (the kernel releases the GIL; the machine has two cores).
+PMAP_THREADS = 2
+
+
+def pmap_grid(size: str) -> tuple[np.ndarray, np.ndarray]:
+    """The frequencies [rad/s] and the equal road amplitudes [m] of the map of grid size ``size``.
+
+    Raises ValueError for a size not in :data:`PMAP_SIZES`.
+    """
+    if size not in PMAP_SIZES:
+        raise ValueError(f"`size` must be one of {', '.join(PMAP_SIZES)}, got {str(size)[:40]!r}")
+    points, rows = PMAP_SIZES[size]
+    omega = analysis.frequency_grid(PMAP_OMEGA_MIN, PMAP_OMEGA_MAX, points)
+    return omega, PMAP_Y0_MAX * np.arange(1, rows + 1) / rows
+
+
+def _row_args(vehicle: VehicleParams, y0: float, omega: np.ndarray) -> tuple:
+    """The cache key of one row: the arguments of :func:`halfcar.fanout.map_rows`'s cached call."""
+    return vehicle, float(y0), omega, int(PMAP_SETTLE), int(PMAP_SAMPLES), solver.DEFAULT_OPTIONS
+
+
+def _assemble(omega: np.ndarray, y0: np.ndarray, rows: list, seconds: float) -> analysis.PeriodicityMap:
+    period, lyap, chaotic, lifts = (np.array([r[k] for r in rows]) for k in range(4))
+    return analysis.PeriodicityMap(omega=omega, y0=y0, period=period, lyapunov=lyap, chaotic=chaotic,
+                                   lifts_off=lifts, compute_seconds=seconds)
+
+
+@single_threaded_blas
+def periodicity_map(vehicle: VehicleParams, size: str, progress: Progress | None = None,
+                    cache: ResultCache | None = None) -> Computed[analysis.PeriodicityMap]:
+    """The periodicity map of grid ``size`` (:func:`pmap_grid`), row by row through the cache.
+
+    Each row (one upward sweep at one amplitude, :func:`halfcar.analysis.bifurcation.map_row`)
+    is a cache entry of its own -- the entry the Celery fan-out's workers write too -- so a
+    cancelled map keeps the rows it finished.  The result equals
+    ``halfcar.periodicity_map(vehicle, omega, y0, settle=PMAP_SETTLE, samples=PMAP_SAMPLES)``.
+
+    Parameters
+    ----------
+    vehicle : VehicleParams
+    size : str
+        a key of :data:`PMAP_SIZES`.
+    progress : callable(done, total), optional
+        called with the rows done (cache hits included) after every row; returning False cancels.
+    cache : ResultCache, optional
+        default :func:`get_cache` (a background worker passes its own).
+
+    Raises
+    ------
+    Cancelled
+        when ``progress`` returned False (the rows finished so far stay cached).
+    """
+    omega, y0 = pmap_grid(size)
+    store = cache or get_cache()
+    start = time.perf_counter()
+    rows: list = [None] * y0.size
+    hits = [0]
+    done = [0]
+    lock = threading.Lock()
+    stop = threading.Event()
+
+    def one(i: int) -> None:
+        if stop.is_set():
+            return
+        rows[i], hit = store.call(analysis.bifurcation.map_row, *_row_args(vehicle, y0[i], omega))
+        with lock:
+            done[0] += 1
+            hits[0] += hit
+            if progress is not None and progress(done[0], y0.size) is False:
+                stop.set()
+
+    with ThreadPoolExecutor(max_workers=PMAP_THREADS) as pool:
+        list(pool.map(one, range(y0.size)))
+    if stop.is_set():
+        raise Cancelled
+    seconds = time.perf_counter() - start
+    return Computed(_assemble(omega, y0, rows, seconds), seconds, hits[0] == y0.size)
+
+
+def cached_periodicity_map(vehicle: VehicleParams, size: str,
+                           cache: ResultCache | None = None) -> Computed[analysis.PeriodicityMap] | None:
+    """The periodicity map if the cache has every row of it (never computed here), else None."""
+    omega, y0 = pmap_grid(size)
+    store = cache or get_cache()
+    start = time.perf_counter()
+    rows = []
+    for y in y0:
+        row, hit = store.lookup(analysis.bifurcation.map_row, *_row_args(vehicle, y, omega))
+        if not hit:
+            return None
+        rows.append(row)
+    seconds = time.perf_counter() - start
+    return Computed(_assemble(omega, y0, rows, seconds), seconds, True)

@@ -37,6 +37,7 @@ START = "start"  # radio: a run starts "rest" (the paper) | "steady" (on the con
 WINDOW = "window"  # checklist: overlay the paper's window measurement on the steady frequency response
 BIF_COORD = "coord"  # radio: coordinate of the bifurcation diagram, "x" | "phi" | "x1" | "x2"
 DRIVE = "drive"  # checklist: omega from the vehicle speed SPEED on the road wavelength WAVELENGTH (eq. 13)
+PMAP_GRID = "pgrid"  # radio: grid of the periodicity map, "coarse" | "medium" | "fine"
 
 # --- structure -----------------------------------------------------------------
 URL = "url"
@@ -73,7 +74,7 @@ STUDIES_LINK = "studies-link"  # link to the design-studies card
 #: The registry of the views, in display order: the keys are the card indices, the values of
 #: the presentation-mode selector and of the URL's ``view=``; each names its module
 #: ``halfcar/ui/views/<key>.py``.  Adding a view is adding its key here (and its modules).
-VIEWS = ("time", "car", "phase", "freq", "bifurcation", "speed", "liftoff")
+VIEWS = ("time", "car", "phase", "freq", "bifurcation", "speed", "liftoff", "periodicity")
 #: Views whose graph has an id of its own (the moving car is not a plotly graph).
 GRAPH_IDS = {"car": "car-animation"}
 
@@ -90,6 +91,7 @@ FIG_FREQ = "fig-freq"
 FIG_BIF = "fig-bifurcation"
 FIG_SPEED = "fig-speed"
 FIG_LIFTOFF = "fig-liftoff"
+FIG_PMAP = "fig-periodicity"
 FIGURES = tuple(figure_id(v) for v in VIEWS)
 VIEW_FIGURES = "view-figures"  # hidden: JSON {view: graph id} of the views, for assets/visibility.js
 BANDS_TABLE = "bands-table"
@@ -125,6 +127,15 @@ BIF_CANCEL = "bif-cancel"
 BIF_PROGRESS = "bif-progress"  # html.Progress: value = frequencies done, max = frequencies in all
 BIF_PROGRESS_TEXT = "bif-progress-text"
 BIF_REQUEST = "bif-request"  # store: {"token": ...} written when the view on screen needs the job run
+
+# --- periodicity map view (halfcar/ui/views/periodicity.py) --------------------------------------------
+PMAP_RUN = "pmap-run"  # button: compute the map (background job)
+PMAP_CANCEL = "pmap-cancel"
+PMAP_PROGRESS = "pmap-progress"  # html.Progress: value = amplitude rows done, max = rows in all
+PMAP_PROGRESS_TEXT = "pmap-progress-text"
+PMAP_REQUEST = "pmap-request"  # store: {"token": ..., "grid": ...} written when the view on screen needs it
+DOWNLOAD_PMAP_BTN = "download-pmap-btn"
+DOWNLOAD_PMAP = "download-pmap"
 
 # --- design studies panel (halfcar/ui/studies.py) ------------------------------------
 STUDY_PANEL = "study-panel"

@@ -24,7 +24,8 @@ from .views import VIEWS, figure_ids
 
 #: The views' names in the presentation-mode selector (one line in the top bar).
 SHORT = {"time": "Time", "car": "Car", "phase": "Phase", "freq": "Frequency", "bifurcation": "Bifurcation",
-         "speed": "Speeds", "liftoff": "Lift-off"}
+         "speed": "Speeds", "liftoff": "Lift-off",
+         "periodicity": "Periodicity"}
 
 
 def _marks(spec: Control) -> dict:

@@ -20,6 +20,7 @@ from .. import TABLE1, WAVELENGTHS, Road, VehicleParams
 from ..figures.theme import theme_for
 from ..params import FIELD_LIMITS, TRACK_WIDTH, check_real
 from . import ids
+from .compute import PMAP_SIZES
 
 
 def checked(value: Any) -> bool:
@@ -79,6 +80,8 @@ PHASE_PAIRS = ("wheels", "body")
 STARTS = ("rest", "steady")
 #: The coordinates of the bifurcation diagram (URL ``coord=``), in the order of the state vector.
 BIF_COORDS = ("x", "phi", "x1", "x2")
+#: The grid sizes of the periodicity map (URL ``pgrid=``), coarse to fine.
+PMAP_GRIDS = tuple(PMAP_SIZES)
 DEFAULT_THRESHOLD = 1.2
 #: Rollover band drawn on the roll view [deg] (Fig. 12 discussion: 7-10 degrees).
 ROLLOVER_DEG = (7.0, 10.0)
@@ -96,6 +99,7 @@ DEFAULTS: dict[str, Any] = {
     ids.WINDOW: False,
     ids.BIF_COORD: "x",
     ids.DRIVE: False,
+    ids.PMAP_GRID: "medium",
 }
 
 #: The tooltip of every control: symbol, unit, meaning (and where it acts).
@@ -128,6 +132,9 @@ HELP: dict[str, str] = {
     ids.THRESHOLD: "x/y0 [-] — body response above which a frequency (and its speed) is to be avoided",
     ids.WINDOW: "overlay the paper's measurement: the peak over the second half of a run from rest",
     ids.BIF_COORD: "the coordinate sampled once per road period in the bifurcation diagram",
+    ids.PMAP_GRID: "grid of the periodicity map: " + ", ".join(
+        f"{name} {w} ω × {r} y0" for name, (w, r) in PMAP_SIZES.items())
+        + " cells — a finer grid takes longer (a background job; each amplitude row is cached)",
     ids.PRESENT: "presentation mode: larger text, one view at a time, the panel folded away, no timings",
     ids.VIEW: "the view presentation mode shows",
 }
@@ -314,7 +321,7 @@ _MAX_QUERY = 4000
 
 
 #: The text controls with a fixed set of values (besides ``phase`` and ``view``).
-_CHOICES = {ids.START: STARTS, ids.BIF_COORD: BIF_COORDS}
+_CHOICES = {ids.START: STARTS, ids.BIF_COORD: BIF_COORDS, ids.PMAP_GRID: PMAP_GRIDS}
 
 
 def parse_query(search: str | None) -> tuple[dict[str, Any], list[str]]:
@@ -429,7 +436,8 @@ def encode_query(values: dict[str, Any]) -> str:
     for key in (ids.UNEQUAL, ids.PRESENT, ids.WINDOW):
         if bool(values.get(key)) != DEFAULTS[key]:
             out.append((key, "1" if values.get(key) else "0"))
-    for key in (ids.PHASE_PAIR, ids.VIEW, ids.WAVELENGTH, ids.THRESHOLD, ids.START, ids.BIF_COORD):
+    for key in (ids.PHASE_PAIR, ids.VIEW, ids.WAVELENGTH, ids.THRESHOLD, ids.START, ids.BIF_COORD,
+                ids.PMAP_GRID):
         v = values.get(key)
         if v is not None and v != DEFAULTS[key]:
             out.append((key, _num(v) if isinstance(v, float | int) else str(v)))
