@@ -71,9 +71,9 @@ def _subs(query: str) -> dict:
 def _label(period: int, chaotic: bool, lifts: bool) -> str:
     """The class of a cell by the map's classification, read independently of the figure module."""
     if period == 0:
-        return "non-periodic, chaotic (λ > 0)" if chaotic else "non-periodic, not chaotic"
+        return "no period, chaotic (λ > 0)" if chaotic else "no period, not chaotic"
     if period == 1:
-        return "period 1, lifts a wheel" if lifts else "period 1, wheels on the road"
+        return "period 1 lifting a wheel" if lifts else "period 1 on the road"
     return f"period {period}"
 
 
@@ -106,11 +106,12 @@ def test_figure_cells_are_the_classification_of_periodicity_map(reference):
     np.testing.assert_array_equal(np.asarray(heat.customdata, float), reference.lyapunov)
     # the bands of Table 1 at y0 = 0.1 m: period 1 lifting a wheel, period 2, chaos, period 4
     assert [expected[1][j] for j in (0, 2, 4, 5)] == [
-        "period 1, lifts a wheel", "period 2", "non-periodic, chaotic (λ > 0)", "period 4"]
+        "period 1 lifting a wheel", "period 2", "no period, chaotic (λ > 0)", "period 4"]
     # one colour per class, the same in the cells and in the legend
     z = np.asarray(heat.z)
     labels = [label for _key, label, _color in CLASSES]
-    legend = {tr.name: tr.marker.color for tr in fig.data if tr.type == "scatter" and tr.marker.symbol == "square"}
+    legend = {tr.name: tr.marker.color for tr in fig.data
+              if tr.type == "scatter" and tr.marker.symbol == "square"}
     shown = set()
     for i, j in itertools.product(range(2), range(6)):
         label = expected[i][j] if expected[i][j] in labels else "another period n"
@@ -127,7 +128,7 @@ def test_figure_cells_are_the_classification_of_periodicity_map(reference):
     marker = fig.data[PMAP_MARKER_TRACE]
     assert marker.x == (45.0,) and marker.y == (0.1,) and marker.name == "current (ω, y0)"
     lines = {tr.name: tr for tr in fig.data if tr.type == "scatter" and tr.mode == "lines" and tr.name}
-    star, from_rest = lines["y0* steady onset"], lines["y0_rest first lift-off from rest"]
+    star, from_rest = lines["y0* steady onset"], lines["y0_rest lift-off from rest"]
     assert star.line.dash == "dashdot" and from_rest.line.dash == "dot"
     inside = onset.y0_onset < 0.125  # the top of the plot: the last row, 0.1 m, plus half a row
     np.testing.assert_allclose(np.asarray(star.y)[inside], onset.y0_onset[inside], rtol=1e-6)
@@ -135,9 +136,10 @@ def test_figure_cells_are_the_classification_of_periodicity_map(reference):
     np.testing.assert_array_equal(np.asarray(star.x, float), onset.omega.astype(np.float32))
     inside = rest.y0_rest < 0.125
     np.testing.assert_allclose(np.asarray(from_rest.y)[inside], rest.y0_rest[inside], rtol=1e-6)
-    assert "cells in" in fig.layout.title.subtitle.text
-    assert "cells in" not in periodicity_figure(got.result, onset, rest, 45.0, 0.1,
-                                                PRESENTATION).layout.title.subtitle.text
+    timed = periodicity_figure(got.result, onset, rest, 45.0, 0.1, timing="computed in 1.2 s")
+    assert "6 × 2 cells computed in 1.2 s" in timed.layout.title.subtitle.text
+    assert "computed" not in periodicity_figure(got.result, onset, rest, 45.0, 0.1, PRESENTATION,
+                                                timing="computed in 1.2 s").layout.title.subtitle.text
 
 
 def _strobe(omega: float, y0: float, periods: int, initial="rest") -> np.ndarray:
@@ -375,11 +377,28 @@ def _text(dash_duo, component_id: str) -> str:
 
 def _cells(dash_duo) -> int:
     """Cells of the heatmap drawn (0 while it is the empty grid)."""
-    return _js(dash_duo, _GD + "if (!gd || !gd.data || !gd.data.length) return -1;"
-                               "var z = gd.data[0].z; if (!z) return 0; var n = 0;"
+    return _js(dash_duo, _GD + "if (!gd || !gd._fullData || !gd._fullData.length) return -1;"
+                               "var z = gd._fullData[0].z; if (!z) return 0; var n = 0;"
                                "for (var i = 0; i < z.length; i++) for (var j = 0; j < z[i].length; j++)"
                                "  if (z[i][j] !== null && !isNaN(z[i][j])) n++;"
                                "return n;")
+
+
+def _watch_progress(dash_duo) -> None:
+    """Record every text the progress line shows, with its time after now [ms] (``window.__seen``),
+    and when the job started (the Compute button says so: ``window.__started``)."""
+    _js(dash_duo, f"""
+        var el = document.getElementById('{ids.PMAP_PROGRESS_TEXT}');
+        var run = document.getElementById('{ids.PMAP_RUN}');
+        var t0 = performance.now();
+        window.__seen = [];
+        window.__started = null;
+        new MutationObserver(function() {{ window.__seen.push([performance.now() - t0, el.textContent]); }})
+            .observe(el, {{childList: true, characterData: true, subtree: true}});
+        new MutationObserver(function() {{
+            if (window.__started === null && run.disabled) {{ window.__started = performance.now() - t0; }}
+        }}).observe(run, {{attributes: true, childList: true, subtree: true}});
+    """)
 
 
 def _scroll_to_map(dash_duo):
@@ -387,39 +406,49 @@ def _scroll_to_map(dash_duo):
                   ".scrollIntoView({block: 'start'});")
 
 
-def test_browser_map_runs_with_progress_and_a_click_sets_omega_and_y0(dash_duo, tmp_path):
+def test_browser_map_runs_with_progress_and_a_click_sets_omega_and_y0(dash_duo, tmp_path, monkeypatch):
+    # the dashboard's coarse grid: a job of seconds, long enough for progress reports
+    monkeypatch.setitem(compute.PMAP_SIZES, "medium", (40, 15))
+    monkeypatch.setattr(compute, "PMAP_OMEGA_MIN", 1.0)
+    monkeypatch.setattr(compute, "PMAP_OMEGA_MAX", 100.0)
+    monkeypatch.setattr(compute, "PMAP_Y0_MAX", 0.15)
+    omega, y0 = compute.pmap_grid("medium")
     _open(dash_duo, "?y0=0.1&omega=30&m=430")
-    start = time.perf_counter()
+    _watch_progress(dash_duo)
     _scroll_to_map(dash_duo)  # on screen and not cached: the job starts by itself
-    _wait(dash_duo, lambda: " of " in _text(dash_duo, ids.PMAP_PROGRESS_TEXT))
-    shown = time.perf_counter() - start
     _wait(dash_duo, lambda: "done" in _text(dash_duo, ids.PMAP_PROGRESS_TEXT))
-    _wait(dash_duo, lambda: _cells(dash_duo) == 12)
-    print(f"progress shown {1e3 * shown:.0f} ms after the scroll")
+    _wait(dash_duo, lambda: _cells(dash_duo) == 600)
+    seen = _js(dash_duo, "return window.__seen;")
+    reports = [(t, text) for t, text in seen if " of " in text]
+    assert reports and reports[0][0] < seen[-1][0], seen  # a progress report was shown before the result
+    started = _js(dash_duo, "return window.__started;")
+    print(f"job started {started:.0f} ms and progress shown {reports[0][0]:.0f} ms after the scroll: "
+          f"{[text for _t, text in seen]}")
     dash_duo.driver.save_screenshot(str(tmp_path / "pmap.png"))
     print("screenshot", tmp_path / "pmap.png")
-    assert dash_duo.find_element(f"#{ids.PMAP_PROGRESS}").get_attribute("value") == "2"
+    assert dash_duo.find_element(f"#{ids.PMAP_PROGRESS}").get_attribute("value") == "15"
     assert dash_duo.find_element(f"#{ids.PMAP_RUN}").is_enabled()
     assert not dash_duo.find_element(f"#{ids.PMAP_CANCEL}").is_enabled()
     assert "Periodicity map" in dash_duo.find_element("#fig-periodicity .gtitle").text
     legend = dash_duo.find_element("#fig-periodicity .legend").text
     assert "period 2" in legend and "chaotic" in legend and "y0* steady onset" in legend
     # a click on a cell sets omega and y0: the sliders, the URL, the marker follow
-    _js(dash_duo, _GD + "gd.emit('plotly_click', {points: [{x: 57.5, y: 0.05, curveNumber: 0, "
-                        "pointNumber: [0, 3]}]});")
-    _wait(dash_duo, lambda: "omega=57.5" in dash_duo.driver.current_url
+    w, y = float(omega[22]), float(y0[4])  # 56.85 rad/s, 0.05 m
+    _js(dash_duo, _GD + f"gd.emit('plotly_click', {{points: [{{x: {w!r}, y: {y!r}, curveNumber: 0, "
+                        "pointNumber: [4, 22]}]});")
+    _wait(dash_duo, lambda: f"omega={w:.2f}" in dash_duo.driver.current_url
           and "y0=0.05" in dash_duo.driver.current_url)
     slider = dash_duo.find_element(f"#{ids.OMEGA} [role=slider]")
-    assert float(slider.get_attribute("aria-valuenow")) == pytest.approx(57.5)
+    assert float(slider.get_attribute("aria-valuenow")) == pytest.approx(round(w, 2))
     _wait(dash_duo, lambda: dash_duo.find_element("#y0-value").text == "0.050 m")
     _wait(dash_duo, lambda: _js(dash_duo, _GD + f"return gd.data[{PMAP_MARKER_TRACE}].y[0];")
           == pytest.approx(0.05))
-    assert _cells(dash_duo) == 12  # the map stays (the vehicle did not change)
+    assert _cells(dash_duo) == 600  # the map stays (the vehicle did not change)
     # another grid: a new job (the URL says which)
     dash_duo.find_element(f"#{ids.PMAP_GRID} input[value='coarse']").click()
     _wait(dash_duo, lambda: "pgrid=coarse" in dash_duo.driver.current_url)
     _wait(dash_duo, lambda: _cells(dash_duo) == 12 and "done" in _text(dash_duo, ids.PMAP_PROGRESS_TEXT)
-          and _js(dash_duo, _GD + "return gd.data[0].z.length;") == 4)
+          and _js(dash_duo, _GD + "return gd._fullData[0].z.length;") == 4)
     dash_duo.driver.save_screenshot(str(tmp_path / "pmap-coarse.png"))
     assert dash_duo.get_logs() == []
 

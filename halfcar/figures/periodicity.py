@@ -33,15 +33,15 @@ __all__ = ["CLASSES", "PMAP_MARKER_TRACE", "cell_classes", "periodicity_figure"]
 PMAP_MARKER_TRACE = 1
 #: The classes of a cell, in their heatmap order: (key, legend label, colour).
 CLASSES = (
-    ("road", "period 1, wheels on the road", "#f4f4f4"),
-    ("p1", "period 1, lifts a wheel", PERIOD_COLORS[1]),
+    ("road", "period 1 on the road", "#f4f4f4"),
+    ("p1", "period 1 lifting a wheel", PERIOD_COLORS[1]),
     ("p2", "period 2", PERIOD_COLORS[2]),
     ("p4", "period 4", PERIOD_COLORS[4]),
     ("p8", "period 8", PERIOD_COLORS[8]),
     ("p16", "period 16", PERIOD_COLORS[16]),
     ("pn", "another period n", COLORS[7]),
-    ("chaos", "non-periodic, chaotic (λ > 0)", "#3a3a3a"),
-    ("quasi", "non-periodic, not chaotic", "#a9a9a9"),
+    ("chaos", "no period, chaotic (λ > 0)", "#3a3a3a"),
+    ("quasi", "no period, not chaotic", "#a9a9a9"),
 )
 _PERIODS = {1: 1, 2: 2, 4: 3, 8: 4, 16: 5}
 #: How much of the class colour a cell shows (over white): the lines over it stay legible.
@@ -71,7 +71,7 @@ def cell_classes(pmap: PeriodicityMap) -> np.ndarray:
 
 def _axes(lay: dict, omega_range: tuple[float, float], y0_range: tuple[float, float]) -> None:
     lay[axis_key("x")].update(title=axis_title("road frequency ω [rad/s]"), range=list(omega_range))
-    lay[axis_key("y")].update(title=axis_title("road amplitude y0 [m] (both wheels)"), range=list(y0_range))
+    lay[axis_key("y")].update(title=axis_title("road amplitude y0 [m]"), range=list(y0_range))
 
 
 def _boundary(x, y, name: str, dash: str, symbol: str, meaning: str, theme: Theme) -> list[dict]:
@@ -97,6 +97,7 @@ def periodicity_figure(
     message: str | None = None,
     settle: int | None = None,
     samples: int | None = None,
+    timing: str | None = None,
 ) -> go.Figure:
     """The periodicity map with both lift-off boundaries and the current point.
 
@@ -117,6 +118,9 @@ def periodicity_figure(
         written over the plot (with ``pmap`` None).
     settle, samples : int, optional
         road periods settled and sampled per cell, for the subtitle.
+    timing : str, optional
+        how the map was obtained ("computed in 3.4 s", "from the cache"), for the subtitle;
+        a developer's detail, left out in presentation mode.
     """
     if pmap is None and grid_shape is None:
         raise ValueError("give `pmap` or `grid_shape`")
@@ -167,7 +171,7 @@ def periodicity_figure(
     y_rest = np.where(np.isfinite(rest.y0_rest), np.minimum(rest.y0_rest, top), np.nan)
     data += _boundary(onset.omega, y_star, "y0* steady onset", "dashdot", "y0*",
                       "the steady period-1 orbit grazes the road", theme)
-    data += _boundary(rest.omega, y_rest, "y0_rest first lift-off from rest", "dot", "y0_rest",
+    data += _boundary(rest.omega, y_rest, "y0_rest lift-off from rest", "dot", "y0_rest",
                       "a run from rest lifts a wheel within the paper's window", theme)
     _axes(lay, w_range, y_range)
     lay.update(hovermode="closest", clickmode="event")
@@ -178,12 +182,12 @@ def periodicity_figure(
                                "font": {"size": theme.font + 2, "color": "#5d6b7a"}}]
     legend, bottom = legend_below(data, theme)
     lay["legend"] = legend
-    title = "Periodicity map — what the motion settles on, over (ω, y0)"
+    title = "Periodicity map — what the motion settles on"
     sub = "equal road y0 under both wheels; each row a slow upward sweep in ω"
-    if settle is not None and samples is not None:
+    if settle is not None and samples is not None and not theme.present:
         sub += f" ({settle} road periods settled, {samples} sampled per cell)"
     sub += "; click a cell to set ω and y0"
-    if pmap is not None and not theme.present:  # a compute time is a developer's detail
-        sub += f"; {omega.size} × {y0.size} cells in {pmap.compute_seconds:.1f} s"
+    if timing and not theme.present:  # a compute time is a developer's detail
+        sub += f"; {omega.size} × {y0.size} cells {timing}"
     return figure(data, lay, title, theme, _HEIGHT, top=10, subtitle=sub, uirevision="periodicity",
                   bottom=bottom)

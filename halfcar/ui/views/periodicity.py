@@ -156,7 +156,8 @@ def pmap_view(
         fig = tag(_empty(veh.vehicle, pt, size, theme, _waiting_text(size, True)), tok)
         return fig, {"token": veh.token, "grid": size, "at": time.time()}
     onset, rest = _boundaries(veh.vehicle)
-    fig = periodicity_figure(got.result, onset, rest, pt.omega, pt.y0, theme, **_settings())
+    fig = periodicity_figure(got.result, onset, rest, pt.omega, pt.y0, theme, timing="from the cache",
+                             **_settings())
     return tag(fig, tok), no_update
 
 
@@ -237,7 +238,9 @@ def run_pmap(set_progress: SetProgress, trigger: Any, n_clicks: Any, request: An
     where = "" if theme.present else (", from the cache" if got.hit else f", computed in {ms(got.seconds)}")
     set_progress((total, total, f"done: {total} rows{where}"))
     onset, rest = _boundaries(veh.vehicle)
-    return tag(periodicity_figure(got.result, onset, rest, pt.omega, pt.y0, theme, **_settings()), tok)
+    timing = "from the cache" if got.hit else f"computed in {ms(got.seconds)}"
+    fig = periodicity_figure(got.result, onset, rest, pt.omega, pt.y0, theme, timing=timing, **_settings())
+    return tag(fig, tok)
 
 
 def pmap_csv(sub: Any, grid: Any) -> dict | None:
