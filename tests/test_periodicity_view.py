@@ -195,13 +195,21 @@ def test_view_requests_the_job_when_not_cached_and_draws_the_map_when_it_is():
     assert request["token"] == subs["vehicle"]["token"] and request["grid"] == "medium"
     assert "Computing" in fig.layout.annotations[0].text
     assert fig.data[0].type == "heatmap" and fig.data[PMAP_MARKER_TRACE].x == (45.0,)
-    assert any(tr.name == "y0* steady onset" for tr in fig.data)  # the boundaries are drawn at once
+    # a new vehicle: the boundaries are not computed in the state answer (the job draws them)...
+    assert not any(tr.name == "y0* steady onset" for tr in fig.data)
+    vehicle = halfcar.VehicleParams(**subs["vehicle"]["vehicle"])
+    assert compute.cached_boundaries(vehicle) is None
+    compute.boundaries(vehicle)  # ...once in the cache (the lift-off map computed them), at once
+    fig, request = pmap_view(subs["vehicle"], subs["point"], "medium")
+    assert {"y0* steady onset", "y0_rest lift-off from rest"} <= {tr.name for tr in fig.data}
+    assert request["grid"] == "medium"
     fig, request = pmap_view(subs["vehicle"], subs["point"], "medium", request=False)
     assert request is no_update and fig.layout.meta["token"] == expected + PENDING
     calls: list = []
     asked = {"token": subs["vehicle"]["token"], "grid": "medium"}
     out = run_pmap(calls.append, ids.PMAP_REQUEST, 0, asked, subs["vehicle"], subs["point"], "medium")
     assert out.layout.meta["token"] == expected and out.data[0].z is not None
+    assert "y0* steady onset" in {tr.name for tr in out.data}
     assert calls[0][:2] == (0, 2) and calls[-1][:2] == (2, 2) and "done" in calls[-1][2]
     assert all(a[0] <= b[0] for a, b in itertools.pairwise(calls))
     fig, request = pmap_view(subs["vehicle"], subs["point"], "medium")

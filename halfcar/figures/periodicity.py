@@ -87,8 +87,8 @@ def _boundary(x, y, name: str, dash: str, symbol: str, meaning: str, theme: Them
 
 def periodicity_figure(
     pmap: PeriodicityMap | None,
-    onset: OnsetResult,
-    rest: RestOnset,
+    onset: OnsetResult | None,
+    rest: RestOnset | None,
     omega_now: float,
     y0_now: float,
     theme: Theme = NORMAL,
@@ -106,10 +106,11 @@ def periodicity_figure(
     pmap : PeriodicityMap or None
         the classified cells; None draws the axes of ``grid_shape`` with ``message``
         (not computed yet, computing, cancelled) and the boundaries.
-    onset : OnsetResult
-        the steady grazing onset ``y0*(omega)`` (its ``y0_onset``, the lower of the two wheels).
-    rest : RestOnset
-        the first lift-off from rest ``y0_rest(omega)``.
+    onset : OnsetResult or None
+        the steady grazing onset ``y0*(omega)`` (its ``y0_onset``, the lower of the two wheels);
+        None: not drawn (not computed yet).
+    rest : RestOnset or None
+        the first lift-off from rest ``y0_rest(omega)``; None: not drawn.
     omega_now, y0_now : float
         the current frequency [rad/s] and amplitude [m], the black cross.
     grid_shape : (omega, y0) arrays, optional
@@ -167,12 +168,14 @@ def periodicity_figure(
                      "marker": {"symbol": "square", "size": theme.marker + 5, "color": _tint(color),
                                 "line": {"color": "#666", "width": 1}}})
     top = y_range[1] * 1.5  # clipped by the axis; an infinite onset (never lifts) is not drawn
-    y_star = np.where(np.isfinite(onset.y0_onset), np.minimum(onset.y0_onset, top), np.nan)
-    y_rest = np.where(np.isfinite(rest.y0_rest), np.minimum(rest.y0_rest, top), np.nan)
-    data += _boundary(onset.omega, y_star, "y0* steady onset", "dashdot", "y0*",
-                      "the steady period-1 orbit grazes the road", theme)
-    data += _boundary(rest.omega, y_rest, "y0_rest lift-off from rest", "dot", "y0_rest",
-                      "a run from rest lifts a wheel within the paper's window", theme)
+    if onset is not None:
+        y_star = np.where(np.isfinite(onset.y0_onset), np.minimum(onset.y0_onset, top), np.nan)
+        data += _boundary(onset.omega, y_star, "y0* steady onset", "dashdot", "y0*",
+                          "the steady period-1 orbit grazes the road", theme)
+    if rest is not None:
+        y_rest = np.where(np.isfinite(rest.y0_rest), np.minimum(rest.y0_rest, top), np.nan)
+        data += _boundary(rest.omega, y_rest, "y0_rest lift-off from rest", "dot", "y0_rest",
+                          "a run from rest lifts a wheel within the paper's window", theme)
     _axes(lay, w_range, y_range)
     lay.update(hovermode="closest", clickmode="event")
     if message:

@@ -331,3 +331,22 @@ def cached_periodicity_map(vehicle: VehicleParams, size: str,
         rows.append(row)
     seconds = time.perf_counter() - start
     return Computed(_assemble(omega, y0, rows, seconds), seconds, True)
+
+
+def boundaries(vehicle: VehicleParams, cache: ResultCache | None = None
+               ) -> tuple[analysis.OnsetResult, analysis.RestOnset]:
+    """The steady onset and the first lift-off from rest (:func:`onset`, :func:`rest_onset`) in ``cache``.
+
+    A background worker passes its own cache (not the parent's connection).
+    """
+    return (_call(analysis.liftoff_onset, vehicle, omega_grid(), cache=cache).result,
+            _call(analysis.rest_onset, vehicle, omega_grid(), cache=cache).result)
+
+
+def cached_boundaries(vehicle: VehicleParams, cache: ResultCache | None = None
+                      ) -> tuple[analysis.OnsetResult, analysis.RestOnset] | None:
+    """:func:`boundaries` if the cache has both (never computed here), else None."""
+    store = cache or get_cache()
+    onset, hit = store.lookup(analysis.liftoff_onset, vehicle, omega_grid())
+    rest, hit_rest = store.lookup(analysis.rest_onset, vehicle, omega_grid())
+    return (onset, rest) if hit and hit_rest else None

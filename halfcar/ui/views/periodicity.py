@@ -84,16 +84,13 @@ def grid_of(value: Any) -> str:
     return value if isinstance(value, str) and value in PMAP_GRIDS else DEFAULTS[ids.PMAP_GRID]
 
 
-def _boundaries(vehicle):
-    return compute.onset(vehicle).result, compute.rest_onset(vehicle).result
-
-
 def _settings() -> dict[str, int]:
     return {"settle": compute.PMAP_SETTLE, "samples": compute.PMAP_SAMPLES}
 
 
 def _empty(vehicle, pt, size: str, theme, text: str):
-    onset, rest = _boundaries(vehicle)
+    """The empty grid, with the boundaries only if the cache has them (a new vehicle waits for the job)."""
+    onset, rest = compute.cached_boundaries(vehicle) or (None, None)
     return periodicity_figure(None, onset, rest, pt.omega, pt.y0, theme, grid_shape=compute.pmap_grid(size),
                               message=text, **_settings())
 
@@ -155,7 +152,7 @@ def pmap_view(
     if got is None:
         fig = tag(_empty(veh.vehicle, pt, size, theme, _waiting_text(size, True)), tok)
         return fig, {"token": veh.token, "grid": size, "at": time.time()}
-    onset, rest = _boundaries(veh.vehicle)
+    onset, rest = compute.boundaries(veh.vehicle)
     fig = periodicity_figure(got.result, onset, rest, pt.omega, pt.y0, theme, timing="from the cache",
                              **_settings())
     return tag(fig, tok), no_update
@@ -237,7 +234,7 @@ def run_pmap(set_progress: SetProgress, trigger: Any, n_clicks: Any, request: An
         return tag(message_figure(f"Periodicity map not computed: {exc}", TITLE, theme), tok)
     where = "" if theme.present else (", from the cache" if got.hit else f", computed in {ms(got.seconds)}")
     set_progress((total, total, f"done: {total} rows{where}"))
-    onset, rest = _boundaries(veh.vehicle)
+    onset, rest = compute.boundaries(veh.vehicle, cache=cache)
     timing = "from the cache" if got.hit else f"computed in {ms(got.seconds)}"
     fig = periodicity_figure(got.result, onset, rest, pt.omega, pt.y0, theme, timing=timing, **_settings())
     return tag(fig, tok)
