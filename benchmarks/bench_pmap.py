@@ -47,11 +47,17 @@ var timeout = arguments[0], how = arguments[1];
 var text = document.getElementById('TEXT');
 var run = document.getElementById('RUN');
 var thumb = document.querySelector('#MASS [role=slider]');
-var out = {started: null, progress: null, done: null, first: null};
+var out = {answered: null, started: null, progress: null, done: null, first: null};
+var gd = document.querySelector('#fig-periodicity .js-plotly-plot');
+var token0 = gd && gd.layout && gd.layout.meta ? gd.layout.meta.token : null;
+var idle = !run.disabled;  // the previous job's running state may still be on: wait for it to go
 var t0;
 function check() {
   var now = performance.now() - t0;
-  if (out.started === null && run.disabled) { out.started = now; }
+  var tok = gd && gd.layout && gd.layout.meta ? gd.layout.meta.token : null;
+  if (out.answered === null && tok !== token0) { out.answered = now; }  // the state answer drew the view
+  if (!run.disabled) { idle = true; }
+  if (out.started === null && idle && run.disabled) { out.started = now; }
   var t = text.textContent;
   if (out.progress === null && out.started !== null && t.indexOf(' of ') >= 0) {
     out.progress = now;
@@ -99,10 +105,13 @@ def in_process(sizes: list[str], rounds: int) -> None:
 
 def _report(name: str, rows: list[dict]) -> None:
     for got in rows:
-        print(f"  {name}: -> job started {got['started']:6.0f} ms, -> first progress "
+        answered = "" if got["answered"] is None else f"-> view drawn {got['answered']:6.0f} ms, "
+        print(f"  {name}: {answered}-> job started {got['started']:6.0f} ms, -> first progress "
               f"{got['progress']:6.0f} ms ({got['first']!r}), -> done {got['done'] / 1e3:5.1f} s")
-    for key in ("started", "progress"):
-        print(f"  {name}: median -> {key} {statistics.median(r[key] for r in rows):.0f} ms (n={len(rows)})")
+    for key in ("answered", "started", "progress"):
+        if all(r[key] is not None for r in rows):
+            median = statistics.median(r[key] for r in rows)
+            print(f"  {name}: median -> {key} {median:.0f} ms (n={len(rows)})")
     print(f"  {name}: median started -> first progress "
           f"{statistics.median(r['progress'] - r['started'] for r in rows):.0f} ms")
 
@@ -121,9 +130,10 @@ def in_browser(grid: str, trials: int) -> None:
 
     def trial(how: str) -> dict:
         time.sleep(0.5)
-        got = driver.execute_async_script(_TRIAL_JS, 300_000, how)
+        got = driver.execute_async_script(_TRIAL_JS, 90_000, how)
         if None in (got["done"], got["started"], got["progress"]):
             raise RuntimeError(f"the job did not finish: {got}")
+        print(f"    {how}: {got}", flush=True)
         return got
 
     try:
