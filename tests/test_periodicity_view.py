@@ -159,7 +159,12 @@ def _least_period(strobe: np.ndarray, tol: float = 1e-8) -> int | None:
 
 @pytest.mark.parametrize(("j", "i"), [(0, 1), (2, 1), (5, 1), (1, 0)])
 def test_periodic_cells_agree_with_brute_force(j, i):
-    """A long run from rest, then exact repetition of its stroboscopic samples, gives each cell's period."""
+    """A long run from rest, then exact repetition of its stroboscopic samples, gives each cell's period.
+
+    The cells lie in bands with one attractor (the up and down sweeps of the bifurcation diagram
+    agree there, tests/test_bifurcation.py), so the run from rest reaches the one the map's
+    upward sweep reached; where two attractors coexist (62-67 rad/s) it need not.
+    """
     got = compute.periodicity_map(TABLE1, "medium").result
     omega, y0 = float(got.omega[j]), float(got.y0[i])
     settled = _strobe(omega, y0, 1500)[-1]
