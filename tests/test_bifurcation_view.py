@@ -190,10 +190,13 @@ def test_the_job_refuses_an_invalid_store_with_a_message():
 def test_csv_has_the_cli_columns():
     values, _ = state.parse_query("?y0=0.1&omega=41.5")
     download = bif_csv(state.assemble(values))
-    text = download["content"]
-    header = text.splitlines()[0].split(",")
+    lines = download["content"].splitlines()
+    comments = [line for line in lines if line.startswith("#")]  # the parameter header block comes first
+    assert lines[: len(comments)] == comments and comments[0] == f"# halfcar {halfcar.__version__}"
+    assert "# k = 10000.0 [N/m]" in comments
+    header = lines[len(comments)].split(",")
     assert header == ["omega", "direction", "sample", "x", "phi", "x1", "x2"]
-    rows = text.splitlines()[1:]
+    rows = lines[len(comments) + 1:]
     assert len(rows) == 2 * SMALL["BIF_POINTS"] * SMALL["BIF_SAMPLES"]
     assert {r.split(",")[1] for r in rows} == {"up", "down"}
     data = np.loadtxt(io.StringIO("\n".join(r.replace(",up,", ",0,").replace(",down,", ",1,") for r in rows)),

@@ -352,9 +352,36 @@ def test_speed_input_sets_omega_by_eq13():
 
 
 def _csv(download: dict) -> tuple[list[str], np.ndarray]:
+    """The column names and the numbers of a CSV download, under its ``#`` header block."""
     text = download["content"]
-    header = text.splitlines()[0].split(",")
-    return header, np.loadtxt(io.StringIO(text), delimiter=",", skiprows=1)
+    lines = text.splitlines()
+    n_head = next(i for i, line in enumerate(lines) if not line.startswith("#"))
+    header = lines[n_head].split(",")
+    return header, np.loadtxt(io.StringIO(text), delimiter=",", skiprows=n_head + 1)
+
+
+def _header(download: dict) -> list[str]:
+    """The ``#`` lines of a CSV download, without the ``# ``."""
+    return [line[2:] for line in download["content"].splitlines() if line.startswith("#")]
+
+
+@pytest.mark.parametrize("which", ["time", "steady", "window"])
+def test_csv_downloads_say_what_they_were_computed_for(which):
+    store = _store("?y0=0.1&omega=20&k=15000&p=0.4&unequal=1&y02=0.05")
+    download = {"time": time_csv, "steady": sweep_csv, "window": window_csv}[which](store)
+    head = _header(download)
+    assert head[0] == f"halfcar {halfcar.__version__}"
+    car = halfcar.VehicleParams.from_ratio(0.4, 1.45, k=15000.0)  # the link's vehicle, built here
+    for name, unit in [("m", "kg"), ("k", "N/m"), ("c", "N s/m"), ("kt", "N/m"), ("kR", "N m/rad"),
+                       ("b1", "m"), ("b2", "m"), ("Ix", "kg m^2")]:
+        line = next(x for x in head if x.startswith(f"{name} = "))
+        assert float(line.split("=")[1].split("[")[0]) == getattr(car, name) and line.endswith(f"[{unit}]")
+    road = next(x for x in head if x.startswith("road: "))
+    assert "y01 = 0.1 m" in road and "y02 = 0.05 m" in road
+    if which == "time":
+        assert "omega = 20.0 rad/s" in road and any(x.startswith("duration: 5.0 s") for x in head)
+    else:
+        assert "omega 1-100 rad/s (400 frequencies)" in road
 
 
 def test_time_csv_has_the_cli_columns_at_full_resolution():

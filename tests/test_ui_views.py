@@ -12,6 +12,7 @@ from halfcar.ui import callbacks, compute, ids, state, views
 from halfcar.ui.layout import build_layout
 from halfcar.ui.views.bifurcation import bif_view
 from halfcar.ui.views.car import car_view
+from halfcar.ui.views.compare import compare_view
 from halfcar.ui.views.freq import freq_view
 from halfcar.ui.views.liftoff import liftoff_view
 from halfcar.ui.views.phase import phase_view
@@ -39,7 +40,7 @@ def test_every_registered_key_is_a_module_with_its_view():
     assert tuple(v.key for v in views.VIEWS) == ids.VIEWS
     assert tuple(v.figure_id for v in views.VIEWS) == ids.FIGURES
     assert ids.FIGURES == (ids.FIG_TIME, ids.CAR_ANIMATION, ids.FIG_PHASE, ids.FIG_FREQ, ids.FIG_BIF,
-                           ids.FIG_SPEED, ids.FIG_LIFTOFF)
+                           ids.FIG_SPEED, ids.FIG_LIFTOFF, ids.COMPARE_TABLE)
     for v in views.VIEWS:
         assert v.label and set(v.stores) <= set(state.SUBSTORES)
 
@@ -84,7 +85,8 @@ def test_each_view_carries_the_token_its_registry_entry_expects():
         "speed": speed_view(subs["vehicle"], 1.2)[0],
         "liftoff": liftoff_view(subs["vehicle"], subs["point"], 8.0),
     }
-    assert set(drawn) | {"car"} == set(ids.VIEWS)
+    assert compare_view(subs["time"], subs["sweep"], None)[1] == expected["compare"]  # a table, not a figure
+    assert set(drawn) | {"car", "compare"} == set(ids.VIEWS)
     for key, fig in drawn.items():
         assert fig.layout.meta["token"] == expected[key], key
 
@@ -102,6 +104,6 @@ def test_the_state_answer_draws_only_the_views_whose_stores_changed():
     drawn = callbacks.state_views(out["_values"], out["_subs"], out["_old"], on_screen)
     assert drawn["speed"] is not no_update and drawn["bands"] is not no_update
     assert drawn["status_time"] is not no_update and drawn["status_sweep"] is not no_update  # always current
-    off_screen = ("time", "car", "phase", "freq", "bifurcation", "liftoff")
+    off_screen = ("time", "car", "phase", "freq", "bifurcation", "liftoff", "compare")
     assert all(drawn[k] is no_update for k in off_screen)
     assert drawn["bif_request"] is no_update  # no job for a view off screen

@@ -8,7 +8,8 @@ cloud of all ``M``.  Upward sweep filled blue dots, downward sweep open red
 circles, so that where the two reach different attractors (hysteresis) both
 show.  Hover: the frequency, the sample, the period (or the Lyapunov
 exponent where the motion is not periodic).  The current frequency is the
-green line, the first shape (:data:`BIF_OMEGA_SHAPES`).
+green line, the first shape (:data:`BIF_OMEGA_SHAPES`).  A pinned baseline's
+diagram (both sweeps) shows as light-grey points under them.
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ import plotly.graph_objects as go
 from ..analysis import BifurcationDiagram
 from .grid import axis_key, axis_title, grid
 from .theme import COLORS, NORMAL, Theme, figure, legend_below, wrap
-from .traces import f32, vline
+from .traces import f32, ghost, vline
 
 __all__ = ["BIF_COORDS", "BIF_OMEGA_SHAPES", "bifurcation_figure", "bifurcation_placeholder_figure"]
 
@@ -56,6 +57,7 @@ def bifurcation_figure(
     coordinate: int = 0,
     omega_now: float | None = None,
     theme: Theme = NORMAL,
+    baseline: BifurcationDiagram | None = None,
 ) -> go.Figure:
     """Stroboscopic samples of ``x, phi, x1`` or ``x2`` against omega, upward and downward sweeps.
 
@@ -66,6 +68,8 @@ def bifurcation_figure(
         0 body ``x`` [m], 1 roll ``phi`` [rad], 2 left wheel ``x1`` [m], 3 right wheel ``x2`` [m].
     omega_now : float, optional
         the current frequency [rad/s], drawn as the green line.
+    baseline : BifurcationDiagram, optional
+        the pinned baseline's diagram: its samples (both sweeps) as light-grey points underneath.
 
     Per sweep three traces (one legend entry): periodic points (hover: the
     period), chaotic and non-chaotic non-periodic points (hover: the Lyapunov
@@ -81,6 +85,20 @@ def bifurcation_figure(
     omega = diagram.omega
     value = ("%{y:.4g}° = %{customdata[1]:.4g} rad" if factor != 1.0 else f"%{{y:.5g}} {unit}")
     hover = f"ω = %{{x:.3f}} rad/s<br>{symbol}(kT) = {value}<br>"
+    if baseline is not None:
+        xs_b, ys_b = [], []
+        for d in range(len(baseline.directions)):
+            for k, w in enumerate(baseline.omega):
+                n = int(baseline.period[d, k])
+                ys = baseline.samples[d, k, : n if n > 0 else None, coordinate]
+                xs_b.append(np.full(ys.size, w))
+                ys_b.append(ys)
+        ys_all = np.concatenate(ys_b) if ys_b else np.zeros(0)
+        data.append(ghost({"type": "scattergl", "mode": "markers", "x": f32(np.concatenate(xs_b)),
+                           "y": f32(ys_all * factor), "xaxis": "x", "yaxis": "y",
+                           "marker": {"size": max(3, theme.marker - 3), "symbol": "circle"},
+                           "hovertemplate": f"ω = %{{x:.3f}} rad/s<br>{symbol}(kT) = %{{y:.4g}} {unit}"
+                                            "<extra></extra>"}, theme, first=True))
     # the downward sweep first: its open circles stay visible around the upward sweep's dots
     order = sorted(range(len(diagram.directions)), key=lambda d: diagram.directions[d] != "down")
     for d in order:
@@ -138,6 +156,8 @@ def bifurcation_figure(
     title = f"Bifurcation diagram — {symbol}(kT) against ω, y0 = {diagram.y01:g} m{y02}"
     sub = (f"one sample per road period 2π/ω, {diagram.n_samples} after {diagram.settle} settling "
            f"periods (from the previous ω's state); click a point to set ω")
+    if baseline is not None:
+        sub += "; grey: the pinned baseline"
     if not theme.present:  # a compute time is a developer's detail
         sub += f"; {omega.size} frequencies in {diagram.compute_seconds:.1f} s"
     return figure(data, lay, title, theme, _HEIGHT, top=10, subtitle=sub, uirevision="bifurcation",

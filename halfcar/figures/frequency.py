@@ -28,8 +28,8 @@ from numpy.typing import NDArray
 from ..analysis import Bifurcation, LinearResponse, SteadySweep, SweepResult
 from ..params import VehicleParams
 from .grid import Grid, axis_key, axis_title, grid
-from .theme import COLORS, LIFT, NORMAL, Theme, figure, legend_below, message_figure
-from .traces import band_note, f32, hline, line, vline, zone_shape
+from .theme import COLORS, GHOST, LIFT, NORMAL, Theme, figure, legend_below, message_figure
+from .traces import band_note, f32, ghost, hline, line, vline, zone_shape
 
 __all__ = ["BIFURCATION_SYMBOLS", "COORDS", "FREQ_OMEGA_SHAPES", "PERIOD_COLORS", "frequency_response_figure",
            "frequency_response_panel_figure", "linear_response_figure", "period_color",
@@ -432,6 +432,8 @@ def steady_response_figure(
     theme: Theme = NORMAL,
     rollover_deg: tuple[float, float] = (7.0, 10.0),
     show_window: bool = False,
+    baseline: SteadySweep | None = None,
+    baseline_window: SweepResult | None = None,
 ) -> go.Figure:
     """The steady-state frequency response with lift-off: ``x/y0, phi/y0, x1/y0, x2/y0`` vs omega.
 
@@ -477,6 +479,10 @@ def steady_response_figure(
         the rollover band [deg], drawn as ``phi/y0`` on the roll panel.
     show_window : bool
         overlay the window measurement.
+    baseline : SteadySweep, optional
+        the pinned baseline's steady sweep, drawn as a ghost (light grey, ratios to its own y0):
+        its linear response solid, its stable periodic orbit's peak dashed; its steady onset
+        and its S (from ``baseline_window``) as grey vertical lines of the same dashes.
     """
     y0 = steady.y01
     if y0 <= 0:
@@ -553,6 +559,24 @@ def steady_response_figure(
                                    hovertemplate=hover + f"<br>period {n}: peak in one of its road periods"
                                                          "<extra></extra>"))
         plotted.append(amp[steady.period > 0])
+        if baseline is not None:
+            yb = baseline.y01 / k
+            lin_b = baseline.linear[:, i] / yb
+            data.append(ghost(line(baseline.omega, lin_b, xref, yref, customdata=rad(lin_b),
+                                   line={"dash": "solid"},
+                                   hovertemplate=hover + "<br>linear, wheels on the road<extra></extra>"),
+                              theme, first=first))
+            amp_b = baseline.amplitude[:, i] / yb
+            b_jumps = _breaks(baseline.omega, baseline.bifurcations)
+            ranges = [r for n in sorted(int(n) for n in np.unique(baseline.period) if n > 0)
+                      for r in _period_ranges(baseline.period, n, b_jumps)]
+            xs, ys = _joined(baseline.omega, amp_b, sorted(ranges))
+            if xs:
+                data.append(ghost(_trace("lines", xs, ys, xref, yref, customdata=rad(ys),
+                                         line={"dash": "dash"},
+                                         hovertemplate=hover + "<br>stable periodic orbit (peak)"
+                                                               "<extra></extra>"), theme))
+            plotted += [lin_b, amp_b[baseline.period > 0]]
         # no periodic attractor: the cloud of per-period peaks, as their density (one image, not
         # thousands of markers: those are what makes a figure slow to draw and to repaint)
         for ks, name, color, group, note in (
@@ -603,6 +627,12 @@ def steady_response_figure(
     if onset is not None:
         marks.append((onset, "onset", "dashdot", "right"))
     _frame(g, vehicle, y0, omega_now, theme, rollover_deg, tops, marks, roll_deg=True, cells=cells)
+    if baseline is not None:  # its S and onset: grey, after the current-omega lines (patched by index)
+        b_marks = [(w, dash) for w, dash in (
+            (baseline_window.separation_omega if baseline_window is not None else None, "dot"),
+            (baseline.steady_onset, "dashdot")) if w is not None]
+        lay["shapes"] += [vline(w, *g.xy[cell], color=GHOST, width=1.2, dash=dash)
+                          for cell in cells for w, dash in b_marks]
     legend, bottom = legend_below(data, theme)
     lay.update(hovermode="closest", legend=legend)
     parts = [f"S (first lift-off from rest) at ω = {S:.1f} rad/s" if S is not None
@@ -610,6 +640,8 @@ def steady_response_figure(
              f"steady onset at ω = {onset:.1f} rad/s" if onset is not None
              else "the steady orbit never lifts a wheel on this range",
              "green line: current ω"]
+    if baseline is not None:
+        parts.append("grey: the pinned baseline (its S and onset the grey vertical lines)")
     y02 = "" if steady.y02 == y0 else f", y02 = {steady.y02:g} m"
     title = f"Steady-state frequency response with lift-off — y0 = {y0:g} m{y02}"
     return figure(data, lay, title, theme, 1500 if theme.narrow else 780, top=2 * theme.font + 4,

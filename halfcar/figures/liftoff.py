@@ -8,6 +8,10 @@ Two boundaries, both against the road frequency and the vehicle speed:
   above it a run from rest lifts a wheel within the paper's window.  The
   transient from rest overshoots the steady state, so ``y0_rest <= y0*``; the
   band between them (shaded orange) lifts a wheel only while the motion settles.
+
+A pinned baseline's boundaries are drawn as ghosts (light grey, the same
+dashes) after every other trace, so that the current-point markers keep
+their indices (:data:`LIFTOFF_MARKER_TRACES`), with its (ω, y0) as a grey cross.
 """
 
 from __future__ import annotations
@@ -21,7 +25,7 @@ from numpy.typing import NDArray
 from ..analysis import OnsetResult, RestOnset
 from .grid import axis_key, axis_title, grid
 from .theme import AIR, COLORS, LIFT, NORMAL, Theme, figure, legend_below, log_ticks
-from .traces import line
+from .traces import ghost, line
 
 __all__ = ["LIFTOFF_MARKER_TRACES", "liftoff_map_figure"]
 
@@ -41,6 +45,8 @@ def liftoff_map_figure(
     wavelength: float,
     theme: Theme = NORMAL,
     y_range: tuple[float, float] = (1e-3, 1.0),
+    baseline: tuple[OnsetResult, RestOnset] | None = None,
+    baseline_point: tuple[float, float, float] | None = None,
 ) -> go.Figure:
     """Lift-off map: ``y0*(omega)`` per wheel and ``y0_rest(omega)``, against omega and speed.
 
@@ -60,6 +66,10 @@ def liftoff_map_figure(
         road wavelength [m].
     y_range : (float, float)
         displayed amplitude range [m] (log axis); curves are clipped to it.
+    baseline : (OnsetResult, RestOnset), optional
+        the pinned baseline's two boundaries, on the same frequencies: ghosts.
+    baseline_point : (float, float, float), optional
+        the baseline's (omega [rad/s], speed on ``wavelength`` [km/h], y0 [m]): a grey cross.
     """
     if rest.omega.shape != onset.omega.shape or not np.allclose(rest.omega, onset.omega, rtol=1e-12):
         raise ValueError("`rest` and `onset` must be on the same frequencies")
@@ -181,6 +191,26 @@ def liftoff_map_figure(
                 "showarrow": False,
             }
         )
+    if baseline is not None:
+        b_onset, b_rest = baseline
+        if not np.allclose(b_onset.omega, onset.omega, rtol=1e-12):
+            raise ValueError("the baseline's boundaries must be on the same frequencies")
+        for col, x in ((1, onset.omega), (2, speeds)):
+            xref, yref = g.xy[cells[col - 1]]
+            for wheel in (0, 1):
+                side = "left" if wheel == 0 else "right"
+                data.append(ghost(line(x, np.minimum(b_onset.per_wheel[:, wheel], top), xref, yref,
+                                       line={"dash": "solid"},
+                                       hovertemplate=f"y0* = %{{y:.4g}} m ({side} wheel)<extra></extra>"),
+                                  theme, first=col == 1 and wheel == 0))
+            data.append(ghost(line(x, np.minimum(b_rest.y0_rest, top), xref, yref, line={"dash": "dot"},
+                                   hovertemplate="y0_rest = %{y:.4g} m<extra></extra>"), theme))
+            if baseline_point is not None:
+                bx = baseline_point[col - 1]
+                data.append(ghost({"type": "scatter", "mode": "markers", "x": [float(bx)],
+                                   "y": [float(baseline_point[2])], "xaxis": xref, "yaxis": yref,
+                                   "marker": {"size": theme.marker + 5, "symbol": "x"},
+                                   "hovertemplate": "(%{x:.3g}, y0 = %{y:.3g} m)<extra></extra>"}, theme))
     lay.update(
         annotations=annotations,
         hovermode="closest",
@@ -190,5 +220,7 @@ def liftoff_map_figure(
     title = "Lift-off map — where a wheel leaves the road"
     sub = ("above y0* (left wheel blue, right red) in the steady state; above y0_rest (dotted) already "
            "in the run from rest; black cross: the current (ω, y0)")
+    if baseline is not None:
+        sub += "; grey: the pinned baseline's boundaries and its (ω, y0)"
     return figure(data, lay, title, theme, 900 if theme.narrow else 560, top=2 * theme.font, subtitle=sub,
                   uirevision="liftoff", bottom=bottom)

@@ -6,6 +6,8 @@ points per road period (:func:`.decimate.stride_indices`).  Roll and its
 rate are in degrees on the axes, in radians in the hover text.  The 3-D
 camera and the 2-D zoom are the user's: ``uirevision`` keeps them over
 every redraw (a double click resets a plot; each scene has its own home).
+A pinned baseline is drawn as a ghost (light grey) in every plot: its
+portrait over the same window (or its own orbit) and its helix.
 """
 
 from __future__ import annotations
@@ -19,7 +21,7 @@ from ..solver import TimeResponse
 from .decimate import MAX_POINTS, MAX_POINTS_3D, stride_indices
 from .grid import axis_key, axis_title, grid
 from .theme import COLORS, NORMAL, Theme, figure
-from .traces import f32, line
+from .traces import f32, ghost, line
 
 __all__ = ["HELIX_CAMERA", "phase_portrait_figure"]
 
@@ -42,6 +44,9 @@ def phase_portrait_figure(
     window_from: float | None = None,
     orbit: TimeResponse | None = None,
     orbit_label: str = "one orbit",
+    baseline: TimeResponse | None = None,
+    baseline_orbit: TimeResponse | None = None,
+    baseline_from: float | None = None,
 ) -> go.Figure:
     """Figs. 5-6: (a, b) 2-D phase portraits over the steady window, (c, d) 3-D helices from the start.
 
@@ -65,6 +70,10 @@ def phase_portrait_figure(
         a run over exactly one periodic orbit, finely sampled: then (a, b) show
         it whole instead of a window of ``resp`` (a sampled window aliases a
         closed curve into a bundle); ``orbit_label`` names it in their titles.
+    baseline : TimeResponse, optional
+        the pinned baseline's run, drawn as a ghost: (a, b) over its steady window
+        (``baseline_from`` [s], default the second half of its run) or its one orbit
+        ``baseline_orbit``, (c, d) its helix.
     """
     if pair not in _PAIRS:
         raise ValueError(f"`pair` must be one of {sorted(_PAIRS)}, got {pair!r}")
@@ -85,6 +94,11 @@ def phase_portrait_figure(
     period = 2.0 * math.pi / resp.road.omega
     every = stride_indices(len(t), float(t[-1] - t[0]), period, max_points_3d)
     tick = {"size": max(9, theme.font - 2)}
+    if baseline is not None:
+        tb = baseline.t
+        b_steady = tb >= (0.5 * float(tb[-1]) if baseline_from is None else float(baseline_from))
+        b_every = stride_indices(len(tb), float(tb[-1] - tb[0]), 2.0 * math.pi / baseline.road.omega,
+                                 max_points_3d)
     for j, (i, name, unit, label, factor) in enumerate(coords):
         q, v = resp.q[:, i], resp.q_dot[:, i]
         if orbit is None:
@@ -96,6 +110,23 @@ def phase_portrait_figure(
         si = "rad" if unit == "°" else unit
         hover = (f"{name} = %{{customdata[0]:.4g}} {si}<br>d{name}/dt = %{{customdata[1]:.4g}} {si}/s"
                  "<extra></extra>")
+        if baseline is not None:
+            if baseline_orbit is None:
+                qb, vb = baseline.q[b_steady, i], baseline.q_dot[b_steady, i]
+            else:
+                qb, vb = baseline_orbit.q[:, i], baseline_orbit.q_dot[:, i]
+            trace = ghost(line(qb * factor, vb * factor, xref, yref, line={"dash": "solid"},
+                               hovertemplate=hover), theme, first=j == 0)
+            trace["customdata"] = f32(np.column_stack([qb, vb]))
+            data.append(trace)
+            qh, vh = baseline.q[b_every, i], baseline.q_dot[b_every, i]
+            data.append(ghost({
+                "type": "scatter3d", "mode": "lines", "x": f32(tb[b_every]), "y": f32(qh * factor),
+                "z": f32(vh * factor), "customdata": f32(np.column_stack([qh, vh])), "scene": g.xy[helix],
+                "line": {"dash": "solid"},
+                "hovertemplate": f"t = %{{x:.3f}} s<br>{name} = %{{customdata[0]:.4g}} {si}<br>"
+                                 f"d{name}/dt = %{{customdata[1]:.4g}} {si}/s<extra></extra>",
+            }, theme))
         trace = line(qs * factor, vs * factor, xref, yref, showlegend=False, name=name,
                      line={"color": COLORS[j], "width": theme.line}, hovertemplate=hover)
         trace["customdata"] = f32(np.column_stack([qs, vs]))
@@ -155,5 +186,8 @@ def phase_portrait_figure(
         f"y0 = {road.y01:g} m, ω = {road.omega:g} rad/s"
     )
     sub = "drag a helix to turn it (kept when the parameters change); double-click resets"
+    if baseline is not None:
+        sub += "; grey: the pinned baseline"
+    lay["showlegend"] = False
     return figure(data, lay, title, theme, 1400 if theme.narrow else 800, top=24, subtitle=sub,
                   uirevision=f"phase-{pair}")

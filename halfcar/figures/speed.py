@@ -5,7 +5,8 @@ linear body response ``x/y0`` [-] with the threshold and the bands above it,
 and the vehicle speed ``v = 3.6·T·ω/2π`` [km/h] on each road wavelength T,
 each line labelled with its wavelength where it leaves the plot and marked
 where it meets a body resonance.  The legend names every line with its
-speeds at both resonances, in words.
+speeds at both resonances, in words.  A pinned baseline shows as a ghost:
+its body response (light grey) and its resonances (grey dotted lines).
 """
 
 from __future__ import annotations
@@ -16,8 +17,8 @@ from numpy.typing import NDArray
 
 from ..analysis import LinearResponse, Resonances, SpeedBands
 from .grid import axis_key, axis_title, grid
-from .theme import COLORS, LIFT, NORMAL, Theme, figure, legend_below
-from .traces import hline, line, vline
+from .theme import COLORS, GHOST, LIFT, NORMAL, Theme, figure, legend_below
+from .traces import ghost, hline, line, vline
 
 __all__ = ["EQ13", "resonance_speed_figure"]
 
@@ -36,6 +37,8 @@ def resonance_speed_figure(
     bands: SpeedBands,
     theme: Theme = NORMAL,
     speed_max: float = 300.0,
+    baseline: LinearResponse | None = None,
+    baseline_resonances: Resonances | None = None,
 ) -> go.Figure:
     """Fig. 8: body response ``|x/y0|`` (top) and the eq. 13 speed lines (bottom) against ω.
 
@@ -53,6 +56,9 @@ def resonance_speed_figure(
     speed_max : float
         top of the speed axis [km/h]; the figure names the resonance speeds above it (the
         legend gives every line's speeds at both resonances, the table too).
+    baseline : LinearResponse, optional
+        the pinned baseline's linear response (per metre of equal road), drawn as a ghost in the top
+        plot; ``baseline_resonances`` its body resonances, grey dotted lines in both plots.
     """
     g = grid(2, 1, row_heights=[0.42, 0.58], vspace=0.07, shared_x=True)
     lay = g.layout
@@ -69,6 +75,16 @@ def resonance_speed_figure(
     data.append(line(lin.omega, body, xb, yb, name="body x/y0, linear (top plot)",
                      line={"color": "black", "width": theme.line * 1.3},
                      hovertemplate="ω = %{x:.2f} rad/s<br>x/y0 = %{y:.3f}<extra></extra>"))
+    body_top = float(np.max(body))
+    if baseline is not None:
+        body_b = baseline.amplitude[:, 0] / baseline.y01
+        body_top = max(body_top, float(np.max(body_b)))
+        data.insert(0, ghost(line(baseline.omega, body_b, xb, yb, line={"dash": "solid"},
+                                  hovertemplate="ω = %{x:.2f} rad/s<br>x/y0 = %{y:.3f}<extra></extra>"),
+                             theme, first=True))
+    for wp in (baseline_resonances.body_peaks if baseline_resonances is not None else ()):
+        for xref, yref in ((xb, yb), (xs, ys)):
+            shapes.append(vline(float(wp), xref, yref, color=GHOST, width=1.2, dash="dot"))
     shapes.append(hline(bands.threshold, xb, yb, color=COLORS[1], width=1.2, dash="dash"))
     annotations.append({"text": f"threshold x/y0 = {bands.threshold:g}", "x": 1.0, "xref": f"{xb} domain",
                         "y": bands.threshold, "yref": yb, "showarrow": False, "xanchor": "right",
@@ -114,7 +130,7 @@ def resonance_speed_figure(
                             "xshift": -4 if right else 4})
     lay[axis_key(xs)].update(title=axis_title("road frequency ω [rad/s]"), range=[0, x_end])
     lay[axis_key(xb)].update(range=[0, x_end])
-    lay[axis_key(yb)].update(title=axis_title("body x/y0 [-]"), range=[0, 1.12 * float(np.max(body))])
+    lay[axis_key(yb)].update(title=axis_title("body x/y0 [-]"), range=[0, 1.12 * body_top])
     lay[axis_key(ys)].update(title=axis_title("speed v [km/h]"), range=[0, speed_max], tickmode="linear",
                              tick0=0, dtick=50)
     lay.update(
@@ -133,5 +149,7 @@ def resonance_speed_figure(
                "shaded: x/y0 above the threshold")
         if above:
             sub += f"; speed axis ends at {speed_max:g} km/h; above it: " + ", ".join(above) + " km/h"
+    if baseline is not None:
+        sub += "; grey: the pinned baseline and its resonances"
     return figure(data, lay, "Resonance speeds (Fig. 8)", theme, 620, top=4, right=20, subtitle=sub,
                   uirevision="speed", bottom=bottom)

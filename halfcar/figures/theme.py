@@ -14,8 +14,11 @@ Line language, the same in every figure: **solid** -- the linear model
 (wheels always on the road) or a measured/simulated quantity of one run;
 **dashed** -- the response with separation (lift-off); **dotted** -- a
 reference (the road, the paper's window measurement, an unstable orbit, a
-boundary reached from rest).  Roll is drawn in degrees (radians in the hover
-text and in every CSV).
+boundary reached from rest).  A pinned baseline (the A/B comparison) is
+drawn as a **ghost**: the same line style (solid, dashed, dotted) in light
+grey (:data:`GHOST`), thinner, under the current design's lines, one legend
+entry ("baseline") that shows or hides all of it.  Roll is drawn in degrees
+(radians in the hover text and in every CSV).
 """
 
 from __future__ import annotations
@@ -26,7 +29,8 @@ from dataclasses import dataclass
 
 import plotly.graph_objects as go
 
-__all__ = ["AIR", "COLORS", "COMPACT", "LIFT", "NORMAL", "PRESENTATION", "PRESENTATION_COMPACT", "ROAD",
+__all__ = ["AIR", "COLORS", "COMPACT", "GHOST", "GHOST_NAME",
+           "LIFT", "NORMAL", "PRESENTATION", "PRESENTATION_COMPACT", "ROAD",
            "TEMPLATE", "THEMES", "Figure", "Theme", "figure", "legend_below", "legend_names", "legend_rows",
            "log_ticks", "message_figure", "theme_for", "wrap"]
 
@@ -94,6 +98,10 @@ COLORS = ("#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e3
 ROAD = "#7f7f7f"
 #: Fill of the intervals in which a wheel is in the air.
 AIR = "rgba(255, 160, 0, 0.18)"
+#: The pinned baseline's lines (the ghost of the A/B comparison), in every figure.
+GHOST = "#b3b3b3"
+#: Its legend entry (one per figure, legend group "baseline").
+GHOST_NAME = "baseline (pinned design)"
 #: Fill of the regions to avoid: lift-off, rollover band, speed bands above the threshold.
 LIFT = "rgba(214, 39, 40, 0.12)"
 

@@ -7,7 +7,8 @@ axis whose zero is level with the first.  Every axis carries one unit.  The
 intervals in which a wheel is in the air are shaded, from the located
 events.  Traces keep their shape (:func:`.decimate.shape_indices`: at least
 48 points per road period); roll is in degrees on the axis, in radians in
-the hover text.
+the hover text.  A pinned baseline's run is drawn under each line as a
+ghost (:func:`.traces.ghost`: light grey, the same line style).
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ from ..solver import TimeResponse
 from .decimate import MAX_POINTS, shape_indices
 from .grid import axis_key, axis_title, grid
 from .theme import COLORS, NORMAL, ROAD, Theme, figure, legend_names, legend_rows
-from .traces import f32, line, shade_trace
+from .traces import f32, ghost, line, shade_trace
 
 __all__ = ["TIME_ROWS", "time_response_figure"]
 
@@ -48,7 +49,8 @@ def _timeline(t: np.ndarray, y: np.ndarray, idx: np.ndarray, xref: str, yref: st
 
 
 def time_response_figure(
-    resp: TimeResponse, theme: Theme = NORMAL, max_points: int = MAX_POINTS, start: str | None = None
+    resp: TimeResponse, theme: Theme = NORMAL, max_points: int = MAX_POINTS, start: str | None = None,
+    baseline: TimeResponse | None = None,
 ) -> go.Figure:
     """Fig. 4: left wheel, its indicator, right wheel, its indicator, body and roll.
 
@@ -60,6 +62,9 @@ def time_response_figure(
         points per trace below which nothing is thinned (the floor of 48 per road period holds anyway).
     start : str, optional
         how the run starts, for the title ("from rest", "on the period-2 orbit").
+    baseline : TimeResponse, optional
+        the pinned baseline's run (same duration and start): drawn as ghosts under the lines, its
+        road too where it differs from this one, its indicators in the strips.
     """
     g = grid(5, 1, row_heights=_HEIGHTS, gaps=(0.012, 0.035, 0.012, 0.035), secondary=[(5, 1)],
              shared_x=True)
@@ -70,6 +75,16 @@ def time_response_figure(
     lw = theme.line
     road = resp.road
     period = 2.0 * math.pi / road.omega
+    base = baseline
+    b_period = 2.0 * math.pi / base.road.omega if base is not None else period
+    b_road = base is not None and base.road != road
+    b_shown = [False]
+
+    def ghosted(trace: dict) -> dict:
+        out = ghost(trace, theme, first=not b_shown[0])
+        b_shown[0] = True
+        return out
+
     names = (("x1", "xr1", "I1", "left"), ("x2", "xr2", "I2", "right"))
     for w in (0, 1):
         qn, rn, iname, side = names[w]
@@ -81,12 +96,30 @@ def time_response_figure(
         i_sig = ind[:, w]
         lo = float(min(q.min(), xr.min()))
         hi = float(max(q.max(), xr.max()))
+        if base is not None:
+            qb, xrb = base.q[:, 2 + w], base.xr[:, w]
+            lo = min(lo, float(qb.min()), float(xrb.min()) if b_road else lo)
+            hi = max(hi, float(qb.max()), float(xrb.max()) if b_road else hi)
         pad = 0.06 * (hi - lo or 1e-3)
         intervals = resp.airborne_intervals(w + 1)
         if intervals:
             shade = shade_trace(intervals, lo - pad, hi + pad, f"{side} wheel airborne", xref, yref, "legend")
             shade.update(legendgroup="air", showlegend=False)
             data.append(shade)
+        if base is not None:
+            tb = base.t
+            if b_road:
+                bi = shape_indices(tb, xrb, b_period, max_points)
+                data.append(ghosted(_timeline(tb, xrb, bi, xref, yref, line={"dash": "dot"},
+                                              hovertemplate=f"{rn} = %{{y:.4g}} m<extra></extra>")))
+            bi = shape_indices(tb, qb, b_period, max_points)
+            data.append(ghosted(_timeline(tb, qb, bi, xref, yref, line={"dash": "solid"},
+                                          hovertemplate=f"{qn} = %{{y:.4g}} m<extra></extra>")))
+            ib = base.indicators[:, w]
+            e_b = np.flatnonzero(np.diff(ib)) + 1
+            bi = np.unique(np.concatenate([[0, len(tb) - 1], e_b - 1, e_b]))
+            data.append(ghosted(line(tb[bi], ib[bi], sref, sy, line={"shape": "hv"},
+                                     hovertemplate=f"{iname} = %{{y:.2g}} (0: on the road)<extra></extra>")))
         idx = shape_indices(t, xr, period, max_points)
         data.append(_timeline(t, xr, idx, xref, yref, name="road" if first else f"road {rn}",
                               legendgroup="road", showlegend=first,
@@ -113,6 +146,18 @@ def time_response_figure(
     y2 = g.xy[(5, 1, 2)]
     x, phi = resp.q[:, 0], resp.q[:, 1]
     phi_deg = np.degrees(phi)
+    x_all, phi_all = x, phi_deg
+    if base is not None:
+        tb, xb, pb = base.t, base.q[:, 0], base.q[:, 1]
+        bi = shape_indices(tb, xb, b_period, max_points)
+        data.append(ghosted(_timeline(tb, xb, bi, xref, yref, line={"dash": "solid"},
+                                      hovertemplate="x = %{y:.4g} m<extra></extra>")))
+        bi = shape_indices(tb, pb, b_period, max_points)
+        roll_b = ghosted(_timeline(tb, np.degrees(pb), bi, xref, y2, line={"dash": "solid"},
+                                   hovertemplate="φ = %{y:.3g}° = %{customdata:.4g} rad<extra></extra>"))
+        roll_b["customdata"] = f32(pb[bi])
+        data.append(roll_b)
+        x_all, phi_all = np.concatenate([x, xb]), np.concatenate([phi_deg, np.degrees(pb)])
     idx = shape_indices(t, x, period, max_points)
     data.append(_timeline(t, x, idx, xref, yref, name="body x",
                      line={"color": COLORS[2], "width": lw},
@@ -124,8 +169,8 @@ def time_response_figure(
     roll["customdata"] = f32(phi[idx])
     data.append(roll)
     # both ranges symmetric about zero: the zeros of the two axes are level
-    lay[axis_key(yref)].update(title=axis_title("body x [m]"), range=_symmetric(x, 1e-4))
-    lay[axis_key(y2)].update(title=axis_title("roll φ [°]"), range=_symmetric(phi_deg, 1e-3), showgrid=False,
+    lay[axis_key(yref)].update(title=axis_title("body x [m]"), range=_symmetric(x_all, 1e-4))
+    lay[axis_key(y2)].update(title=axis_title("roll φ [°]"), range=_symmetric(phi_all, 1e-3), showgrid=False,
                              tickmode="auto", nticks=6, zeroline=False)
     lay[axis_key(xref)]["title"] = axis_title("time t [s]")
     lay["legend"] = {"orientation": "h", "x": 0.0, "xanchor": "left", "y": 1.0, "yanchor": "bottom",
@@ -143,6 +188,8 @@ def time_response_figure(
     sub = (f"{start + '; ' if start else ''}shaded: a wheel in the air" if theme.present or theme.narrow
            else f"{start + '; ' if start else ''}as in Fig. 4; shaded: a wheel in the air; "
                 "I = 0 on the road, ±0.05 in the air")
+    if base is not None:
+        sub += "; grey: the pinned baseline"
     font = theme.font - 2 if theme.present or theme.narrow else theme.font
     rows = legend_rows(legend_names(data), replace(theme, font=font), theme.width * 0.7)
     return figure(data, lay, title, theme, 700, top=int(8 + 1.6 * theme.font * rows), right=70, subtitle=sub,

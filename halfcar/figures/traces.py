@@ -7,9 +7,9 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import NDArray
 
-from .theme import AIR
+from .theme import AIR, GHOST, GHOST_NAME, Theme
 
-__all__ = ["band_note", "f32", "hline", "line", "shade_trace", "vline", "zone_shape"]
+__all__ = ["band_note", "f32", "ghost", "hline", "line", "shade_trace", "vline", "zone_shape"]
 
 
 def f32(a: NDArray) -> NDArray[np.float32]:
@@ -119,3 +119,21 @@ def zone_shape(lo: float, hi: float, xref: str, yref: str, color: str, name: str
 def band_note(lo: float, hi: float, top: float, unit: str) -> str | None:
     """None if a band ``[lo, hi]`` is within 1.5x the plotted top, else a note saying where it is."""
     return None if lo <= 1.5 * top else f"rollover band ≥ {lo:.3g} {unit}, off scale"
+
+
+def ghost(trace: dict, theme: Theme, first: bool = False) -> dict:
+    """``trace`` (a line of the pinned baseline) as a ghost: light grey, thinner, its own dash kept.
+
+    All ghosts of a figure share the legend group "baseline"; ``first`` gives the group its legend
+    entry.  The hover text starts with "baseline".
+    """
+    style = dict(trace.get("line") or {})
+    style.update(color=GHOST, width=max(1.0, 0.85 * theme.line))
+    out = {**trace, "line": style, "legendgroup": "baseline", "showlegend": first, "name": GHOST_NAME}
+    if "marker" in out:
+        out["marker"] = {**out["marker"], "color": GHOST, "line": {"color": GHOST, "width": 1}}
+    if isinstance(out.get("hovertemplate"), str):
+        out["hovertemplate"] = "baseline · " + out["hovertemplate"]
+    for key in ("fill", "fillcolor", "legendrank", "legend"):
+        out.pop(key, None)
+    return out

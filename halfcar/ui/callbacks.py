@@ -43,7 +43,7 @@ from dash import (
     no_update,
 )
 
-from . import ids
+from . import baseline, ids
 from .layout import value_label_id
 from .state import (
     DEFAULTS,
@@ -120,7 +120,7 @@ def _messages(warnings: list[str], error: str | None) -> list:
 
 def sync_state(
     trigger: Any, search: str | None, widgets: dict[str, Any], current: dict | None, screen: Any = None,
-    old_mode: Any = None,
+    old_mode: Any = None, base: Any = None,
 ) -> dict[str, Any]:
     """Reconcile URL, presets and controls into control values, the params stores and the URL.
 
@@ -141,20 +141,28 @@ def sync_state(
         ``{"narrow": bool}`` from the page (assets/panel.js): a phone-sized screen.
     old_mode : dict, optional
         the display mode the views were drawn in (``ids.MODE``).
+    base : str, optional
+        the pinned design the page holds (``ids.BASELINE``, :mod:`.baseline`); ``ids.PIN`` pins the
+        current controls, ``ids.UNPIN`` clears it, the URL's ``base=`` sets it on a page load; presets
+        and Reset keep it.
 
     Returns
     -------
     dict with ``controls`` (widget values or ``no_update`` each), ``y02_disabled``,
     ``omega_disabled`` (ω follows the vehicle speed), ``store``, ``subs`` (the sub-stores by
     dependency, each or ``no_update``), ``mode`` (the display mode or ``no_update``), ``tokens``
-    (JSON of the views' expected tokens), ``search`` and ``message``.
+    (JSON of the views' expected tokens), ``search``, ``message`` and ``baseline`` (the pinned
+    design's text, None or ``no_update``).
     """
     warnings: list[str] = []
+    old_base = base
     kept = {k: from_widgets(widgets or {}).get(k) for k in _KEPT}
     kept = {k: bool(v) for k, v in kept.items() if v is not None}
     if trigger is None or trigger == ids.URL:
         values, warnings = parse_query(search)
         out_controls = to_widgets(values)
+        base, base_warnings = baseline.from_query(search)
+        warnings += base_warnings
     elif isinstance(trigger, dict) and trigger.get("type") == ids.PRESET and trigger.get("index") in PRESETS:
         values = preset_controls(trigger["index"], kept)
         out_controls = to_widgets(values)
@@ -175,13 +183,38 @@ def sync_state(
             warnings.append(note)
         if values.get(ids.OMEGA) != before:
             out_controls[ids.OMEGA] = values[ids.OMEGA]
-    return _state_out(values, out_controls, warnings, search, current, mode_of(values[ids.PRESENT], screen),
-                      old_mode)
+        base, note = _pinned(trigger, values, base)
+        if note:
+            warnings.append(note)
+    out = _state_out(values, out_controls, warnings, search, current, mode_of(values[ids.PRESENT], screen),
+                     old_mode, base)
+    out["baseline"] = no_update if base == old_base else base
+    out["_base_changed"] = base != old_base
+    return out
+
+
+def _pinned(trigger: Any, values: dict[str, Any], base: Any) -> tuple[str | None, str | None]:
+    """The baseline after ``trigger``: the current design (Pin), none (Unpin), else the one held.
+
+    The one held comes from the browser: one that is not a valid baseline is dropped and reported.
+    """
+    if trigger == ids.PIN:
+        try:
+            return baseline.pin(values), None
+        except ValueError as exc:
+            held = baseline.baseline_of(base)
+            return (held.text if held else None), f"cannot pin an invalid design: {exc}"
+    if trigger == ids.UNPIN or base is None:
+        return None, None
+    held = baseline.baseline_of(base)
+    if held is None:
+        return None, "the pinned design held by the page is not a valid one; dropped"
+    return held.text, None
 
 
 def _state_out(
     values: dict[str, Any], out_controls: dict, warnings: list[str], search: str | None, current: Any,
-    mode: dict[str, Any] | None = None, old_mode: Any = None,
+    mode: dict[str, Any] | None = None, old_mode: Any = None, base: str | None = None,
 ) -> dict[str, Any]:
     """The outputs of :func:`sync_state`; ``_values``, ``_subs``, ``_old`` and ``_mode_changed``
     (private) say what changed."""
@@ -189,7 +222,8 @@ def _state_out(
     store = assemble(values)
     subs = split(store)
     old = previous_subs(current)  # `current` went through JSON (ints for whole floats), or is forged
-    new_search = encode_query(values)
+    new_search = baseline.with_query(encode_query(values), base)
+    base_token = b.token if (b := baseline.baseline_of(base)) else None
     same_mode = isinstance(old_mode, dict) and old_mode.get("key") == mode["key"]
     return {
         "controls": out_controls,
@@ -198,7 +232,7 @@ def _state_out(
         "store": no_update if store == current else store,
         "subs": {k: no_update if old.get(k) == sub else sub for k, sub in subs.items()},
         "mode": no_update if same_mode else mode,
-        "tokens": json.dumps(view_tokens(subs, mode["key"]), sort_keys=True),
+        "tokens": json.dumps(view_tokens(subs, mode["key"], base_token), sort_keys=True),
         "search": no_update if new_search == (search or "") else new_search,
         "message": _messages(warnings, store["error"]),
         "_values": values,
@@ -206,6 +240,7 @@ def _state_out(
         "_old": old,
         "_mode": mode,
         "_mode_changed": not same_mode and old_mode is not None,
+        "_base": base,
     }
 
 
@@ -219,7 +254,8 @@ _SUB_IDS = {
 
 def state_views(
     values: dict[str, Any], subs: dict[str, dict], old: dict[str, dict], visible: Any,
-    mode: dict[str, Any] | None = None, mode_changed: bool = False,
+    mode: dict[str, Any] | None = None, mode_changed: bool = False, base: Any = None,
+    base_changed: bool = False,
 ) -> dict[str, Any]:
     """The views whose inputs changed with the state, drawn in the same answer (one round trip).
 
@@ -229,19 +265,22 @@ def state_views(
     map on screen (and up to date) get a :class:`dash.Patch` moving their markers.
     Every sub-store is validated again by the views (:func:`.state.restore`);
     what each view draws is its ``update`` (:class:`.views.View`).  A new
-    display mode (``mode_changed``) redraws every view on screen in it.
+    display mode (``mode_changed``) redraws every view on screen in it; a new baseline
+    (``base``, ``base_changed``: pinned, unpinned) the views that show it.
     """
     out: dict[str, Any] = {k: no_update for k in STATE_OUTPUTS}
     changed = {k for k, sub in subs.items() if old.get(k) != sub}
     if mode_changed:
         changed.add("mode")
+    if base_changed:
+        changed.add("base")
     if not changed:
         return out
     vis = visibility(visible)
     draw = {v: vis.draws(v, False) for v in ids.VIEWS}
     fresh = {v: draw[v] and v not in vis.stale for v in ids.VIEWS}  # drawn at the previous step
     on_screen = {v: vis.visible is not None and v in vis.visible for v in ids.VIEWS}
-    change = Change(values, subs, frozenset(changed), draw, fresh, on_screen, mode)
+    change = Change(values, subs, frozenset(changed), draw, fresh, on_screen, mode, base)
     for view in VIEWS:
         out.update(view.update(change))
     return out
@@ -258,6 +297,7 @@ def state_views(
         "tokens": Output(ids.VIEW_TOKENS, "children"),
         "search": Output(ids.URL, "search"),
         "message": Output(ids.STATUS_PARAMS, "children"),
+        "baseline": Output(ids.BASELINE, "data"),
         "views": {k: Output(i, p, allow_duplicate=True) for k, (i, p) in STATE_OUTPUTS.items()},
     },
     inputs={
@@ -266,18 +306,22 @@ def state_views(
         "presets": Input({"type": ids.PRESET, "index": ALL}, "n_clicks"),
         "reset": Input(ids.RESET, "n_clicks"),
         "screen": Input(ids.SCREEN, "data"),
+        "pin": Input(ids.PIN, "n_clicks"),
+        "unpin": Input(ids.UNPIN, "n_clicks"),
         "current": State(ids.STORE, "data"),
+        "base": State(ids.BASELINE, "data"),
         "visible": State(ids.VISIBLE, "data"),
         "old_mode": State(ids.MODE, "data"),
     },
     prevent_initial_call="initial_duplicate",
 )
-def on_state(search, widgets, presets, reset, screen, current, visible, old_mode):
+def on_state(search, widgets, presets, reset, screen, pin, unpin, current, base, visible, old_mode):
     """The state and, in the same answer, the views on screen whose inputs (or display mode) changed."""
-    out = sync_state(ctx.triggered_id, search, widgets, current, screen, old_mode)
+    out = sync_state(ctx.triggered_id, search, widgets, current, screen, old_mode, base)
     values, subs, old = out.pop("_values"), out.pop("_subs"), out.pop("_old")
     mode, mode_changed = out.pop("_mode"), out.pop("_mode_changed")
-    out["views"] = state_views(values, subs, old, visible, mode, mode_changed)
+    out["views"] = state_views(values, subs, old, visible, mode, mode_changed, out.pop("_base"),
+                               out.pop("_base_changed"))
     return out
 
 

@@ -69,13 +69,26 @@ OMEGA_PLAN = "omega-plan"  # store: the frequencies play-omega visits, once the 
 OMEGA_PREFETCH = "omega-prefetch"  # store: a request to prepare them (written by assets/playomega.js)
 STUDIES_LINK = "studies-link"  # link to the design-studies card
 
+# --- A/B comparison, export, sharing (halfcar/ui/baseline.py, halfcar/ui/views/compare.py) -----------
+BASE = "base"  # URL key of the pinned design: base=k:15000,y0:0.1,omega:20 (halfcar/ui/baseline.py)
+BASELINE = "baseline-store"  # store: the pinned design's text (the URL's base=), or None
+PIN = "pin"  # button: pin the current design as the baseline
+UNPIN = "unpin"  # button: clear the baseline
+PIN_NOTE = "pin-note"  # the pinned design in words (control panel)
+COPY_LINK = "copy-link"  # dcc.Clipboard: copies the page's full URL
+COMPARE_TABLE = "compare-table"  # the metrics table of the comparison view (carries its token as data-token)
+DOWNLOAD_COMPARE_BTN = "download-compare-btn"
+DOWNLOAD_COMPARE = "download-compare"
+#: Class of the PNG / SVG export buttons in a card head (assets/export.js downloads the card's figure).
+EXPORT = "export"
+
 # --- views -----------------------------------------------------------------------
 #: The registry of the views, in display order: the keys are the card indices, the values of
 #: the presentation-mode selector and of the URL's ``view=``; each names its module
 #: ``halfcar/ui/views/<key>.py``.  Adding a view is adding its key here (and its modules).
-VIEWS = ("time", "car", "phase", "freq", "bifurcation", "speed", "liftoff")
-#: Views whose graph has an id of its own (the moving car is not a plotly graph).
-GRAPH_IDS = {"car": "car-animation"}
+VIEWS = ("time", "car", "phase", "freq", "bifurcation", "speed", "liftoff", "compare")
+#: Views whose graph has an id of its own (the moving car and the comparison table are not plotly graphs).
+GRAPH_IDS = {"car": "car-animation", "compare": "compare-table"}
 
 
 def figure_id(view: str) -> str:

@@ -24,7 +24,7 @@ from .views import VIEWS, figure_ids
 
 #: The views' names in the presentation-mode selector (one line in the top bar).
 SHORT = {"time": "Time", "car": "Car", "phase": "Phase", "freq": "Frequency", "bifurcation": "Bifurcation",
-         "speed": "Speeds", "liftoff": "Lift-off"}
+         "speed": "Speeds", "liftoff": "Lift-off", "compare": "Compare"}
 
 
 def _marks(spec: Control) -> dict:
@@ -195,11 +195,32 @@ def controls_panel() -> html.Aside:
         children=[
             head,
             _section("Presets", [presets]),
+            _section("Compare and share", compare_controls()),
             _section("Design", design),
             _section("Road", road),
             more,
         ],
     )
+
+
+def compare_controls() -> list:
+    """Pin / Unpin the baseline of the A/B comparison (:mod:`.baseline`), and copy the page's link."""
+    return [
+        html.Div(className="pin-row", children=[
+            html.Button("📌 Pin this design", id=ids.PIN, n_clicks=0, className="pin",
+                        title="keep the current car (vehicle and road) as the baseline: every view draws "
+                              "it in grey and the comparison card compares it with what you change to; the "
+                              "link carries it (base=)"),
+            html.Button("Unpin", id=ids.UNPIN, n_clicks=0, className="unpin", disabled=True,
+                        title="forget the baseline"),
+            html.Span(className="copy-link", title="copy the link to this page (every control and the "
+                                                   "baseline are in it) to the clipboard", children=[
+                dcc.Clipboard(id=ids.COPY_LINK, className="clipboard", title="copy link"),
+                html.Span("copy link", className="copy-label"),
+            ]),
+        ]),
+        html.P(id=ids.PIN_NOTE, className="pin-note", role="status"),
+    ]
 
 
 def _cards() -> list:
@@ -273,6 +294,7 @@ def build_layout() -> html.Div:
         children=[
             dcc.Location(id=ids.URL, refresh=False),
             dcc.Store(id=ids.STORE),
+            dcc.Store(id=ids.BASELINE),
             *[dcc.Store(id=i) for i in (ids.STORE_TIME, ids.STORE_SWEEP, ids.STORE_VEHICLE, ids.STORE_POINT)],
             dcc.Store(id=ids.SCREEN),
             dcc.Store(id=ids.MODE),

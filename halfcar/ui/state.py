@@ -393,6 +393,8 @@ def parse_query(search: str | None) -> tuple[dict[str, Any], list[str]]:
                 values[key] = check_real(key, v, THRESHOLD_LIMITS)
             except ValueError:
                 warnings.append(f"`{key}={raw}` must be in (0, 100]; using {DEFAULTS[key]:g}")
+        elif key == ids.BASE:
+            continue  # the pinned design: read and checked by halfcar.ui.baseline
         else:
             warnings.append(f"unknown URL key `{key}` ignored")
     if ids.Y02 in seen and ids.UNEQUAL not in seen and values[ids.Y02] != DEFAULTS[ids.Y02]:

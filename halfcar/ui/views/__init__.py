@@ -37,9 +37,10 @@ VIEWS: tuple[View, ...] = tuple(_load(key) for key in ids.VIEWS)
 STATE_OUTPUTS: dict[str, tuple[str, str]] = {name: out for v in VIEWS for name, out in v.outputs.items()}
 
 
-def view_tokens(subs: dict[str, dict[str, Any]], theme: str = "n") -> dict[str, str]:
-    """The token each view's figure carries (``layout.meta.token``) once it shows ``subs`` in ``theme``."""
-    return {v.key: v.token(subs, theme) for v in VIEWS}
+def view_tokens(subs: dict[str, dict[str, Any]], theme: str = "n", base: str | None = None) -> dict[str, str]:
+    """The token each view's figure carries (``layout.meta.token``) once it shows ``subs`` in ``theme``
+    (and the pinned baseline of token ``base``, if any)."""
+    return {v.key: v.token(subs, theme, base) for v in VIEWS}
 
 
 def figure_ids() -> dict[str, str]:

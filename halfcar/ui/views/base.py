@@ -22,19 +22,25 @@ from dash import ctx, dcc, html
 
 from ...figures.theme import Figure, Theme, message_figure, theme_for
 from .. import compute, ids
+from ..baseline import Baseline, baseline_of
 from ..state import SLIDER_SPECS, Restored, StoreError, checked, restore, visibility
 
 __all__ = [
     "DASH",
     "GRAPH_CONFIG",
     "VISIBLE_PROP",
+    "Baseline",
     "Change",
     "Start",
     "View",
+    "base_suffix",
+    "baseline_of",
+    "baseline_run",
     "cache_text",
     "caption",
     "dev",
     "draws",
+    "export_buttons",
     "export_name",
     "message_for",
     "ms",
@@ -88,6 +94,7 @@ class Change:
     fresh: dict[str, bool]
     on_screen: dict[str, bool] | None = None
     mode: dict[str, Any] | None = None
+    base: Any = None  # the pinned design's text (ids.BASELINE), or None
 
     def seen(self, view: str) -> bool:
         """Whether the page has reported ``view`` on screen."""
@@ -139,6 +146,8 @@ class View:
         a view shown beside it (side by side on a wide screen, both in presentation mode).
     graph : callable, optional
         its graph component, if not a ``dcc.Graph`` (the moving car).
+    ghost : bool
+        it shows the pinned baseline (a ghost trace): its token then names the baseline too.
     """
 
     key: str
@@ -154,15 +163,23 @@ class View:
     caption: str = ""
     companion: str | None = None
     graph: Callable[[], Any] | None = None
+    ghost: bool = False
 
     @property
     def figure_id(self) -> str:
         """The id of its graph."""
         return ids.figure_id(self.key)
 
-    def token(self, subs: dict[str, dict[str, Any]], theme: str = "n") -> str:
-        """The token its figure carries (``layout.meta.token``) once it shows ``subs`` in theme ``theme``."""
-        return ":".join(subs[s]["token"] for s in self.stores) + "|" + theme
+    def token(self, subs: dict[str, dict[str, Any]], theme: str = "n", base: str | None = None) -> str:
+        """The token its figure carries (``layout.meta.token``) once it shows ``subs`` in theme ``theme``.
+
+        ``base`` is the token of the pinned baseline, if any: a view that shows it (``ghost``) and
+        has valid inputs names it too (:func:`base_suffix`).
+        """
+        tok = ":".join(subs[s]["token"] for s in self.stores) + "|" + theme
+        if self.ghost and base and not any(subs[s].get("error") for s in self.stores):
+            tok += base_suffix(base)
+        return tok
 
     def card(self) -> html.Section:
         """Its card: head with the label and the tools, the graph, its caption, the extra components."""
@@ -190,7 +207,9 @@ class View:
             children=[
                 html.Div(
                     className="card-head",
-                    children=[html.H2(self.label), html.Div(self.tools(), className="tools")],
+                    children=[html.H2(self.label), html.Div(
+                        [*self.tools(), *(export_buttons(self.key) if self.graph is None else [])],
+                        className="tools")],
                 ),
                 graph,
                 *([caption(self.key, self.caption)] if self.caption else []),
@@ -224,9 +243,23 @@ def tag(fig: Figure, token: str) -> Figure:
     return fig
 
 
-def token_of(*stores: Restored, theme: Theme) -> str:
-    """The token of a figure showing ``stores`` in ``theme``."""
-    return ":".join(r.token for r in stores) + "|" + theme.key
+def token_of(*stores: Restored, theme: Theme, base: Baseline | None = None) -> str:
+    """The token of a figure showing ``stores`` in ``theme`` (and the pinned ``base``, if any)."""
+    return ":".join(r.token for r in stores) + "|" + theme.key + (base_suffix(base.token) if base else "")
+
+
+def base_suffix(base_token: str) -> str:
+    """What a view showing the baseline of token ``base_token`` appends to its token."""
+    return f"|base-{base_token}"
+
+
+def export_buttons(view: str) -> list:
+    """The card's PNG and SVG buttons: assets/export.js downloads the figure as the page shows it."""
+    return [html.Span(className="export-pair", children=[
+        html.Button(fmt.upper(), className=ids.EXPORT, n_clicks=0, **{"data-format": fmt, "data-view": view},
+                    title=f"download this figure as {fmt.upper()} (halfcar-{view}.{fmt}; "
+                          + ("twice the screen resolution)" if fmt == "png" else "vector graphics)"))
+        for fmt in ("png", "svg")])]
 
 
 def _refused(exc: StoreError, pairs: tuple[tuple[Any, str], ...], theme: Theme) -> str:
@@ -345,3 +378,14 @@ def run_start(r: Restored) -> Start:
     return Start("from the settled motion (no periodic orbit found)",
                  "start: no stable periodic orbit found — from the settled motion instead",
                  orbit.message, True)
+
+
+def baseline_run(base: Baseline | None, r: Restored) -> Any:
+    """The pinned baseline's time response with the duration and start of the ``time`` store ``r``
+    (through the cache), or None: none pinned, or not computable."""
+    if base is None:
+        return None
+    try:
+        return compute.time_response(base.vehicle, base.road, r.t_end, r.start).result
+    except ValueError:
+        return None

@@ -39,11 +39,12 @@ from ...cache import ResultCache
 from ...figures.bifurcation import BIF_OMEGA_SHAPES, bifurcation_figure, bifurcation_placeholder_figure
 from ...figures.theme import message_figure
 from .. import compute, ids
-from ..export import columns_to_csv
+from ..export import csv_download
 from ..state import BIF_COORDS, DEFAULTS, HELP, StoreError, restore, visibility
 from .base import (
     Change,
     View,
+    baseline_of,
     draws,
     export_name,
     message_for,
@@ -109,8 +110,12 @@ def bif_view(
     present: Any = False,
     point_only: bool = False,
     request: bool = True,
+    base: Any = None,
 ) -> tuple[Any, Any]:
     """The bifurcation figure if the cache has it, else empty axes and a request to compute it.
+
+    ``base`` is the pinned baseline: its diagram is drawn as a ghost when the cache has it (it is
+    never computed for the ghost: it is there when the baseline's own diagram was drawn).
 
     With ``request`` False (the view may not be on screen) the empty axes
     carry the token of the inputs plus :data:`PENDING` and nothing is requested.
@@ -128,7 +133,8 @@ def bif_view(
         sw, pt = restore_all(*pairs)
     except StoreError as exc:
         return message_for(exc, pairs, TITLE, theme), no_update
-    tok = token_of(sw, pt, theme=theme)
+    b = baseline_of(base)
+    tok = token_of(sw, pt, theme=theme, base=b)
     if point_only:
         patch = Patch()
         for i in BIF_OMEGA_SHAPES:
@@ -141,7 +147,19 @@ def bif_view(
         return tag(_placeholder(pt.omega, coord, theme, running=False), tok + PENDING), no_update
     if got is None:
         return tag(_placeholder(pt.omega, coord, theme), tok), {"token": sw.token, "at": time.time()}
-    return tag(bifurcation_figure(got.result, _coordinate(coord), pt.omega, theme), tok), no_update
+    fig = bifurcation_figure(got.result, _coordinate(coord), pt.omega, theme, baseline=_cached_baseline(b))
+    return tag(fig, tok), no_update
+
+
+def _cached_baseline(b, cache: ResultCache | None = None):
+    """The baseline's diagram if the cache has it, else None (never computed for a ghost)."""
+    if b is None:
+        return None
+    try:
+        got = compute.cached_bifurcation(b.vehicle, b.road.y01, b.road.y02, cache=cache)
+    except ValueError:
+        return None
+    return got.result if got is not None else None
 
 
 def _reporter(set_progress: SetProgress) -> Callable[[int, int], bool]:
@@ -177,7 +195,8 @@ def _triggered(trigger: Any, n_clicks: Any, request: Any, sweep_token: str) -> b
 
 
 def run_bifurcation(set_progress: SetProgress, trigger: Any, n_clicks: Any, request: Any,
-                    sweep_sub: Any, point: Any, coord: Any = "x", present: Any = False) -> Any:
+                    sweep_sub: Any, point: Any, coord: Any = "x", present: Any = False,
+                    base: Any = None) -> Any:
     """The body of the background job: the diagram through the cache, with progress reports.
 
     Parameters
@@ -193,6 +212,8 @@ def run_bifurcation(set_progress: SetProgress, trigger: Any, n_clicks: Any, requ
         the ``sweep`` and ``point`` sub-stores.
     coord, present
         the coordinate control and the presentation-mode control.
+    base : str, optional
+        the pinned baseline: its diagram, if the cache has it, is drawn as a ghost.
 
     Returns
     -------
@@ -207,7 +228,8 @@ def run_bifurcation(set_progress: SetProgress, trigger: Any, n_clicks: Any, requ
         return message_for(exc, pairs, TITLE, theme)
     if not _triggered(trigger, n_clicks, request, sw.token):
         return no_update
-    tok = token_of(sw, pt, theme=theme)
+    b = baseline_of(base)
+    tok = token_of(sw, pt, theme=theme, base=b)
     total = 2 * len(compute.bifurcation_grid())
     set_progress((0, total, f"0 of {total} frequencies (up and down sweeps)"))
     # A cache object of our own: in a worker process (diskcache or Celery), not the parent's connection.
@@ -220,7 +242,9 @@ def run_bifurcation(set_progress: SetProgress, trigger: Any, n_clicks: Any, requ
         return tag(message_figure(f"Bifurcation diagram not computed: {exc}", TITLE, theme), tok)
     where = "" if theme.present else (", from the cache" if got.hit else f", computed in {ms(got.seconds)}")
     set_progress((total, total, f"done: {total} frequencies{where}"))
-    return tag(bifurcation_figure(got.result, _coordinate(coord), pt.omega, theme), tok)
+    fig = bifurcation_figure(got.result, _coordinate(coord), pt.omega, theme,
+                             baseline=_cached_baseline(b, cache))
+    return tag(fig, tok)
 
 
 def bif_csv(store: dict | None) -> dict | None:
@@ -232,7 +256,11 @@ def bif_csv(store: dict | None) -> dict | None:
         return None
     cols = diagram.columns()
     cols["direction"] = np.array(diagram.directions)[cols["direction"]]
-    return dcc.send_string(columns_to_csv(cols), f"halfcar_bifurcation_{export_name(r)}.csv")
+    road = (f"harmonic, y01 = {r.road.y01!r} m, y02 = {r.road.y02!r} m, omega {compute.BIF_OMEGA_MIN:g}-"
+            f"{compute.BIF_OMEGA_MAX:g} rad/s ({compute.BIF_POINTS} frequencies)")
+    return csv_download(cols, f"halfcar_bifurcation_{export_name(r)}.csv", r.vehicle, road,
+                        settling=f"{compute.BIF_SETTLE} road periods",
+                        samples=f"{compute.BIF_SAMPLES} per omega")
 
 
 def _update(change: Change) -> dict[str, Any]:
@@ -241,12 +269,13 @@ def _update(change: Change) -> dict[str, Any]:
     if not change.draw["bifurcation"]:
         return {}
     coord = change.values.get(ids.BIF_COORD)
-    if change.redraw(("sweep",)) or ("point" in change.changed and not change.fresh["bifurcation"]):
+    if change.redraw(("sweep", "base")) or ("point" in change.changed and not change.fresh["bifurcation"]):
         fig, request = bif_view(subs["sweep"], subs["point"], coord, change.present,
-                                request=change.seen("bifurcation"))
+                                request=change.seen("bifurcation"), base=change.base)
         return {"bifurcation": fig, "bif_request": request}
     if "point" in change.changed:
-        fig, _ = bif_view(subs["sweep"], subs["point"], coord, change.present, point_only=True)
+        fig, _ = bif_view(subs["sweep"], subs["point"], coord, change.present, point_only=True,
+                          base=change.base)
         return {"bifurcation": fig}
     return {}
 
@@ -288,6 +317,7 @@ VIEW = View(
     height=580,
     narrow_height=620,
     caption=CAPTION,
+    ghost=True,
 )
 
 
@@ -299,15 +329,17 @@ VIEW = View(
     State(ids.STORE_SWEEP, "data"),
     State(ids.STORE_POINT, "data"),
     State(ids.MODE, "data"),
+    State(ids.BASELINE, "data"),
     prevent_initial_call=True,
 )
-def on_bif(coord, visible, sweep_sub, point, present):
+def on_bif(coord, visible, sweep_sub, point, present, base=None):
     """Redraw on a coordinate change, or when the view comes into view out of date."""
     (draw,) = draws(visible, "bifurcation")
     if not draw:
         return no_update, no_update
     seen = visibility(visible).visible
-    return bif_view(sweep_sub, point, coord, present, request=seen is not None and "bifurcation" in seen)
+    return bif_view(sweep_sub, point, coord, present, request=seen is not None and "bifurcation" in seen,
+                    base=base)
 
 
 @callback(
@@ -318,6 +350,7 @@ def on_bif(coord, visible, sweep_sub, point, present):
     State(ids.STORE_POINT, "data"),
     State(ids.BIF_COORD, "value"),
     State(ids.MODE, "data"),
+    State(ids.BASELINE, "data"),
     background=True,
     interval=POLL_MS,
     running=[
@@ -333,10 +366,10 @@ def on_bif(coord, visible, sweep_sub, point, present):
     cancel=[Input(ids.BIF_CANCEL, "n_clicks")],
     prevent_initial_call=True,
 )
-def on_run_bifurcation(set_progress, n_clicks, request, sweep_sub, point, coord, present):
+def on_run_bifurcation(set_progress, n_clicks, request, sweep_sub, point, coord, present, base=None):
     """Background job: the diagram with progress reports (see :func:`run_bifurcation`)."""
     trigger = ctx.triggered_id
-    return run_bifurcation(set_progress, trigger, n_clicks, request, sweep_sub, point, coord, present)
+    return run_bifurcation(set_progress, trigger, n_clicks, request, sweep_sub, point, coord, present, base)
 
 
 clientside_callback(

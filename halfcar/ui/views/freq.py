@@ -20,12 +20,13 @@ from dash import Input, Output, Patch, State, callback, dcc, html, no_update
 from ...figures.frequency import FREQ_OMEGA_SHAPES, steady_response_figure
 from ...figures.theme import message_figure
 from .. import compute, ids
-from ..export import columns_to_csv
+from ..export import csv_download
 from ..state import DEFAULTS, HELP, ROLLOVER_DEG, StoreError, checked, restore
 from .base import (
     DASH,
     Change,
     View,
+    baseline_of,
     cache_text,
     draws,
     export_name,
@@ -60,6 +61,7 @@ def freq_view(
     point_only: bool = False,
     draw: bool = True,
     show_window: Any = False,
+    base: Any = None,
 ) -> tuple[Any, Any]:
     """The steady-state frequency-response figure and the sweep part of the status line.
 
@@ -67,7 +69,9 @@ def freq_view(
     :class:`dash.Patch` moving the current-omega lines, and no status change;
     with ``draw`` False only the status (the figure is ``no_update``, and the
     steady sweep is not computed).  ``show_window`` (a checklist value or a
-    bool) overlays the paper's window measurement.
+    bool) overlays the paper's window measurement.  ``base`` is the pinned
+    baseline (``ids.BASELINE``): its sweeps (from the cache once computed) are
+    drawn as ghosts.
     """
     theme = theme_of(present)
     pairs = ((sweep_sub, "sweep"), (point, "point"))
@@ -75,7 +79,8 @@ def freq_view(
         sw_in, pt = restore_all(*pairs)
     except StoreError as exc:
         return message_for(exc, pairs, "Frequency response", theme), status_error(exc)
-    tok = token_of(sw_in, pt, theme=theme)
+    b = baseline_of(base)
+    tok = token_of(sw_in, pt, theme=theme, base=b)
     omega = pt.omega
     if point_only:
         patch = Patch()
@@ -121,8 +126,16 @@ def freq_view(
                   title="the steady onset: the lowest road frequency at which the settled periodic motion "
                         "lifts a wheel (it grazes the road there)"),
     ]
+    b_steady = b_window = None
+    if b is not None:
+        try:
+            b_steady = compute.steady_sweep(b.vehicle, b.road.y01, b.road.y02).result
+            b_window = compute.sweep(b.vehicle, b.road.y01, b.road.y02).result
+        except ValueError:
+            b_steady = None
     fig = steady_response_figure(st.result, sw, sw_in.vehicle, omega, theme, ROLLOVER_DEG,
-                                 show_window=checked(show_window))
+                                 show_window=checked(show_window), baseline=b_steady,
+                                 baseline_window=b_window)
     return tag(fig, tok), parts
 
 
@@ -136,7 +149,8 @@ def sweep_csv(store: dict | None) -> dict | None:
         st = compute.steady_sweep(r.vehicle, r.road.y01, r.road.y02).result
     except ValueError:
         return None
-    return dcc.send_string(columns_to_csv(st.columns()), f"halfcar_steady_sweep_{export_name(r)}.csv")
+    return csv_download(st.columns(), f"halfcar_steady_sweep_{export_name(r)}.csv", r.vehicle,
+                        _sweep_road(r), response="steady (halfcar.steady_sweep)")
 
 
 def window_csv(store: dict | None) -> dict | None:
@@ -146,7 +160,14 @@ def window_csv(store: dict | None) -> dict | None:
         sw = compute.sweep(r.vehicle, r.road.y01, r.road.y02).result
     except ValueError:  # StoreError is one
         return None
-    return dcc.send_string(columns_to_csv(sw.columns()), f"halfcar_window_sweep_{export_name(r)}.csv")
+    return csv_download(sw.columns(), f"halfcar_window_sweep_{export_name(r)}.csv", r.vehicle, _sweep_road(r),
+                        response="window (halfcar.sweep: peak over the second half of a run from rest)")
+
+
+def _sweep_road(r: Any) -> str:
+    """The road of a sweep on the dashboard's grid, in words (for the CSV header)."""
+    return (f"harmonic, y01 = {r.road.y01!r} m, y02 = {r.road.y02!r} m, phase = {r.road.phase!r} rad, omega "
+            f"{compute.OMEGA_MIN:g}-{compute.OMEGA_MAX:g} rad/s ({compute.OMEGA_POINTS} frequencies)")
 
 
 def _update(change: Change) -> dict[str, Any]:
@@ -155,15 +176,15 @@ def _update(change: Change) -> dict[str, Any]:
     window = change.values.get(ids.WINDOW)
     if "sweep" in change.changed:
         fig, status = freq_view(subs["sweep"], subs["point"], change.present, draw=change.draw["freq"],
-                                show_window=window)
+                                show_window=window, base=change.base)
         return {"freq": fig, "status_sweep": status}
-    if "mode" in change.changed and change.draw["freq"]:
-        fig, _ = freq_view(subs["sweep"], subs["point"], change.present, show_window=window)
+    if ("mode" in change.changed or "base" in change.changed) and change.draw["freq"]:
+        fig, _ = freq_view(subs["sweep"], subs["point"], change.present, show_window=window, base=change.base)
         return {"freq": fig}
     if "point" in change.changed and change.draw["freq"]:
         point_only = change.fresh["freq"]
         fig, _ = freq_view(subs["sweep"], subs["point"], change.present, point_only=point_only,
-                           show_window=window)
+                           show_window=window, base=change.base)
         return {"freq": fig}
     return {}
 
@@ -201,6 +222,7 @@ VIEW = View(
     height=780,
     narrow_height=1500,
     caption=CAPTION,
+    ghost=True,
 )
 
 
@@ -212,9 +234,10 @@ VIEW = View(
     State(ids.STORE_SWEEP, "data"),
     State(ids.STORE_POINT, "data"),
     State(ids.MODE, "data"),
+    State(ids.BASELINE, "data"),
     prevent_initial_call=True,
 )
-def on_freq(window, visible, sweep_sub, point, present):
+def on_freq(window, visible, sweep_sub, point, present, base=None):
     """Redraw on an overlay change, or when the view comes into view out of date.
 
     (The state callback draws the rest.)
@@ -222,7 +245,7 @@ def on_freq(window, visible, sweep_sub, point, present):
     (draw,) = draws(visible, "freq")
     if not draw:
         return no_update, no_update
-    return freq_view(sweep_sub, point, present, show_window=window)
+    return freq_view(sweep_sub, point, present, show_window=window, base=base)
 
 
 @callback(

@@ -17,7 +17,7 @@ from ... import vehicle_speed
 from ...figures.liftoff import LIFTOFF_MARKER_TRACES, liftoff_map_figure
 from .. import compute, ids
 from ..state import HELP, StoreError, check_wavelength
-from .base import Change, View, draws, message_for, restore_all, tag, theme_of, token_of
+from .base import Change, View, baseline_of, draws, message_for, restore_all, tag, theme_of, token_of
 
 __all__ = ["CAPTION", "VIEW", "liftoff_view", "on_liftoff"]
 
@@ -37,10 +37,12 @@ def liftoff_view(
     wavelength: Any = 8.0,
     present: Any = False,
     point_only: bool = False,
+    base: Any = None,
 ):
     """The lift-off map (onset amplitude per wheel vs frequency and speed).
 
-    With ``point_only`` the answer is a :class:`dash.Patch` moving the markers.
+    With ``point_only`` the answer is a :class:`dash.Patch` moving the markers.  ``base``: the
+    pinned baseline, whose boundaries and (omega, y0) are drawn as ghosts.
     """
     theme = theme_of(present)
     pairs = ((sub, "vehicle"), (point, "point"))
@@ -49,7 +51,8 @@ def liftoff_view(
         T = check_wavelength(wavelength)
     except StoreError as exc:
         return message_for(exc, pairs, "Lift-off map", theme)
-    tok = token_of(veh, pt, theme=theme)
+    b = baseline_of(base)
+    tok = token_of(veh, pt, theme=theme, base=b)
     omega, y0 = pt.omega, pt.y0
     speed = float(vehicle_speed(omega, T))
     if point_only:
@@ -61,21 +64,27 @@ def liftoff_view(
         return patch
     onset = compute.onset(veh.vehicle).result
     rest = compute.rest_onset(veh.vehicle).result
-    fig = liftoff_map_figure(onset, rest, y0, omega, vehicle_speed(onset.omega, T), speed, T, theme)
+    ghost = point = None
+    if b is not None:
+        ghost = (compute.onset(b.vehicle).result, compute.rest_onset(b.vehicle).result)
+        point = (b.road.omega, float(vehicle_speed(b.road.omega, T)), b.y0)
+    fig = liftoff_map_figure(onset, rest, y0, omega, vehicle_speed(onset.omega, T), speed, T, theme,
+                             baseline=ghost, baseline_point=point)
     return tag(fig, tok)
 
 
 def _update(change: Change) -> dict[str, Any]:
     """A new vehicle or point, when on screen: a patch if only the point moved and the map is up to date."""
     changed = change.changed
-    if not change.redraw(("vehicle", "point")) or not change.draw["liftoff"]:
+    if not change.redraw(("vehicle", "point", "base")) or not change.draw["liftoff"]:
         return {}
     fig = liftoff_view(
         change.subs["vehicle"],
         change.subs["point"],
         change.values.get(ids.WAVELENGTH),
         change.present,
-        point_only="vehicle" not in changed and "mode" not in changed and change.fresh["liftoff"],
+        point_only=not changed & {"vehicle", "mode", "base"} and change.fresh["liftoff"],
+        base=change.base,
     )
     return {"liftoff": fig}
 
@@ -95,6 +104,7 @@ VIEW = View(
     height=560,
     narrow_height=900,
     caption=CAPTION,
+    ghost=True,
 )
 
 
@@ -105,10 +115,11 @@ VIEW = View(
     State(ids.STORE_VEHICLE, "data"),
     State(ids.STORE_POINT, "data"),
     State(ids.MODE, "data"),
+    State(ids.BASELINE, "data"),
     prevent_initial_call=True,
 )
-def on_liftoff(wavelength, visible, sub, point, present):
+def on_liftoff(wavelength, visible, sub, point, present, base=None):
     (draw,) = draws(visible, "liftoff")
     if not draw:
         return no_update
-    return liftoff_view(sub, point, wavelength, present)
+    return liftoff_view(sub, point, wavelength, present, base=base)

@@ -16,20 +16,32 @@ from ...figures.phase import phase_portrait_figure
 from ...figures.theme import message_figure
 from .. import compute, ids
 from ..state import DEFAULTS, HELP, PHASE_PAIRS, StoreError
-from .base import Change, View, message_for, restore_all, run_start, tag, theme_of, token_of
+from .base import (
+    Change,
+    View,
+    baseline_of,
+    baseline_run,
+    message_for,
+    restore_all,
+    run_start,
+    tag,
+    theme_of,
+    token_of,
+)
 
 __all__ = ["VIEW", "phase_view"]
 
 
-def phase_view(sub: dict | None, pair: str = "wheels", present: Any = False):
-    """The phase-portrait figure (Figs. 5-6) from the ``time`` sub-store."""
+def phase_view(sub: dict | None, pair: str = "wheels", present: Any = False, base: Any = None):
+    """The phase-portrait figure (Figs. 5-6) from the ``time`` sub-store (the pinned ``base`` a ghost)."""
     theme = theme_of(present)
     pairs = ((sub, "time"),)
     try:
         (r,) = restore_all(*pairs)
     except StoreError as exc:
         return message_for(exc, pairs, "Phase portraits", theme)
-    tok = token_of(r, theme=theme)
+    b = baseline_of(base)
+    tok = token_of(r, theme=theme, base=b)
     try:
         start = run_start(r)
         resp = compute.time_response(r.vehicle, r.road, r.t_end, r.start).result
@@ -39,16 +51,24 @@ def phase_view(sub: dict | None, pair: str = "wheels", present: Any = False):
     window_from = 0.0 if start.steady else None  # a run started on its steady state is steady from t = 0
     one = compute.orbit_run(r.vehicle, r.road) if start.period is not None else None
     orbit = one.result if one is not None else None
+    b_run = baseline_run(b, r)
+    b_orbit, b_from = None, None
+    if b_run is not None and r.start == "steady":  # the baseline's steady window, as for the current one
+        b_from = 0.0
+        got = compute.orbit_run(b.vehicle, b.road)
+        b_orbit = got.result if got is not None else None
     fig = phase_portrait_figure(resp, pair, theme, start=start.label, window_from=window_from, orbit=orbit,
-                                orbit_label=f"one period-{start.period} orbit")
+                                orbit_label=f"one period-{start.period} orbit", baseline=b_run,
+                                baseline_orbit=b_orbit, baseline_from=b_from)
     return tag(fig, tok)
 
 
 def _update(change: Change) -> dict[str, Any]:
     """A new simulation (or display mode): the figure when on screen."""
-    if not change.redraw(("time",)) or not change.draw["phase"]:
+    if not change.redraw(("time", "base")) or not change.draw["phase"]:
         return {}
-    return {"phase": phase_view(change.subs["time"], change.values.get(ids.PHASE_PAIR), change.present)}
+    return {"phase": phase_view(change.subs["time"], change.values.get(ids.PHASE_PAIR), change.present,
+                                change.base)}
 
 
 def _tools() -> list:
@@ -78,4 +98,5 @@ VIEW = View(
              "settled — an ellipse while the wheels stay on the road, a distorted loop (several, for "
              "period n) when they leave it; (c, d) the same from the start, unrolled along time: the "
              "helix shows the transient dying out. Drag a helix to turn it; the view is kept."),
+    ghost=True,
 )

@@ -13,7 +13,19 @@ from ...figures.theme import message_figure
 from ...params import check_real
 from .. import compute, ids
 from ..state import DEFAULTS, HELP, THRESHOLD_LIMITS, StoreError
-from .base import DASH, Change, View, draws, message_for, restore_all, status_error, tag, theme_of, token_of
+from .base import (
+    DASH,
+    Change,
+    View,
+    baseline_of,
+    draws,
+    message_for,
+    restore_all,
+    status_error,
+    tag,
+    theme_of,
+    token_of,
+)
 
 __all__ = ["VIEW", "bands_table", "on_speed", "speed_view"]
 
@@ -40,15 +52,20 @@ def bands_table(rows: Sequence[tuple[float, Sequence[float], str]], peaks: Seque
     return html.Table(className="bands-table", children=[html.Thead(head), html.Tbody(body)])
 
 
-def speed_view(sub: dict | None, threshold: Any = None, present: Any = False) -> tuple[Any, Any]:
-    """The resonance-speed figure (Fig. 8) and the table of speed bands to avoid (``vehicle`` sub-store)."""
+def speed_view(sub: dict | None, threshold: Any = None, present: Any = False, base: Any = None
+               ) -> tuple[Any, Any]:
+    """The resonance-speed figure (Fig. 8) and the table of speed bands to avoid (``vehicle`` sub-store).
+
+    ``base``: the pinned baseline, whose linear response and resonances are drawn as ghosts.
+    """
     theme = theme_of(present)
     pairs = ((sub, "vehicle"),)
     try:
         (r,) = restore_all(*pairs)
     except StoreError as exc:
         return message_for(exc, pairs, "Resonance speed", theme), status_error(exc)
-    tok = token_of(r, theme=theme)
+    b = baseline_of(base)
+    tok = token_of(r, theme=theme, base=b)
     note = None
     try:
         thr = check_real("threshold", threshold, THRESHOLD_LIMITS)
@@ -71,7 +88,13 @@ def speed_view(sub: dict | None, threshold: Any = None, present: Any = False) ->
     body = lin.amplitude[:, 0] / lin.y01
     bands = speed_bands(lin.omega, body, thr, res.wavelengths)
     lines = vehicle_speed(lin.omega[:, None], res.wavelengths[None, :])
-    fig = resonance_speed_figure(lin, res, lines, bands, theme)
+    b_lin = b_res = None
+    if b is not None:
+        try:
+            b_lin, b_res = compute.linear(b.vehicle).result, compute.resonances(b.vehicle).result
+        except ValueError:
+            b_lin = b_res = None
+    fig = resonance_speed_figure(lin, res, lines, bands, theme, baseline=b_lin, baseline_resonances=b_res)
     rows = []
     for j, T in enumerate(res.wavelengths):
         text = ", ".join(f"{lo:.0f}{DASH}{hi:.0f}" for lo, hi in bands.speeds[j]) or "none"
@@ -90,9 +113,10 @@ def speed_view(sub: dict | None, threshold: Any = None, present: Any = False) ->
 
 def _update(change: Change) -> dict[str, Any]:
     """A new vehicle (or display mode): the figure and the table, when on screen."""
-    if not change.redraw(("vehicle",)) or not change.draw["speed"]:
+    if not change.redraw(("vehicle", "base")) or not change.draw["speed"]:
         return {}
-    fig, table = speed_view(change.subs["vehicle"], change.values.get(ids.THRESHOLD), change.present)
+    fig, table = speed_view(change.subs["vehicle"], change.values.get(ids.THRESHOLD), change.present,
+                            change.base)
     return {"speed": fig, "bands": table}
 
 
@@ -135,6 +159,7 @@ VIEW = View(
              "wavelength T gives that frequency, eq. 13: v = 3.6·T·ω/2π [km/h]. Where a line meets a "
              "resonance is a speed to avoid on that road; the shaded bands are where x/y0 exceeds the "
              "threshold."),
+    ghost=True,
 )
 
 
@@ -145,8 +170,9 @@ VIEW = View(
     Input(ids.VISIBLE, "data"),
     State(ids.STORE_VEHICLE, "data"),
     State(ids.MODE, "data"),
+    State(ids.BASELINE, "data"),
     prevent_initial_call=True,
 )
-def on_speed(threshold, visible, sub, present):
+def on_speed(threshold, visible, sub, present, base=None):
     (draw,) = draws(visible, "speed")
-    return speed_view(sub, threshold, present) if draw else (no_update, no_update)
+    return speed_view(sub, threshold, present, base) if draw else (no_update, no_update)

@@ -16,12 +16,14 @@ from dash import Input, Output, State, callback, ctx, dcc, html, no_update
 from ...figures.theme import message_figure
 from ...figures.time import time_response_figure
 from .. import compute, ids
-from ..export import columns_to_csv
+from ..export import csv_download
 from ..state import StoreError, restore
 from .base import (
     VISIBLE_PROP,
     Change,
     View,
+    baseline_of,
+    baseline_run,
     cache_text,
     draws,
     export_name,
@@ -42,11 +44,14 @@ __all__ = ["SCREEN_POINTS", "VIEW", "on_download_time", "on_time", "time_csv", "
 SCREEN_POINTS = 600
 
 
-def time_view(sub: dict | None, present: Any = False, draw: bool = True) -> tuple[Any, list]:
+def time_view(sub: dict | None, present: Any = False, draw: bool = True, base: Any = None
+              ) -> tuple[Any, list]:
     """The time-response figure (Fig. 4 planes) and the time part of the status line.
 
     ``sub`` is the ``time`` sub-store (vehicle, road, t_end); with ``draw``
-    False the figure is not built (``no_update``), only the status.
+    False the figure is not built (``no_update``), only the status.  ``base``
+    is the pinned baseline (``ids.BASELINE``): its run, with the same duration
+    and start, is drawn as a ghost.
     """
     theme = theme_of(present)
     pairs = ((sub, "time"),)
@@ -54,7 +59,8 @@ def time_view(sub: dict | None, present: Any = False, draw: bool = True) -> tupl
         (r,) = restore_all(*pairs)
     except StoreError as exc:
         return message_for(exc, pairs, "Time response", theme), status_error(exc)
-    tok = token_of(r, theme=theme)
+    b = baseline_of(base)
+    tok = token_of(r, theme=theme, base=b)
     try:
         start = run_start(r)
         got = compute.time_response(r.vehicle, r.road, r.t_end, r.start)
@@ -82,7 +88,9 @@ def time_view(sub: dict | None, present: Any = False, draw: bool = True) -> tupl
         parts.append(html.Span("both wheels stay on the road", className="item ok"))
     if not draw:
         return no_update, parts
-    return tag(time_response_figure(resp, theme, max_points=SCREEN_POINTS, start=start.label), tok), parts
+    fig = time_response_figure(resp, theme, max_points=SCREEN_POINTS, start=start.label,
+                               baseline=baseline_run(b, r))
+    return tag(fig, tok), parts
 
 
 def time_csv(store: dict | None) -> dict | None:
@@ -95,15 +103,18 @@ def time_csv(store: dict | None) -> dict | None:
         resp = compute.time_response(r.vehicle, r.road, r.t_end, r.start).result
     except ValueError:
         return None
-    return dcc.send_string(columns_to_csv(resp.columns()), f"halfcar_time_{export_name(r)}.csv")
+    return csv_download(resp.columns(), f"halfcar_time_{export_name(r)}.csv", r.vehicle, r.road,
+                        duration=f"{r.t_end!r} s, {resp.t.size} samples",
+                        start="from rest (static equilibrium)" if r.start == "rest"
+                        else "on the steady state (halfcar.periodic_orbit)")
 
 
 def _update(change: Change) -> dict[str, Any]:
     """A new simulation: the status always, the figure when on screen (also in a new display mode)."""
-    if not change.redraw(("time",)):
+    if not change.redraw(("time", "base")):
         return {}
-    fig, status = time_view(change.subs["time"], change.present, draw=change.draw["time"])
-    if "time" not in change.changed:  # only the display mode changed
+    fig, status = time_view(change.subs["time"], change.present, draw=change.draw["time"], base=change.base)
+    if "time" not in change.changed:  # only the display mode or the baseline changed
         status = no_update
     return {"time": fig, "status_time": status}
 
@@ -143,6 +154,7 @@ VIEW = View(
     narrow_height=760,
     caption=CAPTION,
     companion="car",
+    ghost=True,
 )
 
 
@@ -154,9 +166,10 @@ VIEW = View(
     Input(ids.VISIBLE, "data"),
     State(ids.STORE_TIME, "data"),
     State(ids.MODE, "data"),
+    State(ids.BASELINE, "data"),
     prevent_initial_call=True,
 )
-def on_time(pair, visible, sub, present):
+def on_time(pair, visible, sub, present, base=None):
     """Time response and phase portraits in one request: they share the simulation.
 
     The status line is always up to date (it is always on screen); the figures only when on screen.
@@ -164,16 +177,16 @@ def on_time(pair, visible, sub, present):
     draw_time, draw_phase = draws(visible, "time", "phase")
     triggered = set(ctx.triggered_prop_ids)
     if triggered == {f"{ids.PHASE_PAIR}.value"}:  # only the pair changed
-        return no_update, no_update, phase_view(sub, pair, present) if draw_phase else no_update
+        return no_update, no_update, phase_view(sub, pair, present, base) if draw_phase else no_update
     if triggered == {VISIBLE_PROP} and not (draw_time or draw_phase):
         return no_update, no_update, no_update
-    fig, status = time_view(sub, present)
+    fig, status = time_view(sub, present, base=base)
     if triggered == {VISIBLE_PROP}:
         status = no_update
     return (
         fig if draw_time else no_update,
         status,
-        phase_view(sub, pair, present) if draw_phase else no_update,
+        phase_view(sub, pair, present, base) if draw_phase else no_update,
     )
 
 
