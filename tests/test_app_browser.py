@@ -210,6 +210,13 @@ def _downloaded(folder: Path, prefix: str) -> Path:
     return ready
 
 
+def _table_lines(path: Path) -> list[str]:
+    """The lines of a downloaded CSV under its ``#`` parameter header (which must name the version)."""
+    lines = path.read_text().splitlines()
+    assert lines[0] == f"# halfcar {halfcar.__version__}"
+    return [line for line in lines if not line.startswith("#")]
+
+
 def test_csv_downloads_have_the_expected_columns(dash_duo):
     dash_duo.start_server(app)
     folder = Path(dash_duo.download_path)
@@ -219,7 +226,7 @@ def test_csv_downloads_have_the_expected_columns(dash_duo):
     open_page(dash_duo, "?y0=0.1&omega=20")
     dash_duo.find_element(f"#{ids.DOWNLOAD_TIME_BTN}").click()
     path = WebDriverWait(dash_duo.driver, TIMEOUT).until(_downloaded(folder, "halfcar_time"))
-    lines = path.read_text().splitlines()
+    lines = _table_lines(path)
     assert lines[0].split(",") == [
         "t",
         "x",
@@ -251,11 +258,11 @@ def test_csv_downloads_have_the_expected_columns(dash_duo):
     ]
     dash_duo.find_element(f"#{ids.DOWNLOAD_WINDOW_BTN}").click()
     path = WebDriverWait(dash_duo.driver, TIMEOUT).until(_downloaded(folder, "halfcar_window_sweep"))
-    lines = path.read_text().splitlines()
+    lines = _table_lines(path)
     assert lines[0].split(",") == window and len(lines) == 1 + 400
     dash_duo.find_element(f"#{ids.DOWNLOAD_SWEEP_BTN}").click()  # the steady state: two more columns
     path = WebDriverWait(dash_duo.driver, TIMEOUT).until(_downloaded(folder, "halfcar_steady_sweep"))
-    lines = path.read_text().splitlines()
+    lines = _table_lines(path)
     assert lines[0].split(",") == [*window, "period", "stable"] and len(lines) == 1 + 400
     assert dash_duo.get_logs() == []
 

@@ -207,7 +207,7 @@ def compare_controls() -> list:
     """Pin / Unpin the baseline of the A/B comparison (:mod:`.baseline`), and copy the page's link."""
     return [
         html.Div(className="pin-row", children=[
-            html.Button("📌 Pin this design", id=ids.PIN, n_clicks=0, className="pin",
+            html.Button("Pin this design", id=ids.PIN, n_clicks=0, className="pin",
                         title="keep the current car (vehicle and road) as the baseline: every view draws "
                               "it in grey and the comparison card compares it with what you change to; the "
                               "link carries it (base=)"),
