@@ -91,7 +91,8 @@ def test_pin_unpin_presets_and_reload_through_the_state_callback():
     preset = callbacks.sync_state({"type": ids.PRESET, "index": "fig13"}, moved["search"],
                                   dict(moved["controls"]), moved["store"], base=base)
     assert preset["baseline"] is no_update and preset["search"].endswith("&base=y0:0.1,omega:20")
-    gone = callbacks.sync_state(ids.UNPIN, moved["search"], dict(moved["controls"]), moved["store"], base=base)
+    gone = callbacks.sync_state(ids.UNPIN, moved["search"], dict(moved["controls"]), moved["store"],
+                                base=base)
     assert gone["baseline"] is None and "base=" not in gone["search"]
 
 
@@ -242,7 +243,8 @@ def test_freq_view_draws_the_baselines_linear_and_steady_response():
     assert len(solid) == 4 and len(dashed) == 4  # one of each per panel
     np.testing.assert_allclose(np.asarray(solid[0].y, float), lin.amplitude[:, 0] / 0.1, rtol=1e-5)
     np.testing.assert_allclose(np.asarray(solid[2].y, float), lin.amplitude[:, 2] / 0.1, rtol=1e-5)
-    np.testing.assert_allclose(np.asarray(solid[1].y, float), np.degrees(lin.amplitude[:, 1]) / 0.1, rtol=1e-5)
+    np.testing.assert_allclose(np.asarray(solid[1].y, float), np.degrees(lin.amplitude[:, 1]) / 0.1,
+                               rtol=1e-5)
     window = halfcar.sweep(BASE_CAR, 0.1, omega=grid)
     S = window.separation_omega
     grey = [s for s in fig.layout.shapes if s.line.color == GHOST]
