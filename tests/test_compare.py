@@ -355,3 +355,24 @@ def test_compare_refuses_metrics_that_do_not_match():
     assert all(r.delta in (0.0, None) for r in rows)
     with pytest.raises(ValueError, match="same metrics"):
         compare(one[:3], one)
+
+
+def test_bifurcation_figure_draws_the_baselines_points_under_the_current_ones():
+    from halfcar.figures.bifurcation import bifurcation_figure
+
+    grid = halfcar.frequency_grid(20.0, 45.0, 6)
+    current = halfcar.bifurcation_diagram(halfcar.TABLE1, 0.1, 0.1, grid, settle=40, samples=8)
+    other = halfcar.bifurcation_diagram(halfcar.TABLE1.with_ratio(0.45), 0.1, 0.1, grid, settle=40, samples=8)
+    fig = bifurcation_figure(current, 2, 30.0, baseline=other)
+    (g,) = _ghosts(fig)
+    assert g is fig.data[0] and g.marker.color == GHOST  # drawn first: under the current points
+    expected_x, expected_y = [], []
+    for d in range(len(other.directions)):
+        for k, w in enumerate(other.omega):
+            n = int(other.period[d, k])
+            ys = other.samples[d, k, : n if n > 0 else None, 2]
+            expected_x += [w] * ys.size
+            expected_y += list(ys)
+    np.testing.assert_allclose(np.asarray(g.x, float), np.float32(expected_x), rtol=1e-6)
+    np.testing.assert_allclose(np.asarray(g.y, float), np.float32(expected_y), rtol=1e-6)
+    assert not _ghosts(bifurcation_figure(current, 2, 30.0))

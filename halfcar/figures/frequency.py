@@ -571,7 +571,9 @@ def steady_response_figure(
             ranges = [r for n in sorted(int(n) for n in np.unique(baseline.period) if n > 0)
                       for r in _period_ranges(baseline.period, n, b_jumps)]
             xs, ys = _joined(baseline.omega, amp_b, sorted(ranges))
-            if xs:
+            if xs:  # typed arrays, gaps as NaN: a fraction of the validation time of lists
+                xs, ys = (f32(np.array([np.nan if v is None else v for v in a], dtype=float))
+                          for a in (xs, ys))
                 data.append(ghost(_trace("lines", xs, ys, xref, yref, customdata=rad(ys),
                                          line={"dash": "dash"},
                                          hovertemplate=hover + "<br>stable periodic orbit (peak)"

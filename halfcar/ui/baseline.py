@@ -21,12 +21,21 @@ known and given once, every value a number inside its control's range,
 ``y0 > 0`` -- and then the parameter classes themselves; anything else is a
 :class:`ValueError` with a message that names the item, which the page shows
 in the status line before dropping the baseline.
+
+The baseline's results come from the same cached compute functions as the
+current design's (:mod:`.compute`); :func:`recall` keeps the last few in
+memory as well, since a baseline stays the same over every change of a
+comparison and each view reads it again (a read from the disk cache and its
+unpickling, each time, otherwise).
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
+import threading
+from collections import OrderedDict
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 from urllib.parse import parse_qsl, quote
@@ -36,7 +45,7 @@ from . import ids
 from .state import DEFAULTS, NUMERIC_SPECS, assemble, token
 
 __all__ = ["BASE_KEYS", "MAX_TEXT", "Baseline", "baseline_of", "decode", "encode", "from_query", "pin",
-           "summary", "with_query"]
+           "recall", "summary", "with_query"]
 
 #: The controls a baseline holds, in the order they are written: the design, then the road.
 BASE_KEYS = (ids.M, ids.P, ids.K, ids.C, ids.KR, ids.IX, ids.M1, ids.M2, ids.KT, ids.B, ids.Y0, ids.OMEGA,
@@ -213,3 +222,29 @@ def with_query(query: str, text: str | None) -> str:
         return query
     item = f"{ids.BASE}={quote(text, safe=':,')}"
     return f"{query}&{item}" if query else f"?{item}"
+
+
+#: How many baseline results :func:`recall` keeps in memory (a few baselines' worth of views).
+RECALL_SIZE = 32
+_recalled: OrderedDict[tuple, Any] = OrderedDict()
+_recall_lock = threading.Lock()
+
+
+def recall(func: Callable[..., Any], *args: Any) -> Any:
+    """``func(*args).result`` for a compute function of :mod:`.compute` (a :class:`~.compute.Computed`),
+    kept in memory (least recently used first out, :data:`RECALL_SIZE`).
+
+    The arguments are validated parameters (frozen dataclasses, floats, strings): hashable and
+    the whole key, as for the disk cache.  A ValueError is raised again every time (not kept).
+    """
+    key = (func.__module__, func.__qualname__, *args)
+    with _recall_lock:
+        if key in _recalled:
+            _recalled.move_to_end(key)
+            return _recalled[key]
+    result = func(*args).result
+    with _recall_lock:
+        _recalled[key] = result
+        while len(_recalled) > RECALL_SIZE:
+            _recalled.popitem(last=False)
+    return result

@@ -22,7 +22,7 @@ from dash import ctx, dcc, html
 
 from ...figures.theme import Figure, Theme, message_figure, theme_for
 from .. import compute, ids
-from ..baseline import Baseline, baseline_of
+from ..baseline import Baseline, baseline_of, recall
 from ..state import SLIDER_SPECS, Restored, StoreError, checked, restore, visibility
 
 __all__ = [
@@ -45,6 +45,7 @@ __all__ = [
     "message_for",
     "ms",
     "omega_of_click",
+    "recall",
     "restore_all",
     "run_start",
     "status_error",
@@ -386,6 +387,6 @@ def baseline_run(base: Baseline | None, r: Restored) -> Any:
     if base is None:
         return None
     try:
-        return compute.time_response(base.vehicle, base.road, r.t_end, r.start).result
+        return recall(compute.time_response, base.vehicle, base.road, r.t_end, r.start)
     except ValueError:
         return None

@@ -33,7 +33,18 @@ from .. import compute, ids
 from ..baseline import Baseline, summary
 from ..export import csv_download
 from ..state import StoreError, restore, split
-from .base import Change, View, baseline_of, baseline_run, draws, export_name, restore_all, theme_of, token_of
+from .base import (
+    Change,
+    View,
+    baseline_of,
+    baseline_run,
+    draws,
+    export_name,
+    recall,
+    restore_all,
+    theme_of,
+    token_of,
+)
 
 __all__ = ["CAPTION", "VIEW", "compare_csv", "compare_rows", "compare_view", "on_compare",
            "on_download_compare", "on_pin_note", "pin_note"]
@@ -74,12 +85,23 @@ def compare_rows(time_sub: Any, sweep_sub: Any, base: Any) -> tuple[tuple[Metric
     if b_resp is None:
         raise ValueError("the baseline's time response cannot be computed")
 
-    def sweeps(vehicle, y01, y02):
-        return compute.sweep(vehicle, y01, y02).result, compute.steady_sweep(vehicle, y01, y02).result
-
-    current = design_metrics(resp, *sweeps(sw.vehicle, sw.y01, sw.y02))
-    baseline = design_metrics(b_resp, *sweeps(b.vehicle, b.road.y01, b.road.y02))
+    current = design_metrics(resp, compute.sweep(sw.vehicle, sw.y01, sw.y02).result,
+                             compute.steady_sweep(sw.vehicle, sw.y01, sw.y02).result)
+    baseline = recall(_metrics, b.vehicle, b.road, r.t_end, r.start)
     return compare(baseline, current), r, b
+
+
+class _Metrics:
+    """The baseline's metrics as :func:`recall` keeps them (a ``result``)."""
+
+    def __init__(self, vehicle, road, t_end, start):
+        resp = recall(compute.time_response, vehicle, road, t_end, start)
+        self.result = design_metrics(resp, recall(compute.sweep, vehicle, road.y01, road.y02),
+                                     recall(compute.steady_sweep, vehicle, road.y01, road.y02))
+
+
+def _metrics(vehicle, road, t_end, start) -> _Metrics:
+    return _Metrics(vehicle, road, t_end, start)
 
 
 def _fmt(v: float | None, signed: bool = False) -> str:

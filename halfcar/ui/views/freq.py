@@ -33,6 +33,7 @@ from .base import (
     message_for,
     ms,
     omega_of_click,
+    recall,
     restore_all,
     status_error,
     tag,
@@ -129,8 +130,8 @@ def freq_view(
     b_steady = b_window = None
     if b is not None:
         try:
-            b_steady = compute.steady_sweep(b.vehicle, b.road.y01, b.road.y02).result
-            b_window = compute.sweep(b.vehicle, b.road.y01, b.road.y02).result
+            b_steady = recall(compute.steady_sweep, b.vehicle, b.road.y01, b.road.y02)
+            b_window = recall(compute.sweep, b.vehicle, b.road.y01, b.road.y02)
         except ValueError:
             b_steady = None
     fig = steady_response_figure(st.result, sw, sw_in.vehicle, omega, theme, ROLLOVER_DEG,

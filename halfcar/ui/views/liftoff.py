@@ -17,7 +17,7 @@ from ... import vehicle_speed
 from ...figures.liftoff import LIFTOFF_MARKER_TRACES, liftoff_map_figure
 from .. import compute, ids
 from ..state import HELP, StoreError, check_wavelength
-from .base import Change, View, baseline_of, draws, message_for, restore_all, tag, theme_of, token_of
+from .base import Change, View, baseline_of, draws, message_for, recall, restore_all, tag, theme_of, token_of
 
 __all__ = ["CAPTION", "VIEW", "liftoff_view", "on_liftoff"]
 
@@ -66,7 +66,7 @@ def liftoff_view(
     rest = compute.rest_onset(veh.vehicle).result
     ghost = point = None
     if b is not None:
-        ghost = (compute.onset(b.vehicle).result, compute.rest_onset(b.vehicle).result)
+        ghost = (recall(compute.onset, b.vehicle), recall(compute.rest_onset, b.vehicle))
         point = (b.road.omega, float(vehicle_speed(b.road.omega, T)), b.y0)
     fig = liftoff_map_figure(onset, rest, y0, omega, vehicle_speed(onset.omega, T), speed, T, theme,
                              baseline=ghost, baseline_point=point)

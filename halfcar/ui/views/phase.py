@@ -22,6 +22,7 @@ from .base import (
     baseline_of,
     baseline_run,
     message_for,
+    recall,
     restore_all,
     run_start,
     tag,
@@ -55,12 +56,22 @@ def phase_view(sub: dict | None, pair: str = "wheels", present: Any = False, bas
     b_orbit, b_from = None, None
     if b_run is not None and r.start == "steady":  # the baseline's steady window, as for the current one
         b_from = 0.0
-        got = compute.orbit_run(b.vehicle, b.road)
-        b_orbit = got.result if got is not None else None
+        b_orbit = recall(_orbit_run, b.vehicle, b.road)
     fig = phase_portrait_figure(resp, pair, theme, start=start.label, window_from=window_from, orbit=orbit,
                                 orbit_label=f"one period-{start.period} orbit", baseline=b_run,
                                 baseline_orbit=b_orbit, baseline_from=b_from)
     return tag(fig, tok)
+
+
+class _Found:
+    """:func:`..compute.orbit_run`'s answer with a ``result`` always (None: no orbit), for :func:`recall`."""
+
+    def __init__(self, got):
+        self.result = got.result if got is not None else None
+
+
+def _orbit_run(vehicle, road) -> _Found:
+    return _Found(compute.orbit_run(vehicle, road))
 
 
 def _update(change: Change) -> dict[str, Any]:

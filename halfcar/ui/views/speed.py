@@ -20,6 +20,7 @@ from .base import (
     baseline_of,
     draws,
     message_for,
+    recall,
     restore_all,
     status_error,
     tag,
@@ -91,7 +92,7 @@ def speed_view(sub: dict | None, threshold: Any = None, present: Any = False, ba
     b_lin = b_res = None
     if b is not None:
         try:
-            b_lin, b_res = compute.linear(b.vehicle).result, compute.resonances(b.vehicle).result
+            b_lin, b_res = recall(compute.linear, b.vehicle), recall(compute.resonances, b.vehicle)
         except ValueError:
             b_lin = b_res = None
     fig = resonance_speed_figure(lin, res, lines, bands, theme, baseline=b_lin, baseline_resonances=b_res)
