@@ -126,6 +126,9 @@ def test_page_loads_with_every_view_drawn_and_no_console_errors(dash_duo, tmp_pa
         if graph == ids.CAR_ANIMATION:
             assert dash_duo.find_elements(f"#{graph} svg #car-body")  # the drawing, not a plotly graph
             continue
+        if graph == ids.COMPARE_TABLE:  # a table; with nothing pinned, how to pin a design
+            assert "No baseline pinned" in dash_duo.find_element(f"#{graph}").text
+            continue
         title = dash_duo.find_element(f"#{graph} .gtitle").text
         assert title, f"{graph} has no title"
         assert dash_duo.find_elements(f"#{graph} .main-svg")
