@@ -112,6 +112,13 @@ def test_pin_compare_export_and_copy_link(dash_duo, tmp_path):
     export(dash_duo, ids.FIG_FREQ, "svg")
     assert WebDriverWait(dash_duo.driver, TIMEOUT).until(
         _file(folder, "halfcar-freq.svg")).read_text().lstrip().startswith("<svg")
+    show(dash_duo, ids.CAR_ANIMATION)  # the moving car is an SVG drawing: saved with its styles inlined
+    export(dash_duo, ids.CAR_ANIMATION, "svg")
+    car = WebDriverWait(dash_duo.driver, TIMEOUT).until(_file(folder, "halfcar-car.svg")).read_text()
+    assert car.startswith("<svg") and ".car-svg .tyre" in car and 'id="car-body"' in car
+    export(dash_duo, ids.CAR_ANIMATION, "png")
+    car_png = WebDriverWait(dash_duo.driver, TIMEOUT).until(_file(folder, "halfcar-car.png"))
+    assert car_png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     # copy link: present, and a click copies the address (the clipboard's content is the page's URL)
     copy = dash_duo.find_element(f"#{ids.COPY_LINK}")
     assert copy.is_displayed()

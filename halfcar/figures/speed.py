@@ -79,9 +79,11 @@ def resonance_speed_figure(
     if baseline is not None:
         body_b = baseline.amplitude[:, 0] / baseline.y01
         body_top = max(body_top, float(np.max(body_b)))
-        data.insert(0, ghost(line(baseline.omega, body_b, xb, yb, line={"dash": "solid"},
-                                  hovertemplate="ω = %{x:.2f} rad/s<br>x/y0 = %{y:.3f}<extra></extra>"),
-                             theme, first=True))
+        under = ghost(line(baseline.omega, body_b, xb, yb, line={"dash": "solid"},
+                           hovertemplate="ω = %{x:.2f} rad/s<br>x/y0 = %{y:.3f}<extra></extra>"),
+                      theme, first=True)
+        under["legendrank"] = 2000  # drawn first (under the lines), listed last
+        data.insert(0, under)
     for wp in (baseline_resonances.body_peaks if baseline_resonances is not None else ()):
         for xref, yref in ((xb, yb), (xs, ys)):
             shapes.append(vline(float(wp), xref, yref, color=GHOST, width=1.2, dash="dot"))

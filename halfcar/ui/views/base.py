@@ -149,6 +149,9 @@ class View:
         its graph component, if not a ``dcc.Graph`` (the moving car).
     ghost : bool
         it shows the pinned baseline (a ghost trace): its token then names the baseline too.
+    images : bool
+        its card head has the PNG / SVG export buttons (assets/export.js): a plotly graph, or an
+        SVG drawing (the moving car).
     """
 
     key: str
@@ -165,6 +168,7 @@ class View:
     companion: str | None = None
     graph: Callable[[], Any] | None = None
     ghost: bool = False
+    images: bool = True
 
     @property
     def figure_id(self) -> str:
@@ -209,7 +213,7 @@ class View:
                 html.Div(
                     className="card-head",
                     children=[html.H2(self.label), html.Div(
-                        [*self.tools(), *(export_buttons(self.key) if self.graph is None else [])],
+                        [*self.tools(), *(export_buttons(self.key) if self.images else [])],
                         className="tools")],
                 ),
                 graph,

@@ -242,6 +242,7 @@ VIEW = View(
     caption=CAPTION,
     graph=_graph,
     ghost=True,
+    images=False,  # a table: its CSV is the export
 )
 
 
