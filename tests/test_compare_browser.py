@@ -120,9 +120,20 @@ def test_pin_compare_export_and_copy_link(dash_duo, tmp_path):
     car_png = WebDriverWait(dash_duo.driver, TIMEOUT).until(_file(folder, "halfcar-car.png"))
     assert car_png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     # copy link: present, and a click copies the address (the clipboard's content is the page's URL)
+    dash_duo.driver.execute_cdp_cmd("Browser.grantPermissions", {
+        "origin": dash_duo.server_url, "permissions": ["clipboardReadWrite", "clipboardSanitizedWrite"]})
     copy = dash_duo.find_element(f"#{ids.COPY_LINK}")
+    dash_duo.driver.execute_script("arguments[0].scrollIntoView({block: 'center'});", copy)
     assert copy.is_displayed()
     copy.click()
+
+    def copied(_d):
+        text = dash_duo.driver.execute_async_script(
+            "var done = arguments[0];"
+            " navigator.clipboard.readText().then(done, function () { done(null); });")
+        return text if text and "base=" in text else False
+
+    assert WebDriverWait(dash_duo.driver, TIMEOUT).until(copied) == url(dash_duo)
     # the link restores the baseline on another page load
     link = url(dash_duo)
     open_page(dash_duo, link[link.index("?"):])
