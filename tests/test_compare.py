@@ -48,7 +48,7 @@ def _pinned() -> dict:
     pinned = callbacks.sync_state(ids.PIN, BASE_QUERY, widgets, first["store"], base=None)
     widgets[ids.K], widgets[ids.P] = CURRENT_K, CURRENT_P
     moved = callbacks.sync_state(ids.K, pinned["search"], widgets, pinned["store"], base=pinned["baseline"])
-    return {"pinned": pinned, "moved": moved, "base": pinned["baseline"]}
+    return {"pinned": pinned, "moved": moved, "base": pinned["baseline"], "widgets": widgets}
 
 
 # --- the baseline's text, its URL, its validation ------------------------------------------------------
@@ -89,9 +89,9 @@ def test_pin_unpin_presets_and_reload_through_the_state_callback():
     assert reloaded["baseline"] == base and reloaded["message"] == []
     assert reloaded["controls"][ids.K] == CURRENT_K
     preset = callbacks.sync_state({"type": ids.PRESET, "index": "fig13"}, moved["search"],
-                                  dict(moved["controls"]), moved["store"], base=base)
+                                  dict(run["widgets"]), moved["store"], base=base)
     assert preset["baseline"] is no_update and preset["search"].endswith("&base=y0:0.1,omega:20")
-    gone = callbacks.sync_state(ids.UNPIN, moved["search"], dict(moved["controls"]), moved["store"],
+    gone = callbacks.sync_state(ids.UNPIN, moved["search"], dict(run["widgets"]), moved["store"],
                                 base=base)
     assert gone["baseline"] is None and "base=" not in gone["search"]
 
@@ -376,3 +376,18 @@ def test_bifurcation_figure_draws_the_baselines_points_under_the_current_ones():
     np.testing.assert_allclose(np.asarray(g.x, float), np.float32(expected_x), rtol=1e-6)
     np.testing.assert_allclose(np.asarray(g.y, float), np.float32(expected_y), rtol=1e-6)
     assert not _ghosts(bifurcation_figure(current, 2, 30.0))
+
+
+def test_an_invalid_current_design_shows_its_message_with_the_token_the_page_expects():
+    run = _pinned()
+    widgets = dict(run["widgets"])
+    widgets[ids.IX] = -5.0
+    out = callbacks.sync_state(ids.IX, run["moved"]["search"], widgets, run["moved"]["store"],
+                               base=run["base"])
+    expected = json.loads(out["tokens"])
+    subs = out["_subs"]
+    fig, _ = time_view(subs["time"], base=run["base"])
+    assert "Invalid input" in fig.layout.annotations[0].text and fig.layout.meta["token"] == expected["time"]
+    children, tok = compare_view(subs["time"], subs["sweep"], run["base"])
+    assert "Invalid input" in children[0].children and tok == expected["compare"]
+    assert out["_base"] == run["base"]  # the baseline stays pinned meanwhile
