@@ -121,10 +121,11 @@ def test_a_bad_baseline_is_reported_and_dropped(text, message):
 
 
 @pytest.mark.parametrize("forged", [{"k": 1}, ["y0:0.1"], "k:-5", 42])
-def test_a_forged_baseline_store_is_dropped_not_crashed(forged):
+@pytest.mark.parametrize("trigger", [ids.K, ids.RESET, {"type": ids.PRESET, "index": "fig4"}])
+def test_a_forged_baseline_store_is_dropped_not_crashed(forged, trigger):
     first = callbacks.sync_state(None, "", {}, None)
-    out = callbacks.sync_state(ids.K, "", dict(first["controls"]), first["store"], base=forged)
-    assert out["baseline"] is None
+    out = callbacks.sync_state(trigger, "", dict(first["controls"]), first["store"], base=forged)
+    assert out["baseline"] is None and (out["search"] is no_update or "base=" not in out["search"])
     assert baseline.baseline_of(forged) is None
     fig, _ = time_view(first["_subs"]["time"], base=forged)  # a view ignores it
     assert not [t for t in fig.data if t.legendgroup == "baseline"]

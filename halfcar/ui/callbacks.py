@@ -183,6 +183,7 @@ def sync_state(
             warnings.append(note)
         if values.get(ids.OMEGA) != before:
             out_controls[ids.OMEGA] = values[ids.OMEGA]
+    if trigger is not None and trigger != ids.URL:
         base, note = _pinned(trigger, values, base)
         if note:
             warnings.append(note)
