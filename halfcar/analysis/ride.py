@@ -14,21 +14,29 @@
 Accelerations are the exact rates of the contact mode in force at each
 sample (no differentiation of sampled data); the response must be sampled
 at equal intervals for the weightings.
+
+:func:`acceleration_spectra` gives the one-sided power spectral densities
+(Welch) of the body's vertical and roll acceleration, raw and weighted, and
+:func:`ride_report` everything the dashboard's ride view draws and exports:
+the traces, the metrics and the spectra of one run.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.signal
 from numpy.typing import NDArray
 
 from ..model import mode_systems, ramp_forcing
 from ..params import Road, check_real
 from ..solver import DrivenProfile, TimeResponse
-from .weighting import vdv, weighted, weighted_rms
+from .weighting import vdv, weighted
 
-__all__ = ["RideMetrics", "accelerations", "ride_metrics", "suspension_travel", "tyre_forces"]
+__all__ = ["METRICS", "AccelerationSpectra", "RideMetrics", "RideReport", "acceleration_spectra",
+           "accelerations", "ride_metrics", "ride_report", "suspension_travel", "tyre_forces"]
 
 #: Metric names, units and one-line definitions (for tables, the CLI and the dashboard).
 METRICS: dict[str, tuple[str, str]] = {
@@ -150,6 +158,51 @@ class RideMetrics:
         return out
 
 
+@dataclass(frozen=True)
+class _Signals:
+    """The sampled signals the metrics are taken of, over one window."""
+
+    fs: float
+    acc: NDArray[np.float64]  # (n, 2): x'', phi''
+    aw: NDArray[np.float64]  # (n, 2): through Wk and We
+    forces: NDArray[np.float64]  # (n, 2)
+    travel: NDArray[np.float64]  # (n, 2)
+
+
+def _signals(resp: TimeResponse, window: NDArray[np.bool_] | slice = slice(None)) -> _Signals:
+    fs = _sample_rate(resp)
+    acc = np.ascontiguousarray(accelerations(resp)[window, :2])
+    aw = np.column_stack([weighted(acc[:, 0], fs, "Wk"), weighted(acc[:, 1], fs, "We")])
+    return _Signals(fs, acc, aw, tyre_forces(resp)[window], suspension_travel(resp)[window])
+
+
+def _rattle(rattle_space: float) -> float:
+    return float(rattle_space) if rattle_space == np.inf else check_real(
+        "rattle_space", rattle_space, (0.0, False, 10.0, True, "m"))
+
+
+def _metrics(resp: TimeResponse, sig: _Signals, rattle: float, t_from: float) -> RideMetrics:
+    loads = np.array(resp.vehicle.static_loads)
+    longest = np.array([max((b - max(a, t_from) for a, b in resp.airborne_intervals(w) if b > t_from),
+                            default=0.0) for w in (1, 2)])
+    return RideMetrics(
+        rms_body_acc=float(np.sqrt(np.mean(sig.acc[:, 0] ** 2))),
+        weighted_rms_body_acc=float(np.sqrt(np.mean(sig.aw[:, 0] ** 2))),
+        rms_roll_acc=float(np.sqrt(np.mean(sig.acc[:, 1] ** 2))),
+        weighted_rms_roll_acc=float(np.sqrt(np.mean(sig.aw[:, 1] ** 2))),
+        vdv_body=vdv(sig.aw[:, 0], sig.fs),
+        dlc=sig.forces.std(axis=0) / loads,
+        min_tyre_force=sig.forces.min(axis=0),
+        airborne_fraction=np.array([resp.airborne_fraction(w, t_from) for w in (1, 2)]),
+        longest_airborne=longest,
+        max_travel=np.abs(sig.travel).max(axis=0),
+        rms_travel=np.sqrt(np.mean(sig.travel**2, axis=0)),
+        rattle_space=rattle,
+        travel_exceeded=(np.abs(sig.travel) > rattle).mean(axis=0),
+        duration=float(resp.t[-1]) - t_from,
+    )
+
+
 def ride_metrics(resp: TimeResponse, *, rattle_space: float = np.inf, t_from: float = 0.0) -> RideMetrics:
     """The ride and road-holding metrics of ``resp`` over ``[t_from, t_end]``.
 
@@ -162,32 +215,158 @@ def ride_metrics(resp: TimeResponse, *, rattle_space: float = np.inf, t_from: fl
     t_from : float
         start of the window [s] (e.g. after a transient).
     """
-    rattle = float(rattle_space) if rattle_space == np.inf else check_real(
-        "rattle_space", rattle_space, (0.0, False, 10.0, True, "m"))
+    rattle = _rattle(rattle_space)
     t_end = float(resp.t[-1])
     t_from = check_real("t_from", t_from, (0.0, True, t_end, False, "s"))
-    fs = _sample_rate(resp)
-    window = resp.t >= t_from - 1e-12
-    acc = accelerations(resp)[window]
-    forces = tyre_forces(resp)[window]
-    travel = suspension_travel(resp)[window]
-    loads = np.array(resp.vehicle.static_loads)
-    body_w = weighted(acc[:, 0], fs, "Wk")
-    longest = np.array([max((b - max(a, t_from) for a, b in resp.airborne_intervals(w) if b > t_from),
-                            default=0.0) for w in (1, 2)])
-    return RideMetrics(
-        rms_body_acc=float(np.sqrt(np.mean(acc[:, 0] ** 2))),
-        weighted_rms_body_acc=float(np.sqrt(np.mean(body_w**2))),
-        rms_roll_acc=float(np.sqrt(np.mean(acc[:, 1] ** 2))),
-        weighted_rms_roll_acc=weighted_rms(acc[:, 1], fs, "We"),
-        vdv_body=vdv(body_w, fs),
-        dlc=forces.std(axis=0) / loads,
-        min_tyre_force=forces.min(axis=0),
-        airborne_fraction=np.array([resp.airborne_fraction(w, t_from) for w in (1, 2)]),
-        longest_airborne=longest,
-        max_travel=np.abs(travel).max(axis=0),
-        rms_travel=np.sqrt(np.mean(travel**2, axis=0)),
-        rattle_space=rattle,
-        travel_exceeded=(np.abs(travel) > rattle).mean(axis=0),
-        duration=t_end - t_from,
+    return _metrics(resp, _signals(resp, resp.t >= t_from - 1e-12), rattle, t_from)
+
+
+# --- spectra and the whole report of one run -------------------------------------------------------
+
+#: Welch segment length of :func:`acceleration_spectra` [s] (0.125 Hz resolution), and the shortest
+#: zero-padded FFT [s] (a smooth curve also from a short run).
+SPECTRUM_SEGMENT, SPECTRUM_PADDED = 8.0, 4.0
+
+
+@dataclass(frozen=True)
+class AccelerationSpectra:
+    """One-sided power spectral densities of the body's accelerations (Welch, Hann window, 50 % overlap).
+
+    Attributes
+    ----------
+    frequency : ndarray, shape (k,)
+        [Hz], from 0 to the Nyquist frequency.
+    body, body_weighted : ndarray, shape (k,)
+        PSD of the vertical acceleration ``x''``, raw and ISO 2631-1 ``Wk`` weighted [(m/s^2)^2/Hz].
+    roll, roll_weighted : ndarray, shape (k,)
+        PSD of the roll acceleration ``phi''``, raw and ``We`` weighted [(rad/s^2)^2/Hz].
+    resolution : float
+        the frequency resolution of the segments [Hz] (the bins may be finer: zero padding).
+
+    The integral of each PSD over frequency is the mean square of its signal
+    (Parseval), so ``sqrt(∫ body_weighted df)`` is the weighted RMS up to the
+    windowing.
+    """
+
+    frequency: NDArray[np.float64]
+    body: NDArray[np.float64]
+    body_weighted: NDArray[np.float64]
+    roll: NDArray[np.float64]
+    roll_weighted: NDArray[np.float64]
+    resolution: float
+
+
+def _window(resp: TimeResponse, t_from: float) -> NDArray[np.bool_]:
+    t_end = float(resp.t[-1])
+    t_from = check_real("t_from", t_from, (0.0, True, t_end, False, "s"))
+    return resp.t >= t_from - 1e-12
+
+
+def _segment(segment: float) -> float:
+    return check_real("segment", segment, (0.0, False, 1e4, True, "s"))
+
+
+def _spectra(sig: _Signals, segment: float) -> AccelerationSpectra:
+    fs, acc, aw = sig.fs, sig.acc, sig.aw
+    n = acc.shape[0]
+    nperseg = int(min(n, max(16, round(segment * fs))))
+    nfft = max(nperseg, 2 ** math.ceil(math.log2(SPECTRUM_PADDED * fs)))
+    signals = np.column_stack([acc[:, 0], aw[:, 0], acc[:, 1], aw[:, 1]]).T
+    f, psd = scipy.signal.welch(signals, fs=fs, window="hann", nperseg=nperseg, noverlap=nperseg // 2,
+                                nfft=nfft, detrend=False, scaling="density", axis=-1)
+    return AccelerationSpectra(frequency=f, body=psd[0], body_weighted=psd[1], roll=psd[2],
+                               roll_weighted=psd[3], resolution=fs / nperseg)
+
+
+def acceleration_spectra(resp: TimeResponse, *, t_from: float = 0.0,
+                         segment: float = SPECTRUM_SEGMENT) -> AccelerationSpectra:
+    """PSDs of the body's vertical and roll acceleration over ``[t_from, t_end]``, raw and weighted.
+
+    Parameters
+    ----------
+    resp : TimeResponse
+        sampled at equal intervals.
+    t_from : float
+        start of the window [s].
+    segment : float
+        Welch segment length [s] (the whole window when it is shorter).
+    """
+    return _spectra(_signals(resp, _window(resp, t_from)), _segment(segment))
+
+
+@dataclass(frozen=True)
+class RideReport:
+    """Everything of one run the ride view draws and exports: traces, metrics, spectra.
+
+    Attributes
+    ----------
+    t : ndarray, shape (n,)
+        [s].
+    road : ndarray, shape (n, 2)
+        road under the left and right wheel [m].
+    tyre_force : ndarray, shape (n, 2)
+        [N] (:func:`tyre_forces`).
+    static_load : ndarray, shape (2,)
+        the static tyre loads ``W1, W2`` [N].
+    travel : ndarray, shape (n, 2)
+        suspension travel from static [m] (:func:`suspension_travel`).
+    acceleration : ndarray, shape (n, 2)
+        ``x''`` [m/s^2] and ``phi''`` [rad/s^2].
+    weighted : ndarray, shape (n, 2)
+        the same through ``Wk`` and ``We``.
+    airborne : ndarray of bool, shape (n, 2)
+        per wheel, in the air at the sample.
+    intervals : tuple of two lists of (float, float)
+        each wheel's airborne intervals [s], from the located events.
+    metrics : RideMetrics
+    spectra : AccelerationSpectra
+    """
+
+    t: NDArray[np.float64]
+    road: NDArray[np.float64]
+    tyre_force: NDArray[np.float64]
+    static_load: NDArray[np.float64]
+    travel: NDArray[np.float64]
+    acceleration: NDArray[np.float64]
+    weighted: NDArray[np.float64]
+    airborne: NDArray[np.bool_]
+    intervals: tuple[list[tuple[float, float]], list[tuple[float, float]]]
+    metrics: RideMetrics
+    spectra: AccelerationSpectra
+
+    def columns(self) -> dict[str, NDArray]:
+        """Columns ``t, xr1, xr2, F1, F2, d1, d2, x_ddot, phi_ddot, x_ddot_wk, phi_ddot_we, I1, I2``.
+
+        SI units (N, m, m/s^2, rad/s^2); ``I1``/``I2`` are the lift-off
+        indicators of the time response (0 in contact, 0.05 / -0.05 in the air).
+        """
+        return {
+            "t": self.t,
+            "xr1": self.road[:, 0], "xr2": self.road[:, 1],
+            "F1": self.tyre_force[:, 0], "F2": self.tyre_force[:, 1],
+            "d1": self.travel[:, 0], "d2": self.travel[:, 1],
+            "x_ddot": self.acceleration[:, 0], "phi_ddot": self.acceleration[:, 1],
+            "x_ddot_wk": self.weighted[:, 0], "phi_ddot_we": self.weighted[:, 1],
+            "I1": np.where(self.airborne[:, 0], 0.05, 0.0), "I2": np.where(self.airborne[:, 1], -0.05, 0.0),
+        }
+
+
+def ride_report(resp: TimeResponse, *, rattle_space: float = np.inf, t_from: float = 0.0,
+                segment: float = SPECTRUM_SEGMENT) -> RideReport:
+    """The ride view's report of ``resp``: traces, :func:`ride_metrics`, :func:`acceleration_spectra`.
+
+    The traces are over the whole run; the metrics and spectra over ``[t_from, t_end]``
+    (the same numbers as :func:`ride_metrics` and :func:`acceleration_spectra` give).
+    """
+    rattle = _rattle(rattle_space)
+    segment = _segment(segment)
+    window = _window(resp, t_from)
+    whole = _signals(resp)
+    part = whole if window.all() else _signals(resp, window)
+    return RideReport(
+        t=resp.t, road=resp.xr, tyre_force=whole.forces, static_load=np.array(resp.vehicle.static_loads),
+        travel=whole.travel, acceleration=whole.acc, weighted=whole.aw, airborne=resp.airborne,
+        intervals=(resp.airborne_intervals(1), resp.airborne_intervals(2)),
+        metrics=_metrics(resp, part, rattle, float(t_from)),
+        spectra=_spectra(part, segment),
     )

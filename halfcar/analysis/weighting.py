@@ -27,6 +27,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.fft
 from numpy.typing import ArrayLike, NDArray
 
 __all__ = ["WEIGHTINGS", "Weighting", "vdv", "weighted", "weighted_rms", "weighting_response"]
@@ -83,12 +84,12 @@ def weighting_response(name: str, frequency: ArrayLike) -> NDArray[np.complex128
 def weighted(signal: ArrayLike, sample_rate: float, name: str) -> NDArray[np.float64]:
     """The signal (equally spaced samples at ``sample_rate`` [Hz]) through weighting ``name``.
 
-    Frequency domain, zero-padded to twice the length so the filter's
-    response does not wrap around.
+    Frequency domain, zero-padded to at least twice the length (the next
+    length the FFT is fast at) so the filter's response does not wrap around.
     """
     a = np.asarray(signal, dtype=float)
     n = a.size
-    size = 2 * n
+    size = scipy.fft.next_fast_len(2 * n, real=True)
     spectrum = np.fft.rfft(a, n=size)
     f = np.fft.rfftfreq(size, d=1.0 / sample_rate)
     return np.fft.irfft(spectrum * weighting_response(name, f), n=size)[:n]
