@@ -139,7 +139,8 @@ def time_response_figure(
     lay["hovermode"] = "x"
     unequal = road.y02 != road.y01
     amp = f"y01 = {road.y01:g} m, y02 = {road.y02:g} m" if unequal else f"y0 = {road.y01:g} m"
-    title = f"Time response — {amp}, ω = {road.omega:g} rad/s"
+    lag = f", right lags by {road.phase:.3g} rad" if road.phase else ""
+    title = f"Time response — {amp}, ω = {road.omega:g} rad/s{lag}"
     sub = (f"{start + '; ' if start else ''}shaded: a wheel in the air" if theme.present or theme.narrow
            else f"{start + '; ' if start else ''}as in Fig. 4; shaded: a wheel in the air; "
                 "I = 0 on the road, ±0.05 in the air")

@@ -45,6 +45,7 @@ from dash import (
 
 from . import ids
 from .layout import value_label_id
+from .roads import ROAD_SLIDERS
 from .state import (
     DEFAULTS,
     PRESETS,
@@ -57,6 +58,7 @@ from .state import (
     parse_query,
     preset_controls,
     previous_subs,
+    ride_error_of,
     split,
     visibility,
 )
@@ -86,6 +88,9 @@ CONTROL_IDS = (
     ids.WINDOW,
     ids.BIF_COORD,
     ids.DRIVE,
+    ids.LAG,
+    *ids.ROAD_CONTROLS,
+    ids.RATTLE,
 )
 _CHECKS = (ids.UNEQUAL, ids.PRESENT, ids.WINDOW, ids.DRIVE)
 #: Controls that are not parameters: a preset or Reset leaves them as they are.
@@ -102,7 +107,7 @@ def from_widgets(widgets: dict[str, Any]) -> dict[str, Any]:
     return {k: checked(widgets.get(k)) if k in _CHECKS else widgets.get(k) for k in CONTROL_IDS}
 
 
-def _messages(warnings: list[str], error: str | None) -> list:
+def _messages(warnings: list[str], error: str | None, ride_error: str | None = None) -> list:
     out = []
     if error:
         out.append(
@@ -110,6 +115,8 @@ def _messages(warnings: list[str], error: str | None) -> list:
                 ["⚠ Invalid input: ", html.Code(error), " — fix it to update the views."], className="error"
             )
         )
+    elif ride_error:
+        out.append(html.Div(["⚠ Road of the ride view: ", html.Code(ride_error)], className="error"))
     if warnings:
         out.append(html.Div(["URL: " + "; ".join(warnings)], className="warning"))
     return out
@@ -200,7 +207,7 @@ def _state_out(
         "mode": no_update if same_mode else mode,
         "tokens": json.dumps(view_tokens(subs, mode["key"]), sort_keys=True),
         "search": no_update if new_search == (search or "") else new_search,
-        "message": _messages(warnings, store["error"]),
+        "message": _messages(warnings, store["error"], ride_error_of(store)),
         "_values": values,
         "_subs": subs,
         "_old": old,
@@ -214,6 +221,7 @@ _SUB_IDS = {
     "sweep": ids.STORE_SWEEP,
     "vehicle": ids.STORE_VEHICLE,
     "point": ids.STORE_POINT,
+    "ride": ids.STORE_RIDE,
 }
 
 
@@ -311,6 +319,13 @@ clientside_callback(
     Input(ids.SCREEN, "data"),
 )
 
+# the road selector shows the inputs of the selected road (assets/style.css: .road-select.kind-<kind>)
+clientside_callback(
+    """function(kind) { return 'control road-select kind-' + (kind || 'sine'); }""",
+    Output(ids.ROAD_SELECT, "className"),
+    Input(ids.ROAD, "value"),
+)
+
 clientside_callback(
     ClientsideFunction(namespace="page", function_name="omegaReadout"),
     Output(ids.OMEGA_READOUT, "children"),
@@ -325,7 +340,7 @@ clientside_callback(
 
 
 def _register_value_labels() -> None:
-    for key, spec in SLIDER_SPECS.items():
+    for key, spec in {**SLIDER_SPECS, **ROAD_SLIDERS}.items():
         decimals = len(spec.fmt.format(spec.step).split(".")[1]) if "." in spec.fmt.format(spec.step) else 0
         unit = "" if spec.unit == "-" else " " + spec.unit
         clientside_callback(

@@ -25,7 +25,9 @@ import numpy as np
 
 from .. import analysis, solver
 from ..cache import ResultCache, default_cache
+from ..drive import drive
 from ..params import Road, VehicleParams
+from .roads import RideRoad
 
 T = TypeVar("T")
 
@@ -101,9 +103,18 @@ def start_orbit(vehicle: VehicleParams, road: Road) -> Computed[analysis.Periodi
     return _call(analysis.periodic_orbit, vehicle, road)
 
 
-def sweep(vehicle: VehicleParams, y01: float, y02: float) -> Computed[analysis.SweepResult]:
-    """Frequency response with and without separation on the default grid."""
-    return _call(analysis.sweep, vehicle, float(y01), float(y02), omega_grid())
+def _phase(phase: float) -> dict[str, float]:
+    """``phase`` as an analysis keyword: none for the in-phase road (its cache keys stay as they were)."""
+    return {"phase": float(phase)} if phase else {}
+
+
+def sweep(vehicle: VehicleParams, y01: float, y02: float,
+          phase: float = 0.0) -> Computed[analysis.SweepResult]:
+    """Frequency response with and without separation on the default grid.
+
+    ``phase``: how far the right road lags the left one [rad].
+    """
+    return _call(analysis.sweep, vehicle, float(y01), float(y02), omega_grid(), **_phase(phase))
 
 
 def linear(vehicle: VehicleParams) -> Computed[analysis.LinearResponse]:
@@ -132,9 +143,22 @@ def orbit_run(vehicle: VehicleParams, road: Road, samples_per_period: int = 200
                  samples=n * samples_per_period + 1, initial=np.asarray(orbit.state, dtype=float))
 
 
-def steady_sweep(vehicle: VehicleParams, y01: float, y02: float) -> Computed[analysis.SteadySweep]:
+def steady_sweep(vehicle: VehicleParams, y01: float, y02: float,
+                 phase: float = 0.0) -> Computed[analysis.SteadySweep]:
     """The steady-state frequency response (orbits, stability, bifurcations) on the default grid."""
-    return _call(analysis.steady_sweep, vehicle, float(y01), float(y02), omega_grid())
+    return _call(analysis.steady_sweep, vehicle, float(y01), float(y02), omega_grid(), **_phase(phase))
+
+
+def ride_run(vehicle: VehicleParams, road: RideRoad) -> Computed[solver.TimeResponse]:
+    """The run of the ride view: the time response's own run on the sine road, else the drive over a profile.
+
+    On the sine road this is :func:`time_response` with the same arguments (one
+    cache entry for both views); on a profile road :func:`halfcar.drive` at the
+    road's speed over the whole profile, keyed by the profile's samples.
+    """
+    if road.kind == "sine":
+        return time_response(vehicle, road.harmonic, road.t_end, road.start)
+    return _call(drive, vehicle, road.profile(), float(road.speed))
 
 
 def rest_onset(vehicle: VehicleParams) -> Computed[analysis.RestOnset]:
@@ -160,12 +184,12 @@ _peek: contextvars.ContextVar[bool] = contextvars.ContextVar("bif_peek", default
 
 
 def _diagram(vehicle: VehicleParams, y01: float, y02: float, omega: np.ndarray, settle: int,
-             samples: int) -> analysis.BifurcationDiagram:
+             samples: int, phase: float = 0.0) -> analysis.BifurcationDiagram:
     """The cached function: its arguments are the key; the progress callback is passed beside them."""
     if _peek.get():
         raise _NotCached
     out = analysis.bifurcation_diagram(vehicle, y01, y02, omega, settle=settle, samples=samples,
-                                       direction="both", progress=_progress.get())
+                                       direction="both", progress=_progress.get(), phase=phase)
     if out is None:
         raise Cancelled
     return out
@@ -176,8 +200,9 @@ def bifurcation_grid() -> np.ndarray:
     return analysis.frequency_grid(BIF_OMEGA_MIN, BIF_OMEGA_MAX, BIF_POINTS)
 
 
-def _bif_args(vehicle: VehicleParams, y01: float, y02: float) -> tuple:
-    return vehicle, float(y01), float(y02), bifurcation_grid(), int(BIF_SETTLE), int(BIF_SAMPLES)
+def _bif_args(vehicle: VehicleParams, y01: float, y02: float, phase: float = 0.0) -> tuple:
+    extra = (float(phase),) if phase else ()  # the in-phase road keeps its cache key
+    return vehicle, float(y01), float(y02), bifurcation_grid(), int(BIF_SETTLE), int(BIF_SAMPLES), *extra
 
 
 def bifurcation(
@@ -186,6 +211,7 @@ def bifurcation(
     y02: float,
     progress: Progress | None = None,
     cache: ResultCache | None = None,
+    phase: float = 0.0,
 ) -> Computed[analysis.BifurcationDiagram]:
     """Bifurcation diagram (up and down sweeps) on :func:`bifurcation_grid`, through the cache.
 
@@ -198,6 +224,8 @@ def bifurcation(
         called after every frequency of either sweep; returning False cancels.
     cache : ResultCache, optional
         default :func:`get_cache` (a background worker passes its own).
+    phase : float
+        how far the right road lags the left [rad].
 
     Raises
     ------
@@ -206,17 +234,17 @@ def bifurcation(
     """
     token = _progress.set(progress)
     try:
-        return _call(_diagram, *_bif_args(vehicle, y01, y02), cache=cache)
+        return _call(_diagram, *_bif_args(vehicle, y01, y02, phase), cache=cache)
     finally:
         _progress.reset(token)
 
 
-def cached_bifurcation(vehicle: VehicleParams, y01: float, y02: float,
-                       cache: ResultCache | None = None) -> Computed[analysis.BifurcationDiagram] | None:
+def cached_bifurcation(vehicle: VehicleParams, y01: float, y02: float, cache: ResultCache | None = None,
+                       phase: float = 0.0) -> Computed[analysis.BifurcationDiagram] | None:
     """The bifurcation diagram if the cache has it (never computed here), else None."""
     token = _peek.set(True)
     try:
-        return _call(_diagram, *_bif_args(vehicle, y01, y02), cache=cache)
+        return _call(_diagram, *_bif_args(vehicle, y01, y02, phase), cache=cache)
     except _NotCached:
         return None
     finally:

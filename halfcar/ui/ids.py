@@ -37,6 +37,26 @@ START = "start"  # radio: a run starts "rest" (the paper) | "steady" (on the con
 WINDOW = "window"  # checklist: overlay the paper's window measurement on the steady frequency response
 BIF_COORD = "coord"  # radio: coordinate of the bifurcation diagram, "x" | "phi" | "x1" | "x2"
 DRIVE = "drive"  # checklist: omega from the vehicle speed SPEED on the road wavelength WAVELENGTH (eq. 13)
+LAG = "lag"  # slider: the right road lags the left by this phase [rad] (0 in phase, pi pure roll)
+
+# --- the road selector of the ride view (halfcar/ui/roads.py; also URL query keys) ---------------
+ROAD = "road"  # radio: "sine" | "iso" | "bump" | "pothole"
+RIDE_SPEED = "speed"  # slider: driving speed over a profile road [km/h]
+ISO_CLASS = "class"  # radio: ISO 8608 class A-H
+ISO_LENGTH = "length"  # number: length of the ISO profile [m]
+SEED = "seed"  # number: random seed of the ISO profile
+TRACKS = "tracks"  # radio: "identical" | "independent" | "correlated"
+BUMP_LEN = "bump_len"  # slider: bump length [m]
+BUMP_H = "bump_h"  # slider: bump height [m]
+BUMP_WHEELS = "bump_wheels"  # radio: "both" | "left" | "right"
+HOLE_LEN = "hole_len"  # slider: pothole length [m]
+HOLE_D = "hole_d"  # slider: pothole depth [m]
+HOLE_WHEELS = "hole_wheels"  # radio: "both" | "left" | "right"
+RATTLE = "rattle"  # number (ride card head): rattle-space limit of the suspension travel [m]
+ROAD_SELECT = "road-select"  # the selector's box (its class names the selected kind)
+#: The road selector's controls, in display order.
+ROAD_CONTROLS = (ROAD, RIDE_SPEED, ISO_CLASS, ISO_LENGTH, SEED, TRACKS, BUMP_LEN, BUMP_H, BUMP_WHEELS,
+                 HOLE_LEN, HOLE_D, HOLE_WHEELS)
 
 # --- structure -----------------------------------------------------------------
 URL = "url"
@@ -46,6 +66,7 @@ STORE_TIME = "store-time"
 STORE_SWEEP = "store-sweep"
 STORE_VEHICLE = "store-vehicle"
 STORE_POINT = "store-point"
+STORE_RIDE = "store-ride"
 VIEW_TOKENS = "view-tokens"  # hidden: JSON of the token each view will carry once up to date
 #: Written by assets/visibility.js: {"visible": [views on screen], "stale": [of those, not up to date]}.
 VISIBLE = "visible-views"
@@ -73,7 +94,7 @@ STUDIES_LINK = "studies-link"  # link to the design-studies card
 #: The registry of the views, in display order: the keys are the card indices, the values of
 #: the presentation-mode selector and of the URL's ``view=``; each names its module
 #: ``halfcar/ui/views/<key>.py``.  Adding a view is adding its key here (and its modules).
-VIEWS = ("time", "car", "phase", "freq", "bifurcation", "speed", "liftoff")
+VIEWS = ("time", "car", "phase", "ride", "freq", "bifurcation", "speed", "liftoff")
 #: Views whose graph has an id of its own (the moving car is not a plotly graph).
 GRAPH_IDS = {"car": "car-animation"}
 
@@ -86,6 +107,7 @@ def figure_id(view: str) -> str:
 FIG_TIME = "fig-time"
 CAR_ANIMATION = "car-animation"  # the moving car (an SVG, animated by assets/car.js)
 FIG_PHASE = "fig-phase"
+FIG_RIDE = "fig-ride"
 FIG_FREQ = "fig-freq"
 FIG_BIF = "fig-bifurcation"
 FIG_SPEED = "fig-speed"
@@ -108,6 +130,9 @@ DOWNLOAD_WINDOW_BTN = "download-window-btn"  # the paper's window sweep (the ste
 DOWNLOAD_WINDOW = "download-window"
 DOWNLOAD_BIF_BTN = "download-bif-btn"
 DOWNLOAD_BIF = "download-bif"
+DOWNLOAD_RIDE_BTN = "download-ride-btn"
+DOWNLOAD_RIDE = "download-ride"
+RIDE_TABLE = "ride-table"  # the ride view's metric table (under its graph)
 #: Pattern-matching id type of the views' "what you see" lines: {"type": CAPTION, "index": view}.
 CAPTION = "caption"
 

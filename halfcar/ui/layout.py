@@ -12,19 +12,23 @@ control has a tooltip (:data:`.state.HELP`): its symbol, unit and meaning.
 from __future__ import annotations
 
 import json
+import math
 from collections.abc import Sequence
 
 from dash import dcc, html
 
 from .. import WAVELENGTHS
 from . import ids
+from .roads import KINDS, ROAD_CHOICES, ROAD_NUMBERS, ROAD_SLIDERS
 from .state import DEFAULTS, HELP, MORE_SPECS, PRESETS, SLIDER_SPECS, Control, preset_view
 from .studies import studies_panel
 from .views import VIEWS, figure_ids
 
 #: The views' names in the presentation-mode selector (one line in the top bar).
-SHORT = {"time": "Time", "car": "Car", "phase": "Phase", "freq": "Frequency", "bifurcation": "Bifurcation",
-         "speed": "Speeds", "liftoff": "Lift-off"}
+SHORT = {"time": "Time", "car": "Car", "phase": "Phase", "ride": "Ride", "freq": "Frequency",
+         "bifurcation": "Bifurcation", "speed": "Speeds", "liftoff": "Lift-off"}
+#: The phase-lag slider's marks [rad] and their labels.
+LAG_MARKS = {-math.pi: "−π", -math.pi / 2: "−π/2", 0.0: "0", math.pi / 2: "π/2", math.pi: "π"}
 
 
 def _marks(spec: Control) -> dict:
@@ -36,7 +40,7 @@ def value_label_id(control_id: str) -> str:
     return f"{control_id}-value"
 
 
-def _slider(spec: Control) -> html.Div:
+def _slider(spec: Control, marks: dict[float, str] | None = None) -> html.Div:
     unit = "" if spec.unit == "-" else f" {spec.unit}"
     return html.Div(
         className="control",
@@ -58,7 +62,7 @@ def _slider(spec: Control) -> html.Div:
                 max=spec.hi,
                 step=spec.step,
                 value=spec.default,
-                marks=_marks(spec),
+                marks=_marks(spec) if marks is None else {k: {"label": v} for k, v in marks.items()},
                 updatemode="mouseup",
                 tooltip={"placement": "bottom", "template": "{value}" + unit},
                 allow_direct_input=False,
@@ -84,6 +88,51 @@ def _number(spec: Control) -> html.Div:
                 debounce=True,
                 className="number-input",
             ),
+        ],
+    )
+
+
+def _radio(control: str, label: str, options: Sequence[tuple[str, str]] | None = None,
+           inline: bool = True) -> html.Div:
+    """A labelled radio group of the road selector (``options``: value, label; default its choices)."""
+    choices = options or [(c, c) for c in ROAD_CHOICES[control]]
+    return html.Div(
+        className="control radio-row",
+        title=HELP.get(control, label),
+        children=[
+            html.Label(label, htmlFor=control),
+            dcc.RadioItems(id=control, value=DEFAULTS[control], inline=inline, className="radio",
+                           options=[{"label": f" {text}", "value": value} for value, text in choices]),
+        ],
+    )
+
+
+def road_selector() -> html.Div:
+    """The road of the ride view: its kind, and each kind's inputs (shown for the selected kind only)."""
+    return html.Div(
+        id=ids.ROAD_SELECT,
+        className="control road-select kind-sine",
+        children=[
+            _radio(ids.ROAD, "Road of the ride view", list(KINDS.items())),
+            html.P("The sine road above, over the simulated duration: the run of the time response.",
+                   className="readout road-inputs road-sine"),
+            html.Div(className="road-inputs road-profile", children=[_slider(ROAD_SLIDERS[ids.RIDE_SPEED])]),
+            html.Div(className="road-inputs road-iso", children=[
+                _radio(ids.ISO_CLASS, "ISO 8608 class (A very good … H very poor)"),
+                _number(ROAD_NUMBERS[ids.ISO_LENGTH]),
+                _number(ROAD_NUMBERS[ids.SEED]),
+                _radio(ids.TRACKS, "Right track"),
+            ]),
+            html.Div(className="road-inputs road-bump", children=[
+                _slider(ROAD_SLIDERS[ids.BUMP_LEN]),
+                _slider(ROAD_SLIDERS[ids.BUMP_H]),
+                _radio(ids.BUMP_WHEELS, "Under"),
+            ]),
+            html.Div(className="road-inputs road-pothole", children=[
+                _slider(ROAD_SLIDERS[ids.HOLE_LEN]),
+                _slider(ROAD_SLIDERS[ids.HOLE_D]),
+                _radio(ids.HOLE_WHEELS, "Under"),
+            ]),
         ],
     )
 
@@ -159,6 +208,7 @@ def controls_panel() -> html.Aside:
             )],
         ),
         _slider(SLIDER_SPECS[ids.Y02]),
+        _slider(ROAD_SLIDERS[ids.LAG], LAG_MARKS),
         html.Div(
             className="control start",
             title=HELP[ids.START],
@@ -175,6 +225,7 @@ def controls_panel() -> html.Aside:
                 ),
             ],
         ),
+        road_selector(),
     ]
     more = html.Details(
         id=ids.MORE_DETAILS,
@@ -273,7 +324,8 @@ def build_layout() -> html.Div:
         children=[
             dcc.Location(id=ids.URL, refresh=False),
             dcc.Store(id=ids.STORE),
-            *[dcc.Store(id=i) for i in (ids.STORE_TIME, ids.STORE_SWEEP, ids.STORE_VEHICLE, ids.STORE_POINT)],
+            *[dcc.Store(id=i) for i in (ids.STORE_TIME, ids.STORE_SWEEP, ids.STORE_VEHICLE, ids.STORE_POINT,
+                                        ids.STORE_RIDE)],
             dcc.Store(id=ids.SCREEN),
             dcc.Store(id=ids.MODE),
             dcc.Store(id=ids.PANEL),

@@ -20,6 +20,18 @@ from .. import TABLE1, WAVELENGTHS, Road, VehicleParams
 from ..figures.theme import theme_for
 from ..params import FIELD_LIMITS, TRACK_WIDTH, check_real
 from . import ids
+from .roads import (
+    ROAD_DEFAULTS,
+    ROAD_HELP,
+    ROAD_SLIDERS,
+    URL_KEYS,
+    RideRoad,
+    encode_road,
+    parse_road_value,
+    restore_road,
+    ride_road,
+    snap_lag,
+)
 
 
 def checked(value: Any) -> bool:
@@ -96,6 +108,7 @@ DEFAULTS: dict[str, Any] = {
     ids.WINDOW: False,
     ids.BIF_COORD: "x",
     ids.DRIVE: False,
+    **ROAD_DEFAULTS,
 }
 
 #: The tooltip of every control: symbol, unit, meaning (and where it acts).
@@ -130,6 +143,7 @@ HELP: dict[str, str] = {
     ids.BIF_COORD: "the coordinate sampled once per road period in the bifurcation diagram",
     ids.PRESENT: "presentation mode: larger text, one view at a time, the panel folded away, no timings",
     ids.VIEW: "the view presentation mode shows",
+    **ROAD_HELP,
 }
 
 
@@ -384,6 +398,8 @@ def parse_query(search: str | None) -> tuple[dict[str, Any], list[str]]:
                     f"`{key}={raw}` must be one of {', '.join(f'{w:g}' for w in WAVELENGTHS)} [m]; "
                     f"using {DEFAULTS[key]:g}"
                 )
+        elif key in URL_KEYS:
+            parse_road_value(key, raw, values, warnings)
         elif key == ids.THRESHOLD:
             try:
                 v = float(raw)
@@ -433,6 +449,7 @@ def encode_query(values: dict[str, Any]) -> str:
         v = values.get(key)
         if v is not None and v != DEFAULTS[key]:
             out.append((key, _num(v) if isinstance(v, float | int) else str(v)))
+    out.extend(encode_road(values))
     return "?" + urlencode(out) if out else ""
 
 
@@ -470,6 +487,7 @@ def assemble(values: dict[str, Any]) -> dict[str, Any]:
         "t_end": None,
         "start": None,
         "y0": None,
+        "ride": None,
         "token": None,
         "error": None,
     }
@@ -494,7 +512,8 @@ def assemble(values: dict[str, Any]) -> dict[str, Any]:
             kR=float(values[ids.KR]),
         )
         y02 = float(values[ids.Y02]) if values.get(ids.UNEQUAL) else y0
-        road = Road(y01=y0, y02=y02, omega=float(values[ids.OMEGA]))
+        lag = check_real(ids.LAG, values.get(ids.LAG, DEFAULTS[ids.LAG]), ROAD_SLIDERS[ids.LAG].limits)
+        road = Road(y01=y0, y02=y02, omega=float(values[ids.OMEGA]), phase=snap_lag(lag))
         t_end = float(values[ids.T_END])
         spec = MORE_SPECS[ids.T_END]
         if not spec.lo <= t_end <= spec.hi:
@@ -503,8 +522,12 @@ def assemble(values: dict[str, Any]) -> dict[str, Any]:
     except ValueError as exc:
         store["error"] = str(exc)
         return store
+    try:  # a road of the ride view that cannot be driven is the ride view's error only
+        ride = ride_road(values, road, t_end, start).as_store()
+    except ValueError as exc:
+        ride = {"error": str(exc)}
     store.update(vehicle=dataclasses.asdict(vehicle), road=dataclasses.asdict(road), t_end=t_end,
-                 start=start, y0=y0)
+                 start=start, y0=y0, ride=ride)
     store["token"] = token([store["vehicle"], store["road"], t_end, start])
     return store
 
@@ -533,17 +556,17 @@ def token(obj: Any) -> str:
 
 
 #: The sub-stores, by what the views depend on.
-SUBSTORES = ("time", "sweep", "vehicle", "point")
+SUBSTORES = ("time", "sweep", "vehicle", "point", "ride")
 
 
 def split(store: dict[str, Any]) -> dict[str, dict[str, Any]]:
     """The params store cut by dependency, so that a view recomputes only when its inputs change.
 
     ``time``: vehicle, road, t_end, start (time response, phase portraits); ``sweep``:
-    vehicle, y01, y02 (frequency response); ``vehicle``: vehicle (resonance
+    vehicle, y01, y02, phase (frequency response); ``vehicle``: vehicle (resonance
     speeds, lift-off curves); ``point``: y0, omega (the markers of the current
-    point).  Each has a ``token`` and an ``error`` (the same for all when the
-    input is invalid).
+    point); ``ride``: vehicle and the road of the ride view (:mod:`.roads`).  Each
+    has a ``token`` and an ``error`` (the same for all when the input is invalid).
     """
     if store.get("error"):
         bad = {"error": store["error"], "token": "error-" + token(store["error"])}
@@ -551,14 +574,24 @@ def split(store: dict[str, Any]) -> dict[str, dict[str, Any]]:
     v, r = store["vehicle"], store["road"]
     subs = {
         "time": {"vehicle": v, "road": r, "t_end": store["t_end"], "start": store["start"]},
-        "sweep": {"vehicle": v, "y01": r["y01"], "y02": r["y02"]},
+        "sweep": {"vehicle": v, "y01": r["y01"], "y02": r["y02"], "phase": r["phase"]},
         "vehicle": {"vehicle": v},
         "point": {"y0": store["y0"], "omega": r["omega"]},
+        "ride": {"vehicle": v, "road": store["ride"]},
     }
     for d in subs.values():
         d["token"] = token(d)
         d["error"] = None
+    ride_error = ride_error_of(store)
+    if ride_error:
+        subs["ride"] = {"error": ride_error, "token": "error-" + token(ride_error)}
     return subs
+
+
+def ride_error_of(store: dict[str, Any]) -> str | None:
+    """The message of a road of the ride view that cannot be driven (the other views are fine), or None."""
+    ride = store.get("ride")
+    return ride["error"] if isinstance(ride, dict) and isinstance(ride.get("error"), str) else None
 
 
 def vehicle_of(store: dict[str, Any]) -> VehicleParams:
@@ -586,10 +619,11 @@ _Y0_LIMITS = (0.0, False, FIELD_LIMITS["y0"][2], True, "m")
 #: The data keys of each store kind (besides ``token`` and ``error``).
 STORE_KEYS = {
     "time": ("vehicle", "road", "t_end", "start"),
-    "sweep": ("vehicle", "y01", "y02"),
+    "sweep": ("vehicle", "y01", "y02", "phase"),
     "vehicle": ("vehicle",),
     "point": ("y0", "omega"),
-    "store": ("vehicle", "road", "t_end", "start", "y0"),
+    "ride": ("vehicle", "road"),
+    "store": ("vehicle", "road", "t_end", "start", "y0", "ride"),
 }
 _MAX_ERROR = 300
 WAITING = "Waiting for the parameters\u2026"
@@ -630,6 +664,10 @@ class Restored:
         road amplitude of the current point [m].
     omega : float or None
         frequency of the current point [rad/s].
+    phase : float or None
+        the right road's lag behind the left one of the sweep [rad].
+    ride : RideRoad or None
+        the road of the ride view (:mod:`.roads`).
     """
 
     kind: str
@@ -642,6 +680,8 @@ class Restored:
     y02: float | None = None
     y0: float | None = None
     omega: float | None = None
+    phase: float | None = None
+    ride: RideRoad | None = None
 
 
 def _fields_dict(name: str, value: Any, cls: type) -> Any:
@@ -651,9 +691,13 @@ def _fields_dict(name: str, value: Any, cls: type) -> Any:
     return cls(**value)
 
 
-def _restore_value(key: str, value: Any) -> Any:
+def _restore_value(key: str, value: Any, kind: str = "") -> Any:
     if key == "vehicle":
         return _fields_dict("vehicle", value, VehicleParams)
+    if key == "ride" and isinstance(value, dict) and set(value) == {"error"}:
+        return None  # the params store of a road that cannot be driven: the ride view says so
+    if (key == "road" and kind == "ride") or key == "ride":
+        return restore_road(value)
     if key == "road":
         return _fields_dict("road", value, Road)
     if key == "t_end":
@@ -662,7 +706,7 @@ def _restore_value(key: str, value: Any) -> Any:
         return check_real("y0", value, _Y0_LIMITS)
     if key == "start":
         return check_start(value)
-    return check_real(key, value)  # y01, y02, omega: their FIELD_LIMITS
+    return check_real(key, value)  # y01, y02, omega, phase: their FIELD_LIMITS
 
 
 def restore(sub: Any, kind: str) -> Restored:
@@ -706,10 +750,13 @@ def restore(sub: Any, kind: str) -> Restored:
             f"Invalid input: the {kind} parameters must have exactly the keys {', '.join(keys)}", "malformed"
         )
     try:
-        values = {k: _restore_value(k, sub[k]) for k in keys}
+        values = {k: _restore_value(k, sub[k], kind) for k in keys}
     except ValueError as exc:
         raise StoreError(f"Invalid input: {str(exc)[:_MAX_ERROR]}", "malformed") from None
-    plain = {k: dataclasses.asdict(v) if dataclasses.is_dataclass(v) else v for k, v in values.items()}
+    plain = {k: v.as_store() if isinstance(v, RideRoad) else dataclasses.asdict(v)
+             if dataclasses.is_dataclass(v) else v for k, v in values.items() if k != "ride"}
+    if kind == "ride":
+        values["ride"] = values.pop("road")
     tok = (token([plain["vehicle"], plain["road"], plain["t_end"], plain["start"]]) if kind == "store"
            else token(plain))
     return Restored(kind=kind, token=tok, **values)

@@ -136,7 +136,7 @@ def bif_view(
             patch["layout"]["shapes"][i]["x1"] = pt.omega
         patch["layout"]["meta"] = {"token": tok}
         return patch, no_update
-    got = compute.cached_bifurcation(sw.vehicle, sw.y01, sw.y02)
+    got = compute.cached_bifurcation(sw.vehicle, sw.y01, sw.y02, phase=sw.phase)
     if got is None and not request:
         return tag(_placeholder(pt.omega, coord, theme, running=False), tok + PENDING), no_update
     if got is None:
@@ -214,7 +214,8 @@ def run_bifurcation(set_progress: SetProgress, trigger: Any, n_clicks: Any, requ
     shared = compute.get_cache()
     cache = ResultCache(shared.directory, shared.size_limit)
     try:
-        got = compute.bifurcation(sw.vehicle, sw.y01, sw.y02, progress=_reporter(set_progress), cache=cache)
+        got = compute.bifurcation(sw.vehicle, sw.y01, sw.y02, progress=_reporter(set_progress), cache=cache,
+                                  phase=sw.phase)
     except ValueError as exc:
         set_progress((0, total, "failed"))
         return tag(message_figure(f"Bifurcation diagram not computed: {exc}", TITLE, theme), tok)
@@ -227,7 +228,7 @@ def bif_csv(store: dict | None) -> dict | None:
     """The diagram as a CSV download (the CLI's columns, one row per sample), or None if invalid."""
     try:
         r = restore(store, "store")
-        diagram = compute.bifurcation(r.vehicle, r.road.y01, r.road.y02).result
+        diagram = compute.bifurcation(r.vehicle, r.road.y01, r.road.y02, phase=r.road.phase).result
     except ValueError:  # StoreError is one
         return None
     cols = diagram.columns()

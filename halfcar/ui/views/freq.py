@@ -85,7 +85,7 @@ def freq_view(
         patch["layout"]["meta"] = {"token": tok}
         return patch, no_update
     try:
-        got = compute.sweep(sw_in.vehicle, sw_in.y01, sw_in.y02)
+        got = compute.sweep(sw_in.vehicle, sw_in.y01, sw_in.y02, sw_in.phase)
     except ValueError as exc:
         msg = f"Sweep not computed: {exc}"
         return tag(message_figure(msg, "Frequency response", theme), tok), [
@@ -104,7 +104,7 @@ def freq_view(
     if not draw:
         return no_update, [html.Span(f"{head}, {cache_text(got.hit)}", className="item dev"), s_part]
     try:
-        st = compute.steady_sweep(sw_in.vehicle, sw_in.y01, sw_in.y02)
+        st = compute.steady_sweep(sw_in.vehicle, sw_in.y01, sw_in.y02, sw_in.phase)
     except ValueError as exc:
         msg = f"Steady-state response not computed: {exc}"
         return tag(message_figure(msg, "Frequency response", theme), tok), [
@@ -133,7 +133,7 @@ def sweep_csv(store: dict | None) -> dict | None:
     except StoreError:
         return None
     try:
-        st = compute.steady_sweep(r.vehicle, r.road.y01, r.road.y02).result
+        st = compute.steady_sweep(r.vehicle, r.road.y01, r.road.y02, r.road.phase).result
     except ValueError:
         return None
     return dcc.send_string(columns_to_csv(st.columns()), f"halfcar_steady_sweep_{export_name(r)}.csv")
@@ -143,7 +143,7 @@ def window_csv(store: dict | None) -> dict | None:
     """The paper's window sweep as a CSV download (``SweepResult.columns()``), or None if invalid."""
     try:
         r = restore(store, "store")
-        sw = compute.sweep(r.vehicle, r.road.y01, r.road.y02).result
+        sw = compute.sweep(r.vehicle, r.road.y01, r.road.y02, r.road.phase).result
     except ValueError:  # StoreError is one
         return None
     return dcc.send_string(columns_to_csv(sw.columns()), f"halfcar_window_sweep_{export_name(r)}.csv")
