@@ -13,11 +13,14 @@ animation frames have run (so the new figures are painted).
 Run::
 
     SE_CHROMEDRIVER=/usr/bin/chromedriver .venv/bin/python benchmarks/bench_app.py \\
-        [--presses 3] [--rounds 1] [--json out.json] [--query "?present=1&view=freq&y0=0.1"] [--play]
+        [--presses 3] [--rounds 1] [--json out.json] [--query "?present=1&view=freq&y0=0.1"] [--play] \\
+        [--controls k,m,c,kR,speed]
 
 ``--query`` is the page the changes start from (default ``?y0=0.05&omega=15``,
 the time response and the moving car on screen); with ``present=1&view=<key>``
-one view fills the screen, so its latency is measured alone.  ``--play`` also
+one view fills the screen, so its latency is measured alone; ``--controls`` are the
+sliders pressed (default ``y0,omega,k,m,kR,c``; for the ride view on a profile road
+``k,m,c,kR,speed``: y0 and ω do not change its road).  ``--play`` also
 times *Play ω* (assets/playomega.js): each step from setting ω to every view on
 screen showing it (the runs were computed into the cache before the first step).
 
@@ -160,7 +163,8 @@ def _play_omega(driver, timeout: float = 180.0) -> dict:
             "shown": all(s["ok"] for s in log)}
 
 
-def run(presses: int = 3, rounds: int = 1, query: str = "?y0=0.05&omega=15", play: bool = False) -> dict:
+def run(presses: int = 3, rounds: int = 1, query: str = "?y0=0.05&omega=15", play: bool = False,
+        controls: tuple[str, ...] = CONTROLS) -> dict:
     """Time ``presses`` uncached and as many cached changes per control from page ``query``; the summary."""
     port = _free_port()
     cache = tempfile.mkdtemp(prefix="halfcar-bench-cache-")
@@ -183,10 +187,10 @@ def run(presses: int = 3, rounds: int = 1, query: str = "?y0=0.05&omega=15", pla
         _wait_views(driver)
         driver.get(url + query)
         _wait_views(driver)
-        uncached: dict[str, list[float]] = {c: [] for c in CONTROLS}
-        cached: dict[str, list[float]] = {c: [] for c in CONTROLS}
+        uncached: dict[str, list[float]] = {c: [] for c in controls}
+        cached: dict[str, list[float]] = {c: [] for c in controls}
         for _ in range(rounds):
-            for control in CONTROLS:
+            for control in controls:
                 for key, bucket in (("ArrowRight", uncached), ("ArrowLeft", cached)):
                     for _ in range(presses):
                         got = driver.execute_async_script(
@@ -204,7 +208,7 @@ def run(presses: int = 3, rounds: int = 1, query: str = "?y0=0.05&omega=15", pla
             "uncached": _summary(all_u),
             "cached": _summary(all_c),
             "per_control": {
-                c: {"uncached": _summary(uncached[c]), "cached": _summary(cached[c])} for c in CONTROLS
+                c: {"uncached": _summary(uncached[c]), "cached": _summary(cached[c])} for c in controls
             },
         }
     finally:
@@ -224,8 +228,10 @@ def main() -> None:
     parser.add_argument("--query", default="?y0=0.05&omega=15",
                         help="URL query of the page the changes start from (default ?y0=0.05&omega=15)")
     parser.add_argument("--play", action="store_true", help="also time the steps of Play ω")
+    parser.add_argument("--controls", default=",".join(CONTROLS),
+                        help=f"comma-separated sliders to press (default {','.join(CONTROLS)})")
     args = parser.parse_args()
-    result = run(args.presses, args.rounds, args.query, args.play)
+    result = run(args.presses, args.rounds, args.query, args.play, tuple(args.controls.split(",")))
     print(f"{'':10s} {'uncached median / worst [ms]':>30s} {'cached median / worst [ms]':>30s}")
     for control, r in result["per_control"].items():
         u, c = r["uncached"], r["cached"]

@@ -70,7 +70,7 @@ FORGED_STORES = [
 ]
 
 
-@pytest.mark.parametrize("store", ["store-time", "store-sweep", "store-vehicle", "store-point"])
+@pytest.mark.parametrize("store", ["store-time", "store-sweep", "store-vehicle", "store-point", "store-ride"])
 def test_forged_stores_show_a_message_not_a_500(session, store):
     for value in FORGED_STORES:
         for result in session.forge(store, "data", value):
@@ -139,8 +139,8 @@ if given is not None:
 from halfcar.ui import state  # noqa: E402
 
 
-def _good(kind):
-    values, _ = state.parse_query("")
+def _good(kind, query=""):
+    values, _ = state.parse_query(query)
     store = state.assemble(values)
     return store if kind == "store" else state.split(store)[kind]
 
@@ -152,7 +152,14 @@ def _good(kind):
         ("time", [1, 2], "must be an object"),
         ("time", {"vehicle": {}, "road": {}}, "exactly the keys"),
         ("time", {"error": 3}, "malformed"),
-        ("sweep", {"vehicle": "x", "y01": 0.01, "y02": 0.01}, "`vehicle` must be an object"),
+        ("sweep", {"vehicle": "x", "y01": 0.01, "y02": 0.01, "phase": 0.0}, "`vehicle` must be an object"),
+        ("sweep", {"vehicle": "x", "y01": 0.01, "y02": 0.01}, "exactly the keys"),
+        ("ride", {"vehicle": "x", "road": {"kind": "iso"}}, "`vehicle` must be an object"),
+        ("ride", "road.kind=moon", "`road` must be an object with a `kind`"),
+        ("ride", "road.speed=1e9", "`speed` must be <= 250"),
+        ("ride", "road.seed=0.5", "`seed` must be an integer"),
+        ("ride", "road.tracks=zigzag", "`tracks` must be one of"),
+        ("ride", "road.length=1e4", "`length` must be <= 1000"),
         ("point", {"y0": math.nan, "omega": 8.0}, "`y0` must be finite"),
         ("point", {"y0": 0.01, "omega": "8"}, "`omega` must be a real number"),
         ("point", {"y0": 0.0, "omega": 8.0}, "`y0` must be > 0"),
@@ -161,7 +168,14 @@ def _good(kind):
     ],
 )
 def test_restore_refuses_forged_stores(kind, forged, match):
-    if isinstance(forged, str):  # a good store with one value changed
+    if isinstance(forged, str) and forged.startswith("road."):  # a good ISO road with one value changed
+        key, value = forged[5:].split("=")
+        forged = _good(kind, "?road=iso")
+        try:
+            forged["road"][key] = float(value)
+        except ValueError:
+            forged["road"][key] = value
+    elif isinstance(forged, str):  # a good store with one value changed
         key, value = forged.split("=")
         forged = _good(kind)
         target = forged if key in forged else forged["vehicle"]
@@ -170,7 +184,13 @@ def test_restore_refuses_forged_stores(kind, forged, match):
         state.restore(forged, kind)
 
 
-@pytest.mark.parametrize("kind", ["time", "sweep", "vehicle", "point", "store"])
-def test_restore_gives_back_the_token_of_a_good_store(kind):
-    good = _good(kind)
+@pytest.mark.parametrize("kind", ["time", "sweep", "vehicle", "point", "ride", "store"])
+@pytest.mark.parametrize("query", ["", "?road=iso&seed=7", "?road=bump&lag=1", "?road=pothole",
+                                   "?speed=5&road=iso"])
+def test_restore_gives_back_the_token_of_a_good_store(kind, query):
+    good = _good(kind, query)
+    if kind == "ride" and good.get("error"):  # a road that cannot be driven: the ride view's message only
+        with pytest.raises(ValueError, match="over the dashboard's limit of 60 s"):
+            state.restore(good, kind)
+        return
     assert state.restore(good, kind).token == good["token"]

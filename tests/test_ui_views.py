@@ -15,6 +15,7 @@ from halfcar.ui.views.car import car_view
 from halfcar.ui.views.freq import freq_view
 from halfcar.ui.views.liftoff import liftoff_view
 from halfcar.ui.views.phase import phase_view
+from halfcar.ui.views.ride import ride_view
 from halfcar.ui.views.speed import speed_view
 from halfcar.ui.views.time import time_view
 
@@ -38,8 +39,8 @@ def _walk(component):
 def test_every_registered_key_is_a_module_with_its_view():
     assert tuple(v.key for v in views.VIEWS) == ids.VIEWS
     assert tuple(v.figure_id for v in views.VIEWS) == ids.FIGURES
-    assert ids.FIGURES == (ids.FIG_TIME, ids.CAR_ANIMATION, ids.FIG_PHASE, ids.FIG_FREQ, ids.FIG_BIF,
-                           ids.FIG_SPEED, ids.FIG_LIFTOFF)
+    assert ids.FIGURES == (ids.FIG_TIME, ids.CAR_ANIMATION, ids.FIG_PHASE, ids.FIG_RIDE, ids.FIG_FREQ,
+                           ids.FIG_BIF, ids.FIG_SPEED, ids.FIG_LIFTOFF)
     for v in views.VIEWS:
         assert v.label and set(v.stores) <= set(state.SUBSTORES)
 
@@ -79,6 +80,7 @@ def test_each_view_carries_the_token_its_registry_entry_expects():
     drawn = {
         "time": time_view(subs["time"])[0],
         "phase": phase_view(subs["time"]),
+        "ride": ride_view(subs["ride"])[0],
         "freq": freq_view(subs["sweep"], subs["point"])[0],
         "bifurcation": bif_view(subs["sweep"], subs["point"])[0],
         "speed": speed_view(subs["vehicle"], 1.2)[0],

@@ -27,7 +27,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.signal
 from numpy.typing import NDArray
 
 from ..model import mode_systems, ramp_forcing
@@ -36,7 +35,7 @@ from ..solver import DrivenProfile, TimeResponse
 from .weighting import vdv, weighted
 
 __all__ = ["METRICS", "AccelerationSpectra", "RideMetrics", "RideReport", "acceleration_spectra",
-           "accelerations", "ride_metrics", "ride_report", "suspension_travel", "tyre_forces"]
+           "accelerations", "ride_metrics", "ride_report", "suspension_travel", "tyre_forces", "welch_psd"]
 
 #: Metric names, units and one-line definitions (for tables, the CLI and the dashboard).
 METRICS: dict[str, tuple[str, str]] = {
@@ -266,14 +265,49 @@ def _segment(segment: float) -> float:
     return check_real("segment", segment, (0.0, False, 1e4, True, "s"))
 
 
+def welch_psd(signals: NDArray[np.float64], fs: float, nperseg: int,
+              nfft: int | None = None) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """One-sided PSDs of the rows of ``signals`` by Welch's method: periodic Hann window, 50 % overlap.
+
+    The same estimate as ``scipy.signal.welch(..., window="hann", noverlap=nperseg // 2,
+    detrend=False, scaling="density")`` (without importing scipy.signal, a second at start-up on a
+    busy machine).
+
+    Parameters
+    ----------
+    signals : ndarray, shape (k, n)
+        equally spaced samples [any unit u].
+    fs : float
+        sample rate [Hz].
+    nperseg : int
+        samples per segment (at most n).
+    nfft : int, optional
+        FFT length (zero padding), at least ``nperseg``.
+
+    Returns
+    -------
+    frequency [Hz], shape (nfft // 2 + 1,); psd [u^2/Hz], shape (k, nfft // 2 + 1)
+    """
+    x = np.atleast_2d(np.asarray(signals, dtype=float))
+    nfft = nperseg if nfft is None else nfft
+    window = 0.5 - 0.5 * np.cos(2.0 * np.pi * np.arange(nperseg) / nperseg)
+    step = nperseg - nperseg // 2
+    starts = np.arange(0, x.shape[1] - nperseg + 1, step)
+    total = np.zeros((x.shape[0], nfft // 2 + 1))
+    for a in starts:
+        total += np.abs(np.fft.rfft(x[:, a:a + nperseg] * window, n=nfft, axis=-1)) ** 2
+    psd = total / (starts.size * fs * np.sum(window**2))
+    psd[:, 1:-1 if nfft % 2 == 0 else None] *= 2.0  # one-sided: the negative frequencies folded in
+    return np.fft.rfftfreq(nfft, 1.0 / fs), psd
+
+
 def _spectra(sig: _Signals, segment: float) -> AccelerationSpectra:
     fs, acc, aw = sig.fs, sig.acc, sig.aw
     n = acc.shape[0]
     nperseg = int(min(n, max(16, round(segment * fs))))
     nfft = max(nperseg, 2 ** math.ceil(math.log2(SPECTRUM_PADDED * fs)))
     signals = np.column_stack([acc[:, 0], aw[:, 0], acc[:, 1], aw[:, 1]]).T
-    f, psd = scipy.signal.welch(signals, fs=fs, window="hann", nperseg=nperseg, noverlap=nperseg // 2,
-                                nfft=nfft, detrend=False, scaling="density", axis=-1)
+    f, psd = welch_psd(signals, fs, nperseg, nfft)
     return AccelerationSpectra(frequency=f, body=psd[0], body_weighted=psd[1], roll=psd[2],
                                roll_weighted=psd[3], resolution=fs / nperseg)
 
