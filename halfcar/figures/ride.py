@@ -25,6 +25,7 @@ style (not done yet).
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -36,7 +37,7 @@ from .grid import axis_key, axis_title
 from .theme import COLORS, NORMAL, ROAD, Theme, figure, log_ticks
 from .traces import line, shade_trace
 
-__all__ = ["RIDE_PLANES", "SPECTRUM_BAND", "ride_figure"]
+__all__ = ["RIDE_PLANES", "SPECTRUM_BAND", "log_indices", "ride_figure"]
 
 #: The planes of the figure, top to bottom (the spectra side by side on a wide screen).
 RIDE_PLANES = ("F1", "F2", "travel", "body spectrum", "roll spectrum")
@@ -44,6 +45,8 @@ RIDE_PLANES = ("F1", "F2", "travel", "body spectrum", "roll spectrum")
 SPECTRUM_BAND = (0.3, 100.0)
 #: Decades of PSD below the largest value that the spectrum axes show.
 SPECTRUM_DECADES = 5.0
+#: Buckets per decade of frequency a spectrum is thinned to (each keeps its smallest and largest value).
+SPECTRUM_BUCKETS = 48
 _DEG2 = (180.0 / math.pi) ** 2
 _LIMIT = "#555555"
 
@@ -85,6 +88,27 @@ def _timeline(t: np.ndarray, y: np.ndarray, idx: np.ndarray, xref: str, yref: st
         del trace["x"]
         trace.update(x0=float(t[0]), dx=float(t[1] - t[0]))
     return trace
+
+
+def log_indices(f: np.ndarray, y: np.ndarray, per_decade: int = SPECTRUM_BUCKETS) -> np.ndarray:
+    """Indices of a spectrum to draw on a log frequency axis: per log-spaced bucket its min and max.
+
+    The bins of an FFT are equally spaced, so on a log axis the top decade holds 90 % of them;
+    this keeps about ``2 per_decade`` points per decade, every peak among them.
+    """
+    n = f.size
+    if n <= 4 * per_decade:
+        return np.arange(n)
+    lo, hi = max(float(f[0]), 1e-12), float(f[-1])
+    edges = np.searchsorted(f, np.geomspace(lo, hi, max(2, round(per_decade * np.log10(hi / lo))) + 1))
+    keep = [np.array([0, n - 1])]
+    for a, b in itertools.pairwise(edges):
+        if b - a <= 2:
+            keep.append(np.arange(a, b))
+        elif b > a:
+            seg = y[a:b]
+            keep.append(np.array([a + int(np.argmin(seg)), a + int(np.argmax(seg))]))
+    return np.unique(np.concatenate(keep))
 
 
 def _limit(t0: float, t1: float, y: float, xref: str, yref: str, theme: Theme, **kw) -> dict:
@@ -196,13 +220,15 @@ def _design(rep: RideReport, refs: dict, theme: Theme, max_points: int, period: 
     for plane, psd_w, psd, scale, color, name, sym, unit, title in specs:
         xref, yref = refs[plane]
         legend = LEGENDS[plane]
-        pw, pr = psd_w[band] * scale, psd[band] * scale
+        pw, pr, fb = psd_w[band] * scale, psd[band] * scale, f[band]
         peak = float(max(pw.max(initial=0.0), pr.max(initial=0.0)))
         floor = peak * 10.0**-SPECTRUM_DECADES if peak > 0 else 1e-12
-        data.append(line(f[band], np.maximum(pw, floor * 1e-3), xref, yref, name=name, legend=legend,
+        iw, ir = log_indices(fb, pw), log_indices(fb, pr)
+        data.append(line(fb[iw], np.maximum(pw[iw], floor * 1e-3), xref, yref, name=name, legend=legend,
                          line={"color": color, "width": lw},
                          hovertemplate=f"{sym} weighted: %{{y:.3g}} {unit} at %{{x:.3g}} Hz<extra></extra>"))
-        data.append(line(f[band], np.maximum(pr, floor * 1e-3), xref, yref, name="unweighted", legend=legend,
+        data.append(line(fb[ir], np.maximum(pr[ir], floor * 1e-3), xref, yref, name="unweighted",
+                         legend=legend,
                          line={"color": ROAD, "width": max(1.0, 0.8 * lw), "dash": "dot"},
                          hovertemplate=f"{sym} unweighted: %{{y:.3g}} {unit} at %{{x:.3g}} Hz"
                                        "<extra></extra>"))

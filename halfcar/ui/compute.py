@@ -24,9 +24,11 @@ from typing import Any, Generic, TypeVar
 import numpy as np
 
 from .. import analysis, solver
+from ..analysis.ride import RideReport, ride_report
 from ..cache import ResultCache, default_cache
 from ..drive import drive
 from ..params import Road, VehicleParams
+from ..roads import RoadProfile
 from .roads import RideRoad
 
 T = TypeVar("T")
@@ -159,6 +161,27 @@ def ride_run(vehicle: VehicleParams, road: RideRoad) -> Computed[solver.TimeResp
     if road.kind == "sine":
         return time_response(vehicle, road.harmonic, road.t_end, road.start)
     return _call(drive, vehicle, road.profile(), float(road.speed))
+
+
+def _sine_report(vehicle: VehicleParams, road: Road, t_end: float, start: str,
+                 rattle: float) -> RideReport:
+    return ride_report(time_response(vehicle, road, t_end, start).result, rattle_space=rattle)
+
+
+def _profile_report(vehicle: VehicleParams, profile: RoadProfile, speed: float,
+                    rattle: float) -> RideReport:
+    return ride_report(_call(drive, vehicle, profile, speed).result, rattle_space=rattle)
+
+
+def ride(vehicle: VehicleParams, road: RideRoad, rattle: float) -> Computed[RideReport]:
+    """The ride view's report (traces, metrics, spectra) of :func:`ride_run` with ``rattle`` [m].
+
+    Cached by what the numbers depend on: the harmonic road and its run, or the profile's samples
+    and the speed; the run itself is the cached :func:`ride_run`.
+    """
+    if road.kind == "sine":
+        return _call(_sine_report, vehicle, road.harmonic, float(road.t_end), road.start, float(rattle))
+    return _call(_profile_report, vehicle, road.profile(), float(road.speed), float(rattle))
 
 
 def rest_onset(vehicle: VehicleParams) -> Computed[analysis.RestOnset]:

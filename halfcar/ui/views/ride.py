@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 from dash import Input, Output, State, callback, dcc, html, no_update
 
-from ...analysis.ride import METRICS, RideMetrics, ride_report
+from ...analysis.ride import METRICS, RideMetrics
 from ...figures.ride import ride_figure
 from ...figures.theme import message_figure
 from ...tables import parameter_header, to_csv
@@ -35,7 +35,7 @@ __all__ = ["LABELS", "VIEW", "metric_rows", "on_download_ride", "on_ride", "ride
 TITLE = "Ride and road holding"
 #: Points of one time trace on screen: a sine road's run as in the time response (with its floor of 48 per
 #: road period), a drive over a profile a little more (MinMaxLTTB keeps every peak; the CSV has all).
-SCREEN_POINTS_SINE, SCREEN_POINTS_PROFILE = 600, 1500
+SCREEN_POINTS_SINE, SCREEN_POINTS_PROFILE = 600, 800
 
 #: The table's name of each metric of :data:`~halfcar.analysis.ride.METRICS`.
 LABELS: dict[str, str] = {
@@ -117,8 +117,8 @@ def ride_view(sub: dict | None, rattle: Any = None, present: Any = False) -> tup
     limit, note = rattle_of(rattle)
     road = r.ride
     try:
-        got = _run(r)
-        report = ride_report(got.result, rattle_space=limit)
+        got = compute.ride(r.vehicle, road, limit)
+        report = got.result
     except ValueError as exc:  # a budget, a road the solver refuses
         msg = f"Ride not computed: {str(exc)[:300]}"
         return tag(message_figure(msg, TITLE, theme), tok), [html.P(msg, className="error")]
@@ -129,7 +129,7 @@ def ride_view(sub: dict | None, rattle: Any = None, present: Any = False) -> tup
     start = f", started {'from rest' if road.start == 'rest' else 'on the steady state'}" if sine else ""
     caption = html.P(className="ride-caption", children=[
         f"Metrics over the whole run ({m.duration:.3g} s{start}); left | right per wheel or side. ",
-        dev(f"Run: {ms(got.seconds)}, {cache_text(got.hit)}; {report.t.size} samples at "
+        dev(f"Run and metrics: {ms(got.seconds)}, {cache_text(got.hit)}; {report.t.size} samples at "
             f"{1.0 / (report.t[1] - report.t[0]):.0f} Hz."),
     ])
     extra = ([html.P(note, className="warning")] if note else []) + [caption, metric_table(m)]
@@ -146,7 +146,7 @@ def ride_csv(sub: dict | None, rattle: Any = None) -> dict | None:
     road = r.ride
     try:
         resp = _run(r).result
-        report = ride_report(resp, rattle_space=limit)
+        report = compute.ride(r.vehicle, road, limit).result
     except ValueError:
         return None
     extra = {}
