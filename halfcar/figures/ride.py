@@ -188,13 +188,15 @@ def _design(rep: RideReport, refs: dict, theme: Theme, max_points: int, period: 
     for w, side in enumerate(("left", "right")):
         d = rep.travel[:, w]
         idx = shape_indices(t, d, period, max_points)
-        data.append(_timeline(t, d, idx, xref, yref, name=f"d{w + 1} ({side})", legend=legend,
+        data.append(_timeline(t, d, idx, xref, yref, name=f"d{w + 1}" if short else f"d{w + 1} ({side})",
+                              legend=legend,
                               line={"color": COLORS[w], "width": lw},
                               hovertemplate=f"d{w + 1} = %{{y:.4g}} m<extra></extra>"))
     if shown:
         for k, sign in enumerate((1.0, -1.0)):
-            data.append(_limit(t0, t1, sign * rattle, xref, yref, theme, name="rattle space ±r",
-                               legend=legend, legendgroup="rattle", showlegend=k == 0,
+            data.append(_limit(t0, t1, sign * rattle, xref, yref, theme, legend=legend,
+                               name="rattle ±r" if short else "rattle space ±r", legendgroup="rattle",
+                               showlegend=k == 0,
                                hovertemplate=f"rattle space {sign * rattle:+.3g} m<extra></extra>"))
     span = 1.1 * max(top, rattle if shown else 0.0)
     layout[axis_key(yref)].update(title=axis_title("d1, d2 [m]"), range=[-span, span])

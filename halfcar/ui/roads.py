@@ -41,6 +41,7 @@ __all__ = [
     "ROAD_HELP",
     "ROAD_NUMBERS",
     "ROAD_SLIDERS",
+    "URL_KEYS",
     "RideRoad",
     "encode_road",
     "parse_road_value",
