@@ -10,7 +10,8 @@ keep the full resolution; they never go through these figures.
 One module per view: :mod:`.time` (Figs. 2-4), :mod:`.phase` (Figs. 5-6),
 :mod:`.frequency` (the steady-state response; Figs. 7, 9-12), :mod:`.bifurcation`
 (stroboscopic samples against omega), :mod:`.speed` (Fig. 8), :mod:`.liftoff`
-(the lift-off map), :mod:`.studies` (Figs. 13-15, design studies).  They share
+(the lift-off map), :mod:`.ride` (tyre forces, travel, weighted spectra), :mod:`.studies`
+(Figs. 13-15, design studies).  They share
 :mod:`.theme` (sizes, colours, template, the final assembly), :mod:`.grid`
 (subplot grids), :mod:`.traces` (lines, shaded intervals, reference lines)
 and :mod:`.decimate`.  The builders are re-exported here:
@@ -30,6 +31,7 @@ from .frequency import (
 )
 from .liftoff import LIFTOFF_MARKER_TRACES, liftoff_map_figure
 from .phase import phase_portrait_figure
+from .ride import ride_figure
 from .speed import resonance_speed_figure
 from .studies import (
     STUDY_PARAMETERS,
@@ -63,6 +65,7 @@ __all__ = [
     "peak_roll_figure",
     "phase_portrait_figure",
     "resonance_speed_figure",
+    "ride_figure",
     "roll_study_figure",
     "roll_time_series_figure",
     "steady_response_figure",
