@@ -91,7 +91,7 @@ def freq_view(
         patch["layout"]["meta"] = {"token": tok}
         return patch, no_update
     try:
-        got = compute.sweep(sw_in.vehicle, sw_in.y01, sw_in.y02)
+        got = compute.sweep(sw_in.vehicle, sw_in.y01, sw_in.y02, sw_in.phase)
     except ValueError as exc:
         msg = f"Sweep not computed: {exc}"
         return tag(message_figure(msg, "Frequency response", theme), tok), [
@@ -110,7 +110,7 @@ def freq_view(
     if not draw:
         return no_update, [html.Span(f"{head}, {cache_text(got.hit)}", className="item dev"), s_part]
     try:
-        st = compute.steady_sweep(sw_in.vehicle, sw_in.y01, sw_in.y02)
+        st = compute.steady_sweep(sw_in.vehicle, sw_in.y01, sw_in.y02, sw_in.phase)
     except (ValueError, RuntimeError) as exc:  # RuntimeError: the period-1 continuation broke down
         msg = f"Steady-state response not computed: {exc}"
         return tag(message_figure(msg, "Frequency response", theme), tok), [
@@ -147,7 +147,7 @@ def sweep_csv(store: dict | None) -> dict | None:
     except StoreError:
         return None
     try:
-        st = compute.steady_sweep(r.vehicle, r.road.y01, r.road.y02).result
+        st = compute.steady_sweep(r.vehicle, r.road.y01, r.road.y02, r.road.phase).result
     except (ValueError, RuntimeError):
         return None
     return csv_download(st.columns(), f"halfcar_steady_sweep_{export_name(r)}.csv", r.vehicle,
@@ -158,7 +158,7 @@ def window_csv(store: dict | None) -> dict | None:
     """The paper's window sweep as a CSV download (``SweepResult.columns()``), or None if invalid."""
     try:
         r = restore(store, "store")
-        sw = compute.sweep(r.vehicle, r.road.y01, r.road.y02).result
+        sw = compute.sweep(r.vehicle, r.road.y01, r.road.y02, r.road.phase).result
     except ValueError:  # StoreError is one
         return None
     return csv_download(sw.columns(), f"halfcar_window_sweep_{export_name(r)}.csv", r.vehicle, _sweep_road(r),
