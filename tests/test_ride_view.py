@@ -12,6 +12,9 @@ from __future__ import annotations
 
 import io
 import math
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -19,7 +22,7 @@ import scipy.signal
 from reference import reference_road, rhs_factory
 
 import halfcar
-from halfcar.analysis.ride import METRICS, acceleration_spectra, ride_metrics, ride_report, welch_psd
+from halfcar.analysis.ride import METRICS, acceleration_spectra, ride_metrics, ride_report
 from halfcar.analysis.weighting import WEIGHTINGS
 from halfcar.cache import ResultCache
 from halfcar.figures.theme import THEMES
@@ -28,6 +31,8 @@ from halfcar.ui.roads import DRIVE_LIMIT, LAG_STEP, RideRoad, restore_road, snap
 from halfcar.ui.views.freq import freq_view
 from halfcar.ui.views.ride import metric_rows, ride_csv, ride_view
 from halfcar.ui.views.time import time_view
+
+ROOT = Path(__file__).resolve().parents[1]
 
 
 @pytest.fixture(autouse=True, scope="module")
@@ -307,14 +312,12 @@ def test_the_spectra_integrate_to_the_mean_squares():
     assert rep.metrics.as_dict() == m.as_dict()
 
 
-@pytest.mark.parametrize(("n", "nperseg", "nfft"), [(1000, 256, None), (1001, 1001, 4096), (5000, 999, 1000)])
-def test_the_welch_estimate_is_scipys(n, nperseg, nfft):
-    x = np.random.default_rng(n).standard_normal((2, n))
-    f, psd = welch_psd(x, 250.0, nperseg, nfft)
-    f_ref, psd_ref = scipy.signal.welch(x, fs=250.0, window="hann", nperseg=nperseg, noverlap=nperseg // 2,
-                                        nfft=nfft, detrend=False, scaling="density", axis=-1)
-    np.testing.assert_allclose(f, f_ref, rtol=1e-12)
-    np.testing.assert_allclose(psd, psd_ref, rtol=1e-10, atol=1e-14)
+def test_the_spectra_leave_scipy_signal_out_of_the_start_up():
+    """welch_psd imports scipy.signal when a spectrum is asked for, not when halfcar or the app loads."""
+    code = "import sys, app; print('scipy.signal' in sys.modules)"
+    proc = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip().splitlines()[-1] == "False"
 
 
 # --- the figure: line language, themes -------------------------------------------------------------

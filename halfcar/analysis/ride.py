@@ -267,11 +267,10 @@ def _segment(segment: float) -> float:
 
 def welch_psd(signals: NDArray[np.float64], fs: float, nperseg: int,
               nfft: int | None = None) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """One-sided PSDs of the rows of ``signals`` by Welch's method: periodic Hann window, 50 % overlap.
+    """One-sided PSDs of the rows of ``signals`` by Welch's method: Hann window, 50 % overlap.
 
-    The same estimate as ``scipy.signal.welch(..., window="hann", noverlap=nperseg // 2,
-    detrend=False, scaling="density")`` (without importing scipy.signal, a second at start-up on a
-    busy machine).
+    ``scipy.signal.welch`` (imported here, when a spectrum is asked for: importing
+    halfcar does not load scipy.signal, about a second at start-up on a busy machine).
 
     Parameters
     ----------
@@ -288,17 +287,11 @@ def welch_psd(signals: NDArray[np.float64], fs: float, nperseg: int,
     -------
     frequency [Hz], shape (nfft // 2 + 1,); psd [u^2/Hz], shape (k, nfft // 2 + 1)
     """
+    from scipy.signal import welch
+
     x = np.atleast_2d(np.asarray(signals, dtype=float))
-    nfft = nperseg if nfft is None else nfft
-    window = 0.5 - 0.5 * np.cos(2.0 * np.pi * np.arange(nperseg) / nperseg)
-    step = nperseg - nperseg // 2
-    starts = np.arange(0, x.shape[1] - nperseg + 1, step)
-    total = np.zeros((x.shape[0], nfft // 2 + 1))
-    for a in starts:
-        total += np.abs(np.fft.rfft(x[:, a:a + nperseg] * window, n=nfft, axis=-1)) ** 2
-    psd = total / (starts.size * fs * np.sum(window**2))
-    psd[:, 1:-1 if nfft % 2 == 0 else None] *= 2.0  # one-sided: the negative frequencies folded in
-    return np.fft.rfftfreq(nfft, 1.0 / fs), psd
+    return welch(x, fs=fs, window="hann", nperseg=nperseg, noverlap=nperseg // 2, nfft=nfft,
+                 detrend=False, scaling="density", axis=-1)
 
 
 def _spectra(sig: _Signals, segment: float) -> AccelerationSpectra:
