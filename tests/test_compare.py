@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import io
 import json
+import math
 
 import numpy as np
 import pytest
@@ -67,6 +68,25 @@ def test_a_pinned_design_travels_in_the_url_and_comes_back_the_same_car():
     search = baseline.with_query("?k=20000", text)
     assert search == f"?k=20000&base={text}"  # readable: ':' and ',' as they are
     assert baseline.from_query(search) == (text, [])
+
+
+def test_a_pinned_phase_lag_is_part_of_the_baseline():
+    """The sine road's left-right lag is part of a design's road: pinned, in the URL, and in its run."""
+    values, warnings = state.parse_query("?y0=0.05&omega=20&lag=1.5707963267948966")
+    assert warnings == []
+    text = baseline.pin(values)
+    got = baseline.decode(text)
+    assert got.road.phase == pytest.approx(math.pi / 2, abs=1e-12)
+    assert "lag" in baseline.summary(got)
+    lagged = halfcar.simulate(got.vehicle, got.road, t_end=1.0, samples=101)
+    reference = halfcar.simulate(halfcar.TABLE1, halfcar.Road(0.05, 0.05, 20.0, phase=math.pi / 2),
+                                 t_end=1.0, samples=101)
+    in_phase = halfcar.simulate(halfcar.TABLE1, halfcar.Road(0.05, 0.05, 20.0), t_end=1.0, samples=101)
+    np.testing.assert_array_equal(lagged.q, reference.q)
+    assert np.max(np.abs(lagged.q[:, 1] - in_phase.q[:, 1])) > 1e-3  # the lag rolls the body
+    assert baseline.decode("y0:0.1,omega:20,lag:-3.141592653589793").road.phase == pytest.approx(-math.pi)
+    with pytest.raises(ValueError, match="outside"):
+        baseline.decode("y0:0.1,omega:20,lag:4")
 
 
 def test_exact_values_round_trip_bit_for_bit():

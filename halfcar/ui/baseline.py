@@ -42,6 +42,7 @@ from urllib.parse import parse_qsl, quote
 
 from ..params import Road, VehicleParams
 from . import ids
+from .roads import ROAD_SLIDERS
 from .state import DEFAULTS, NUMERIC_SPECS, assemble, token
 
 __all__ = ["BASE_KEYS", "MAX_TEXT", "Baseline", "baseline_of", "decode", "encode", "from_query", "pin",
@@ -49,7 +50,7 @@ __all__ = ["BASE_KEYS", "MAX_TEXT", "Baseline", "baseline_of", "decode", "encode
 
 #: The controls a baseline holds, in the order they are written: the design, then the road.
 BASE_KEYS = (ids.M, ids.P, ids.K, ids.C, ids.KR, ids.IX, ids.M1, ids.M2, ids.KT, ids.B, ids.Y0, ids.OMEGA,
-             ids.Y02)
+             ids.Y02, ids.LAG)
 #: Written whatever their value (a baseline is never an empty text).
 _ALWAYS = (ids.Y0, ids.OMEGA)
 #: Longest baseline text accepted [characters] (13 items of ~25 characters at most).
@@ -83,6 +84,11 @@ class Baseline:
     def y0(self) -> float:
         """The left (or both) road amplitude [m]."""
         return self.road.y01
+
+
+def _spec(key: str) -> Any:
+    """The range and unit of a baseline key: a design/road slider, or the road's phase lag."""
+    return ROAD_SLIDERS[key] if key == ids.LAG else NUMERIC_SPECS[key]
 
 
 def _num(v: float) -> str:
@@ -129,12 +135,13 @@ def _parse(text: Any) -> dict[str, float]:
             raise ValueError(f"unknown key `{key[:20]}` (known: {', '.join(BASE_KEYS)})")
         if key in got:
             raise ValueError(f"`{key}` is given twice")
-        spec = NUMERIC_SPECS[key]
+        spec = _spec(key)
         try:
             v = float(raw)
         except ValueError:
             raise ValueError(f"`{shown}` is not a number") from None
-        if not math.isfinite(v) or not (v >= spec.lo if key in ids.SLIDERS else v > spec.lo) or v > spec.hi:
+        closed = key in ids.SLIDERS or key == ids.LAG  # a slider's lower end is a value it takes
+        if not math.isfinite(v) or not (v >= spec.lo if closed else v > spec.lo) or v > spec.hi:
             raise ValueError(f"`{shown}` is outside [{spec.lo:g}, {spec.hi:g}] [{spec.unit}]")
         got[key] = v
     return got
@@ -174,7 +181,7 @@ def baseline_of(data: Any) -> Baseline | None:
 
 def pin(values: dict[str, Any]) -> str:
     """The baseline text of the current controls (ValueError if they are not a valid design)."""
-    return encode({k: values.get(k) for k in (*NUMERIC_SPECS, ids.UNEQUAL)})
+    return encode({k: values.get(k) for k in (*NUMERIC_SPECS, ids.LAG, ids.UNEQUAL)})
 
 
 def summary(base: Baseline) -> str:
@@ -185,13 +192,16 @@ def summary(base: Baseline) -> str:
             continue
         v = base.values[key]
         if key in _ALWAYS or key == ids.Y02 or float(v) != float(DEFAULTS[key]):
-            spec = NUMERIC_SPECS[key]
+            spec = _spec(key)
             unit = "" if spec.unit == "-" else f" {spec.unit}"
             name = {ids.OMEGA: "ω", ids.KR: "kR"}.get(key, key)
+            if key == ids.LAG:
+                v = round(float(v), 4)
             parts.append(f"{name} = {float(v):g}{unit}")
-    design = [p for p in parts if not p.startswith(("y0 ", "ω ", "y02 "))]
+    road = ("y0 ", "ω ", "y02 ", "lag ")
+    design = [p for p in parts if not p.startswith(road)]
     return (", ".join(design) if design else "Table 1") + "; road " + ", ".join(
-        p for p in parts if p.startswith(("y0 ", "ω ", "y02 ")))
+        p for p in parts if p.startswith(road))
 
 
 def from_query(search: Any) -> tuple[str | None, list[str]]:
