@@ -23,6 +23,7 @@ from halfcar.ui.background import make_manager
 from halfcar.ui.guard import register_guard
 from halfcar.ui.health import register_health
 from halfcar.ui.layout import build_layout
+from halfcar.ui.plain import register_plain_figures
 
 background_manager, celery_app = make_manager()
 app = dash.Dash(__name__, title="halfcar — wheel\u2013road separation lab", update_title=None,
@@ -31,6 +32,7 @@ app.layout = build_layout
 server = app.server
 register_health(server)
 register_guard(app)  # forged or unknown requests at Dash's routes: 4xx, not 500
+register_plain_figures(server)  # figures as plain specs, without plotly's validation
 
 
 def main(argv: list[str] | None = None) -> None:

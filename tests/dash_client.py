@@ -102,6 +102,7 @@ class DashSession:
     ids: dict[str, Any] = field(default_factory=dict)
     deps: list[dict] = field(default_factory=list)
     calls: list[CallResult] = field(default_factory=list)
+    posted: list[dict] = field(default_factory=list)  # the callback of each call, in order
 
     def load(self) -> None:
         """Fetch layout and dependencies, then run the initial callbacks like a page load."""
@@ -177,6 +178,7 @@ class DashSession:
         status, payload = self.send("POST", "/_dash-update-component", body)
         result = CallResult(status, time.perf_counter() - start, payload)
         self.calls.append(result)
+        self.posted.append(dep)
         return result
 
     def _apply(self, payload: Any) -> list[str]:
@@ -189,21 +191,38 @@ class DashSession:
                         changed.append(f"{key}.{prop}")
         return changed
 
+    def _triggered_by(self, props: Any) -> list[dict]:
+        """The server callbacks with an input among ``props`` (``"id.prop"`` strings)."""
+        return [d for d in self.deps if not d.get("clientside_function")
+                and any(f"{_input_key(i)}.{i['property']}" in props for i in d["inputs"])]
+
     def _run(self, deps: list[dict], changed: list[str], overrides: dict | None = None) -> None:
-        wave = deps
+        """Post ``deps``, apply their outputs and follow the chain in waves, as the renderer does.
+
+        Like dash-renderer, a callback is not run again by a chain it started
+        (its own outputs, or those of callbacks it triggered, coming back as its
+        inputs: the renderer prunes such "circular" requests).
+        """
+        wave = [(dep, frozenset()) for dep in deps]
         changed_now = list(changed)
         for _ in range(12):  # a bounded number of waves, like a settled page
-            changed_next: list[str] = []
-            for dep in wave:
+            produced: dict[str, frozenset] = {}
+            for dep, before in wave:
                 result = self.post(dep, changed_now, overrides)
                 if result.status == 200:
-                    changed_next += self._apply(result.body)
+                    chain = before | {dep["output"]}
+                    for prop in self._apply(result.body):
+                        produced[prop] = produced.get(prop, frozenset()) | chain
             overrides = None
-            if not changed_next:
+            if not produced:
                 return
-            wave = [d for d in self.deps if not d.get("clientside_function")
-                    and any(f"{_input_key(i)}.{i['property']}" in changed_next for i in d["inputs"])]
-            changed_now = changed_next
+            wave = []
+            for dep in self._triggered_by(produced):
+                before = frozenset().union(*(produced[f"{_input_key(i)}.{i['property']}"] for i in dep["inputs"]
+                                             if f"{_input_key(i)}.{i['property']}" in produced))
+                if dep["output"] not in before:
+                    wave.append((dep, before))
+            changed_now = list(produced)
 
     def set(self, component_id: str, prop: str, value: Any) -> list[CallResult]:
         """Change one property as a user would, and run every callback that follows."""

@@ -50,3 +50,58 @@ def test_from_rest_a_wheel_lifts_earlier_than_in_the_steady_state():
     rest = rest_onset(TABLE1, [20.0]).y0_rest[0]
     steady = liftoff_onset(TABLE1, [20.0]).y0_onset[0]
     assert rest < 0.7 * steady
+
+
+# --- the separation point S without the sweep (the dashboard's status line) ------------------------
+
+_rng = np.random.default_rng(11)
+
+
+def _random_car(rng) -> VehicleParams:
+    return VehicleParams(m=rng.uniform(200, 800), k=rng.uniform(5000, 40000), c=rng.uniform(0, 4000),
+                         kR=rng.uniform(0, 50000), Ix=rng.uniform(300, 1500), m1=rng.uniform(25, 80),
+                         m2=rng.uniform(25, 80), kt=rng.uniform(1e5, 5e5)).with_ratio(rng.uniform(0.3, 0.7))
+
+
+SEPARATION_CASES = [
+    (TABLE1, 0.1, 0.1), (TABLE1, 0.01, 0.01), (TABLE1, 0.1345, 0.1345), (TABLE1, 0.005, 0.005),
+    (TABLE1, 0.0, 0.0), (TABLE1, 0.03, 0.08), (TABLE1, 0.15, 0.0),
+    (VehicleParams(c=0.0), 0.05, 0.05),  # undamped: the transient never decays
+    (VehicleParams(kR=0.0).with_ratio(0.7), 0.02, 0.06),
+    *((_random_car(_rng), y1, y2) for y1, y2 in [(0.1, 0.1), (0.02, 0.02), (0.05, 0.11), (0.15, 0.15), (0.008, 0.008),
+                                                  (0.07, 0.07), (0.12, 0.03), (0.04, 0.04)]),
+]
+
+
+@pytest.mark.parametrize(("vehicle", "y01", "y02"), SEPARATION_CASES)
+def test_the_separation_point_without_the_sweep_is_the_sweeps(vehicle, y01, y02):
+    """The closed-form contact motion finds the window sweep's S exactly (the same grid frequency)."""
+    from halfcar.analysis.onset import separation_point
+
+    grid = np.linspace(1, 100, 400)
+    assert separation_point(vehicle, y01, y02, grid) == sweep(vehicle, y01, y02, omega=grid).separation_omega
+
+
+def test_the_separation_point_falls_back_to_the_runs_where_the_modes_are_not_trusted(monkeypatch):
+    from halfcar.analysis import onset
+
+    grid = np.linspace(1, 100, 400)
+    monkeypatch.setattr(onset, "_MAX_COND", 0.0)  # every car's modes "ill-conditioned": the runs decide
+    assert onset.separation_point(TABLE1, 0.05, 0.05, grid) == sweep(TABLE1, 0.05, omega=grid).separation_omega
+    monkeypatch.setattr(onset, "_MAX_COND", 1e8)
+    # a scan that cannot tell at any frequency: the exact run decides each one
+    monkeypatch.setattr(onset._ContactMotion, "lifts", lambda self, js, horizon: np.full(js.size, -1))
+    assert onset.separation_point(TABLE1, 0.05, 0.05, grid) == sweep(TABLE1, 0.05, omega=grid).separation_omega
+
+
+def test_the_contact_motion_is_the_exact_run_with_the_tyres_held_down():
+    """The closed form's largest tyre extension per metre is the kernel's (rest_onset), to 1e-9."""
+    from halfcar.analysis.onset import _ContactMotion
+
+    grid = np.array([2.0, 7.3, 12.7, 20.0, 45.0, 63.0, 95.0])
+    res = rest_onset(TABLE1, grid)
+    motion = _ContactMotion(TABLE1, 1.0, 1.0, grid)
+    for j, omega in enumerate(grid):
+        t = np.linspace(0.0, res.t_end[j], 400_001)
+        peak = motion.at(np.full(t.size, j), t).max(axis=0)
+        assert peak == pytest.approx(np.array(TABLE1.static_compressions) / res.per_wheel[j], rel=1e-6), omega

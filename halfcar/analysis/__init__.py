@@ -12,7 +12,7 @@
 from .bifurcation import BifurcationDiagram, PeriodicityMap, bifurcation_diagram, periodicity_map
 from .continuation import Bifurcation
 from .linear import MAX_POINTS, LinearResponse, frequency_grid, linear_response
-from .onset import OnsetResult, RestOnset, liftoff_onset, rest_onset
+from .onset import OnsetResult, RestOnset, liftoff_onset, rest_onset, separation_point
 from .orbits import PeriodicOrbit, periodic_orbit
 from .speeds import (
     WAVELENGTHS,
@@ -50,6 +50,7 @@ __all__ = [
     "periodicity_map",
     "resonances",
     "rest_onset",
+    "separation_point",
     "speed_bands",
     "steady_sweep",
     "sweep",

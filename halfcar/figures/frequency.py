@@ -432,6 +432,7 @@ def steady_response_figure(
     theme: Theme = NORMAL,
     rollover_deg: tuple[float, float] = (7.0, 10.0),
     show_window: bool = False,
+    separation: float | None = None,
 ) -> go.Figure:
     """The steady-state frequency response with lift-off: ``x/y0, phi/y0, x1/y0, x2/y0`` vs omega.
 
@@ -477,6 +478,8 @@ def steady_response_figure(
         the rollover band [deg], drawn as ``phi/y0`` on the roll panel.
     show_window : bool
         overlay the window measurement.
+    separation : float, optional
+        S [rad/s] when no ``window`` is given (:func:`halfcar.analysis.onset.separation_point`).
     """
     y0 = steady.y01
     if y0 <= 0:
@@ -595,7 +598,7 @@ def steady_response_figure(
                                        "size": theme.marker + 2, "line": {"color": "white", "width": 1}},
                                hovertemplate="%{text}<extra></extra>"))
         tops.append(_top(*plotted))
-    S = window.separation_omega if window is not None else None
+    S = window.separation_omega if window is not None else separation
     onset = steady.steady_onset
     marks = []
     if S is not None:

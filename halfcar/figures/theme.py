@@ -2,7 +2,11 @@
 
 Every builder ends with :func:`figure`, which applies a :class:`Theme` and
 validates the whole spec once (plain dicts until then: fast); a view with
-nothing to plot shows a :func:`message_figure` instead.
+nothing to plot shows a :func:`message_figure` instead.  Within
+:func:`plain_figures` (the dashboard's requests) the spec is not validated:
+:func:`figure` returns a :class:`PlainFigure`, the dict plotly itself would
+send (numpy arrays as typed arrays, the template expanded), which reads like
+a ``go.Figure`` (``fig.layout.title.text``, ``fig.data[0].name``).
 
 Four themes: :data:`NORMAL` (desktop), :data:`PRESENTATION` (a projector:
 larger text and lines, no developer details such as compute times),
@@ -20,15 +24,22 @@ text and in every CSV).
 
 from __future__ import annotations
 
+import base64
+import contextvars
 import math
 import re
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
+from typing import Any
 
+import numpy as np
 import plotly.graph_objects as go
+from _plotly_utils.utils import convert_to_base64
 
 __all__ = ["AIR", "COLORS", "COMPACT", "LIFT", "NORMAL", "PRESENTATION", "PRESENTATION_COMPACT", "ROAD",
-           "TEMPLATE", "THEMES", "Figure", "Theme", "figure", "legend_below", "legend_names", "legend_rows",
-           "log_ticks", "message_figure", "theme_for", "wrap"]
+           "TEMPLATE", "THEMES", "Figure", "PlainFigure", "Theme", "figure", "legend_below", "legend_names",
+           "legend_rows", "log_ticks", "message_figure", "plain_figures", "theme_for", "wrap"]
 
 #: What every builder returns (for type hints in the ui, which does not import plotly itself).
 Figure = go.Figure
@@ -114,6 +125,132 @@ TEMPLATE = go.layout.Template(
 )
 
 _TAG = re.compile(r"<[^>]+>")
+
+# --- plain figures: the spec plotly would send, without building (and validating) a go.Figure -----------
+
+_PLAIN: contextvars.ContextVar[bool] = contextvars.ContextVar("halfcar_plain_figures", default=False)
+_TEMPLATE_JSON: dict | None = None
+_SHORT_TYPES = {"f4": np.float32, "f8": np.float64, "i1": np.int8, "i2": np.int16, "i4": np.int32,
+                "u1": np.uint8, "u2": np.uint16, "u4": np.uint32}
+
+
+@contextmanager
+def plain_figures(on: bool = True) -> Iterator[None]:
+    """Within it, :func:`figure` returns a :class:`PlainFigure` (no plotly validation: ~10x faster)."""
+    token = _PLAIN.set(on)
+    try:
+        yield
+    finally:
+        _PLAIN.reset(token)
+
+
+def use_plain_figures(on: bool = True) -> contextvars.Token:
+    """Switch plain figures on for the current context (a request); :func:`reset_plain_figures` undoes it."""
+    return _PLAIN.set(on)
+
+
+def reset_plain_figures(token: contextvars.Token) -> None:
+    _PLAIN.reset(token)
+
+
+def _read(value: Any) -> Any:
+    """A spec value as a ``go.Figure`` reads it: objects by attribute, typed arrays as numpy arrays."""
+    if isinstance(value, dict):
+        if "bdata" in value and "dtype" in value:
+            arr = np.frombuffer(base64.b64decode(value["bdata"]), dtype=_SHORT_TYPES[value["dtype"]])
+            if "shape" in value:
+                arr = arr.reshape(tuple(int(n) for n in str(value["shape"]).split(",")))
+            return arr
+        return _Node(value)
+    if isinstance(value, list):
+        return tuple(_read(v) for v in value)
+    return value
+
+
+class _Node:
+    """Attribute access to one object of a plain spec: an unset property reads None (as in plotly)."""
+
+    __slots__ = ("_d",)
+
+    def __init__(self, d: dict):
+        object.__setattr__(self, "_d", d)
+
+    def __getattr__(self, name: str) -> Any:
+        if name.startswith("__"):
+            raise AttributeError(name)
+        return _read(self._d.get(name))
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        self._d[name] = value
+
+    def __getitem__(self, key: str) -> Any:
+        return _read(self._d[key])
+
+    def __setitem__(self, key: str, value: Any) -> None:
+        self._d[key] = value
+
+    def __contains__(self, key: object) -> bool:
+        return key in self._d
+
+    def __iter__(self):
+        return iter(self._d)
+
+    def __eq__(self, other: object) -> bool:
+        return self._d == (other._d if isinstance(other, _Node) else other)
+
+    def get(self, key: str, default: Any = None) -> Any:
+        return _read(self._d.get(key, default))
+
+    def to_plotly_json(self) -> dict:
+        return self._d
+
+    def __repr__(self) -> str:
+        return f"_Node({self._d!r})"
+
+
+class PlainFigure(dict):
+    """A figure as the plain spec plotly sends to the browser (``go.Figure(...).to_dict()``), unvalidated.
+
+    Dash serialises it as it is; ``fig.layout`` and ``fig.data`` read it like a
+    ``go.Figure`` (attributes, None for unset properties, typed arrays as numpy
+    arrays) and ``fig.layout.meta = ...`` writes it.
+    """
+
+    @property
+    def layout(self) -> _Node:
+        return _Node(self["layout"])
+
+    @property
+    def data(self) -> tuple[_Node, ...]:
+        return tuple(_Node(t) for t in self["data"])
+
+    def to_plotly_json(self) -> dict:
+        return dict(self)
+
+    def to_figure(self) -> go.Figure:
+        """The validated ``go.Figure`` of this spec."""
+        return go.Figure(dict(self))
+
+
+def _unset_none(d: dict) -> dict:
+    """``d`` without its None-valued properties, in every nested object (plotly: None = not set)."""
+    out = {}
+    for key, value in d.items():
+        if value is None:
+            continue
+        if isinstance(value, dict):
+            value = _unset_none(value)
+        elif isinstance(value, list) and value and isinstance(value[0], dict):
+            value = [_unset_none(v) if isinstance(v, dict) else v for v in value]
+        out[key] = value
+    return out
+
+
+def _template_json() -> dict:
+    global _TEMPLATE_JSON
+    if _TEMPLATE_JSON is None:
+        _TEMPLATE_JSON = go.Figure(layout={"template": TEMPLATE}).to_dict()["layout"]["template"]
+    return _TEMPLATE_JSON
 #: Where a title may be broken: after these separators, never inside "y0 = 0.1 m".
 _BREAKS = re.compile(r"(?<=[,;:])\s+|\s+(?=[—(])")
 
@@ -151,7 +288,7 @@ def figure(
     subtitle: str | None = None,
     uirevision: str | None = None,
     bottom: int = 55,
-) -> go.Figure:
+) -> go.Figure | PlainFigure:
     """Apply the house style (template, title, fonts, margins) and validate the whole spec once.
 
     Parameters
@@ -201,6 +338,11 @@ def figure(
             ax.setdefault("type", "linear")
             ax.setdefault("automargin", True)
     base.update(layout)
+    if _PLAIN.get():
+        base["template"] = _template_json()
+        spec = {"data": [_unset_none(t) for t in data], "layout": _unset_none(base)}
+        convert_to_base64(spec)  # numpy arrays as plotly.js typed arrays, exactly as go.Figure.to_dict()
+        return PlainFigure(spec)
     return go.Figure({"data": data, "layout": base})
 
 

@@ -106,6 +106,11 @@ def sweep(vehicle: VehicleParams, y01: float, y02: float) -> Computed[analysis.S
     return _call(analysis.sweep, vehicle, float(y01), float(y02), omega_grid())
 
 
+def separation_point(vehicle: VehicleParams, y01: float, y02: float) -> Computed[float | None]:
+    """The window sweep's separation point S on the default grid, without the sweep (closed form)."""
+    return _call(analysis.separation_point, vehicle, float(y01), float(y02), omega_grid())
+
+
 def linear(vehicle: VehicleParams) -> Computed[analysis.LinearResponse]:
     """Linear transfer functions per metre of equal road on the default grid."""
     return _call(analysis.linear_response, vehicle, omega_grid(), 1.0, 1.0)

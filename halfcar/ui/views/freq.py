@@ -3,10 +3,11 @@
 The figure is :func:`~halfcar.figures.frequency.steady_response_figure`: the
 attractor of a slow upward sweep per frequency (:func:`halfcar.steady_sweep`),
 the unstable period-1 orbit, the non-periodic clouds and the bifurcations;
-the paper's window measurement (:func:`halfcar.sweep`, which also gives the
-separation point S) is an optional overlay (``window=1`` in the URL).  The
-steady sweep is computed only when the view is drawn; the status line always
-has the window sweep's S.  Clicking the figure sets omega.  When only the
+the paper's window measurement (:func:`halfcar.sweep`) is an optional
+overlay (``window=1`` in the URL), computed only for it.  The steady sweep is
+computed only when the view is drawn; the status line always has the window
+sweep's separation point S, found without the sweep
+(:func:`halfcar.analysis.separation_point`, the same grid frequency).  Clicking the figure sets omega.  When only the
 current point moves, the figure gets a :class:`dash.Patch` moving its
 current-omega lines instead of a new figure.
 """
@@ -85,15 +86,14 @@ def freq_view(
         patch["layout"]["meta"] = {"token": tok}
         return patch, no_update
     try:
-        got = compute.sweep(sw_in.vehicle, sw_in.y01, sw_in.y02)
+        got = compute.separation_point(sw_in.vehicle, sw_in.y01, sw_in.y02)
     except ValueError as exc:
         msg = f"Sweep not computed: {exc}"
         return tag(message_figure(msg, "Frequency response", theme), tok), [
             html.Span(msg, className="error")
         ]
-    sw = got.result
-    S = sw.separation_omega
-    head = f"Sweep ({len(sw.omega)} frequencies): window {ms(got.seconds)}"
+    S = got.result
+    head = f"Sweep ({compute.OMEGA_POINTS} frequencies): S {ms(got.seconds)}"
     s_part = html.Span(
         f"separation point S (first lift-off from rest): ω = {S:.1f} rad/s"
         if S is not None
@@ -103,8 +103,10 @@ def freq_view(
     )
     if not draw:
         return no_update, [html.Span(f"{head}, {cache_text(got.hit)}", className="item dev"), s_part]
+    overlay = checked(show_window)
     try:
         st = compute.steady_sweep(sw_in.vehicle, sw_in.y01, sw_in.y02)
+        win = compute.sweep(sw_in.vehicle, sw_in.y01, sw_in.y02) if overlay else None
     except ValueError as exc:
         msg = f"Steady-state response not computed: {exc}"
         return tag(message_figure(msg, "Frequency response", theme), tok), [
@@ -112,17 +114,18 @@ def freq_view(
             html.Span(msg, className="item error"),
         ]
     onset = st.result.steady_onset
+    window = f", window {ms(win.seconds)}" if win is not None else ""
+    hit = got.hit and st.hit and (win is None or win.hit)
     parts = [
-        html.Span(f"{head}, steady state {ms(st.seconds)}, {cache_text(got.hit and st.hit)}",
-                  className="item dev"),
+        html.Span(f"{head}, steady state {ms(st.seconds)}{window}, {cache_text(hit)}", className="item dev"),
         s_part,
         html.Span(f"steady onset: ω = {onset:.1f} rad/s" if onset is not None
                   else f"the steady orbit stays on the road on 1{DASH}100 rad/s", className="item",
                   title="the steady onset: the lowest road frequency at which the settled periodic motion "
                         "lifts a wheel (it grazes the road there)"),
     ]
-    fig = steady_response_figure(st.result, sw, sw_in.vehicle, omega, theme, ROLLOVER_DEG,
-                                 show_window=checked(show_window))
+    fig = steady_response_figure(st.result, win.result if win is not None else None, sw_in.vehicle, omega,
+                                 theme, ROLLOVER_DEG, show_window=overlay, separation=S)
     return tag(fig, tok), parts
 
 

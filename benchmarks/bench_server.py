@@ -1,0 +1,205 @@
+"""Server time per slider change: the dashboard's callbacks alone, no browser, no network.
+
+Imports ``app`` in this process with a fresh result cache (a new diskcache
+directory), opens the page through Dash's own protocol (tests/dash_client.py:
+layout, dependencies, the initial callbacks) and says which views are on
+screen (the page's visibility store, as assets/visibility.js writes it).
+Then it moves sliders as a student would -- one of ``y0, omega, k, m, c,
+kR, p`` per change, to a value nobody asked for before, each change on top
+of the earlier ones -- so every change is a cache miss.  Each change is
+followed through its whole callback chain as dash-renderer runs it (a
+callback is not run again by a chain it started), and every request to
+``/_dash-update-component`` is timed around the WSGI application: Flask,
+Dash, the callback, the figure and the JSON encoding of the answer -- the
+server's time, without the client's decoding.
+
+Reports per set of views on screen: how many callbacks a change triggers,
+each callback's median server time, and the median / p95 / max server time
+per change (wall; and the process's CPU time, which other processes on a
+shared machine do not inflate), overall and by slider (a vehicle parameter or the amplitude
+changes more than omega does).  ``--profile`` adds the functions that took
+the time (cProfile, cumulative).
+
+Usage::
+
+    python benchmarks/bench_server.py                         # time; time,phase; freq
+    python benchmarks/bench_server.py --views time --views freq --changes 40
+    python benchmarks/bench_server.py --views time,phase --profile 30
+    python benchmarks/bench_server.py --url http://127.0.0.1:8050   # a live server (then the times
+                                                                      # include the loopback round trip)
+
+Targets (issue 11, item 5; 2-core machine): median <= 25 ms per change with the
+time response on screen, <= 60 ms with the frequency response on screen,
+cache misses both.
+"""
+
+from __future__ import annotations
+
+import argparse
+import cProfile
+import gc
+import io
+import json
+import os
+import pstats
+import random
+import statistics
+import sys
+import tempfile
+import time
+from collections import defaultdict
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "tests"))
+
+from dash_client import DashSession, flask_transport, http_transport  # noqa: E402
+
+#: The sliders a student moves and their ranges (inside the dashboard's limits), as benchmarks/load.py.
+RANGES = {"y0": (0.005, 0.15), "omega": (2.0, 90.0), "k": (5000.0, 40000.0), "m": (300.0, 600.0),
+          "c": (500.0, 3000.0), "kR": (1000.0, 50000.0), "p": (0.3, 0.5)}
+DEFAULT_VIEWS = ("time", "time,phase", "freq")
+
+
+def _name(dep: dict) -> str:
+    """A short name of a callback: the state callback, or its first output."""
+    out = dep["output"]
+    if "params-store.data" in out:
+        return "state"
+    first = out[2:].split("...")[0] if out.startswith("..") else out
+    return first
+
+
+class Timed:
+    """WSGI middleware: the wall time and the process CPU time of every request to the callback route."""
+
+    def __init__(self, wsgi):
+        self.wsgi = wsgi
+        self.seconds: list[float] = []
+        self.cpu: list[float] = []
+
+    def __call__(self, environ, start_response):
+        if not environ.get("PATH_INFO", "").endswith("/_dash-update-component"):
+            return self.wsgi(environ, start_response)
+        start, cpu = time.perf_counter(), time.process_time()
+        body = b"".join(self.wsgi(environ, start_response))  # Flask answers buffered: this is all of it
+        self.seconds.append(time.perf_counter() - start)
+        self.cpu.append(time.process_time() - cpu)
+        return [body]
+
+
+def _p(values: list[float], q: float) -> float:
+    s = sorted(values)
+    return s[min(len(s) - 1, int(q * (len(s) - 1) + 0.5))] if s else float("nan")
+
+
+def run_views(send, timed: Timed | None, views: list[str], changes: int, seed: int,
+              profile: cProfile.Profile | None) -> dict:
+    """Open the page with ``views`` on screen and time ``changes`` slider changes (all cache misses)."""
+    rng = random.Random(seed)
+    session = DashSession(send)
+    session.load()
+    session.props[("visible-views", "data")] = {"visible": list(views), "stale": []}
+    names = {id(d): _name(d) for d in session.deps}
+    rows = []
+    for _ in range(changes):
+        control = rng.choice(list(RANGES))
+        lo, hi = RANGES[control]
+        value = float(f"{lo + (hi - lo) * rng.random():.6g}")  # 6 digits: a value nobody asked for
+        before = len(timed.seconds) if timed else 0
+        n_calls = len(session.calls)
+        if profile is not None:
+            profile.enable()
+        results = session.set(control, "value", value)
+        if profile is not None:
+            profile.disable()
+        bad = [r for r in results if r.status not in (200, 204)]
+        if bad:
+            raise SystemExit(f"{control}={value}: HTTP {[r.status for r in bad]}")
+        server = timed.seconds[before:] if timed else [r.seconds for r in results]
+        cpu = timed.cpu[before:] if timed else [float("nan")] * len(results)
+        posted = session.posted[n_calls:]
+        rows.append({"control": control, "value": value, "cpu": sum(cpu),
+                     "calls": [(names.get(id(d), _name(d)), s) for d, s in zip(posted, server, strict=True)]})
+    return {"views": views, "rows": rows}
+
+
+def report(result: dict) -> dict:
+    rows = result["rows"]
+    totals = [sum(s for _, s in r["calls"]) for r in rows]
+    per_call: dict[str, list[float]] = defaultdict(list)
+    for r in rows:
+        for name, s in r["calls"]:
+            per_call[name].append(s)
+    counts = sorted({len(r["calls"]) for r in rows})
+    by_control: dict[str, list[float]] = defaultdict(list)
+    for r, t in zip(rows, totals, strict=True):
+        by_control[r["control"]].append(t)
+    views = ",".join(result["views"])
+    print(f"\nviews on screen: {views} — {len(rows)} changes, all cache misses")
+    print(f"  callbacks per change: {' or '.join(map(str, counts))}")
+    for name, ts in per_call.items():
+        print(f"    {name:<18} {len(ts):>3}x  median {1e3 * statistics.median(ts):7.1f} ms, "
+              f"p95 {1e3 * _p(ts, 0.95):7.1f} ms")
+    cpu = [r["cpu"] for r in rows]
+    print(f"  server time per change: median {1e3 * statistics.median(totals):.1f} ms, "
+          f"p95 {1e3 * _p(totals, 0.95):.1f} ms, max {1e3 * max(totals):.1f} ms "
+          f"(CPU time of the process: median {1e3 * statistics.median(cpu):.1f} ms, p95 {1e3 * _p(cpu, 0.95):.1f} ms)")
+    print("  by slider: " + "; ".join(f"{c} {1e3 * statistics.median(t):.1f} ms ({len(t)})"
+                                      for c, t in sorted(by_control.items())))
+    return {"views": views, "changes": len(rows), "callbacks_per_change": counts,
+            "median_ms": 1e3 * statistics.median(totals), "p95_ms": 1e3 * _p(totals, 0.95),
+            "max_ms": 1e3 * max(totals), "cpu_median_ms": 1e3 * statistics.median(cpu),
+            "cpu_p95_ms": 1e3 * _p(cpu, 0.95),
+            "per_callback_median_ms": {k: 1e3 * statistics.median(v) for k, v in per_call.items()},
+            "by_slider_median_ms": {k: 1e3 * statistics.median(v) for k, v in by_control.items()}}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--views", action="append",
+                        help="views on screen, comma-separated (repeatable); default: " + "; ".join(DEFAULT_VIEWS))
+    parser.add_argument("--changes", type=int, default=40, help="slider changes per set of views")
+    parser.add_argument("--warmup", type=int, default=8, help="changes first, not counted (compiled paths)")
+    parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument("--url", help="a live server instead of this process (times include the round trip)")
+    parser.add_argument("--profile", type=int, metavar="N", help="print the N costliest functions (cProfile)")
+    parser.add_argument("--json", help="write the summary here")
+    args = parser.parse_args()
+    timed = None
+    if args.url:
+        send = http_transport(args.url.rstrip("/"), timeout=120.0)
+    else:
+        os.environ["HALFCAR_CACHE_DIR"] = tempfile.mkdtemp(prefix="halfcar-bench-server-")
+        os.environ.pop("HALFCAR_REDIS_URL", None)
+        import app  # noqa: PLC0415  (after the cache directory is set)
+
+        timed = Timed(app.server.wsgi_app)
+        app.server.wsgi_app = timed
+        send = flask_transport(app.server.test_client())
+        start = time.perf_counter()
+        from halfcar.warmup import warm_up  # noqa: PLC0415
+
+        warm_up()
+        gc.collect()
+        gc.freeze()  # as gunicorn.conf.py's post_worker_init does in every worker
+        print(f"kernels loaded in {time.perf_counter() - start:.1f} s; cache {os.environ['HALFCAR_CACHE_DIR']}; "
+              f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
+    views_list = [v.split(",") for v in (args.views or DEFAULT_VIEWS)]
+    summaries = []
+    for i, views in enumerate(views_list):
+        run_views(send, timed, views, args.warmup, 10_000 + args.seed + i, None)  # not counted
+        prof = cProfile.Profile() if args.profile else None
+        result = run_views(send, timed, views, args.changes, args.seed + i, prof)
+        summaries.append(report(result))
+        if prof is not None:
+            out = io.StringIO()
+            pstats.Stats(prof, stream=out).sort_stats("cumulative").print_stats(args.profile)
+            print(out.getvalue())
+    if args.json:
+        Path(args.json).write_text(json.dumps(summaries, indent=2))
+
+
+if __name__ == "__main__":
+    main()
