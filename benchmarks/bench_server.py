@@ -190,7 +190,7 @@ def main() -> None:
     summaries = []
     for i, views in enumerate(views_list):
         run_views(send, timed, views, args.warmup, 10_000 + args.seed + i, None)  # not counted
-        prof = cProfile.Profile() if args.profile else None
+        prof = cProfile.Profile(time.process_time) if args.profile else None  # CPU time: load-proof
         result = run_views(send, timed, views, args.changes, args.seed + i, prof)
         summaries.append(report(result))
         if prof is not None:

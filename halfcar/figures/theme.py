@@ -35,7 +35,6 @@ from typing import Any
 
 import numpy as np
 import plotly.graph_objects as go
-from _plotly_utils.utils import convert_to_base64
 
 __all__ = ["AIR", "COLORS", "COMPACT", "LIFT", "NORMAL", "PRESENTATION", "PRESENTATION_COMPACT", "ROAD",
            "TEMPLATE", "THEMES", "Figure", "PlainFigure", "Theme", "figure", "legend_below", "legend_names",
@@ -232,16 +231,50 @@ class PlainFigure(dict):
         return go.Figure(dict(self))
 
 
-def _unset_none(d: dict) -> dict:
-    """``d`` without its None-valued properties, in every nested object (plotly: None = not set)."""
+#: Keys whose arrays plotly sends as they are (``_plotly_utils.utils.is_skipped_key``).
+_KEEP_ARRAYS = frozenset(("geojson", "layer", "layers", "range"))
+_TYPED = {"int8": "i1", "uint8": "u1", "int16": "i2", "uint16": "u2", "int32": "i4", "uint32": "u4",
+          "float32": "f4", "float64": "f8"}
+
+
+def _typed(v: np.ndarray) -> Any:
+    """A numpy array as plotly.js's typed array spec, as ``_plotly_utils.utils.to_typed_array_spec`` makes it."""
+    if v.size == 0:
+        return v
+    if v.dtype == np.int64 or v.dtype == np.uint64:
+        lo, hi = v.min(), v.max()
+        kinds = (np.int8, np.int16, np.int32) if v.dtype == np.int64 else (np.uint8, np.uint16, np.uint32)
+        for kind in kinds:
+            info = np.iinfo(kind)
+            if info.min <= lo and hi <= info.max:
+                v = v.astype(kind)
+                break
+        else:
+            return v
+    short = _TYPED.get(str(v.dtype))
+    if short is None:
+        return v
+    spec = {"dtype": short, "bdata": base64.b64encode(np.ascontiguousarray(v)).decode("ascii")}
+    if v.ndim > 1:
+        spec["shape"] = str(v.shape)[1:-1]
+    return spec
+
+
+def _plain(d: dict, typed: bool = True) -> dict:
+    """An object of a spec as ``go.Figure(...).to_dict()`` gives it: None-valued properties unset (plotly's
+    meaning of None), numpy arrays as typed arrays (:func:`_typed`), in every nested object."""
     out = {}
     for key, value in d.items():
         if value is None:
             continue
-        if isinstance(value, dict):
-            value = _unset_none(value)
-        elif isinstance(value, list) and value and isinstance(value[0], dict):
-            value = [_unset_none(v) if isinstance(v, dict) else v for v in value]
+        keep = typed and key not in _KEEP_ARRAYS
+        if isinstance(value, np.ndarray):
+            value = _typed(value) if keep else value
+        elif isinstance(value, dict):
+            value = _plain(value, keep)
+        elif isinstance(value, list | tuple) and value and (isinstance(value[0], dict) or isinstance(value[-1], dict)):
+            # lists of objects (traces, shapes, annotations) are lists of objects throughout
+            value = [_plain(v, keep) if isinstance(v, dict) else v for v in value]
         out[key] = value
     return out
 
@@ -340,9 +373,7 @@ def figure(
     base.update(layout)
     if _PLAIN.get():
         base["template"] = _template_json()
-        spec = {"data": [_unset_none(t) for t in data], "layout": _unset_none(base)}
-        convert_to_base64(spec)  # numpy arrays as plotly.js typed arrays, exactly as go.Figure.to_dict()
-        return PlainFigure(spec)
+        return PlainFigure({"data": [_plain(t) for t in data], "layout": _plain(base)})
     return go.Figure({"data": data, "layout": base})
 
 
