@@ -145,7 +145,8 @@ def report(result: dict) -> dict:
     cpu = [r["cpu"] for r in rows]
     print(f"  server time per change: median {1e3 * statistics.median(totals):.1f} ms, "
           f"p95 {1e3 * _p(totals, 0.95):.1f} ms, max {1e3 * max(totals):.1f} ms "
-          f"(CPU time of the process: median {1e3 * statistics.median(cpu):.1f} ms, p95 {1e3 * _p(cpu, 0.95):.1f} ms)")
+          f"(CPU time of the process: median {1e3 * statistics.median(cpu):.1f} ms, "
+          f"p95 {1e3 * _p(cpu, 0.95):.1f} ms)")
     print("  by slider: " + "; ".join(f"{c} {1e3 * statistics.median(t):.1f} ms ({len(t)})"
                                       for c, t in sorted(by_control.items())))
     return {"views": views, "changes": len(rows), "callbacks_per_change": counts,
@@ -159,7 +160,8 @@ def report(result: dict) -> dict:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--views", action="append",
-                        help="views on screen, comma-separated (repeatable); default: " + "; ".join(DEFAULT_VIEWS))
+                        help="views on screen, comma-separated (repeatable); default: "
+                             + "; ".join(DEFAULT_VIEWS))
     parser.add_argument("--changes", type=int, default=40, help="slider changes per set of views")
     parser.add_argument("--warmup", type=int, default=8, help="changes first, not counted (compiled paths)")
     parser.add_argument("--seed", type=int, default=1)
@@ -173,18 +175,19 @@ def main() -> None:
     else:
         os.environ["HALFCAR_CACHE_DIR"] = tempfile.mkdtemp(prefix="halfcar-bench-server-")
         os.environ.pop("HALFCAR_REDIS_URL", None)
-        import app  # noqa: PLC0415  (after the cache directory is set)
+        import app
 
         timed = Timed(app.server.wsgi_app)
         app.server.wsgi_app = timed
         send = flask_transport(app.server.test_client())
         start = time.perf_counter()
-        from halfcar.warmup import warm_up  # noqa: PLC0415
+        from halfcar.warmup import warm_up
 
         warm_up()
         gc.collect()
         gc.freeze()  # as gunicorn.conf.py's post_worker_init does in every worker
-        print(f"kernels loaded in {time.perf_counter() - start:.1f} s; cache {os.environ['HALFCAR_CACHE_DIR']}; "
+        print(f"kernels loaded in {time.perf_counter() - start:.1f} s; "
+              f"cache {os.environ['HALFCAR_CACHE_DIR']}; "
               f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
     views_list = [v.split(",") for v in (args.views or DEFAULT_VIEWS)]
     summaries = []

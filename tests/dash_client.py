@@ -218,8 +218,8 @@ class DashSession:
                 return
             wave = []
             for dep in self._triggered_by(produced):
-                before = frozenset().union(*(produced[f"{_input_key(i)}.{i['property']}"] for i in dep["inputs"]
-                                             if f"{_input_key(i)}.{i['property']}" in produced))
+                keys = (f"{_input_key(i)}.{i['property']}" for i in dep["inputs"])
+                before = frozenset().union(*(produced[k] for k in keys if k in produced))
                 if dep["output"] not in before:
                     wave.append((dep, before))
             changed_now = list(produced)

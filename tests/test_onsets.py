@@ -68,8 +68,8 @@ SEPARATION_CASES = [
     (TABLE1, 0.0, 0.0), (TABLE1, 0.03, 0.08), (TABLE1, 0.15, 0.0),
     (VehicleParams(c=0.0), 0.05, 0.05),  # undamped: the transient never decays
     (VehicleParams(kR=0.0).with_ratio(0.7), 0.02, 0.06),
-    *((_random_car(_rng), y1, y2) for y1, y2 in [(0.1, 0.1), (0.02, 0.02), (0.05, 0.11), (0.15, 0.15), (0.008, 0.008),
-                                                  (0.07, 0.07), (0.12, 0.03), (0.04, 0.04)]),
+    *((_random_car(_rng), y1, y2) for y1, y2 in [(0.1, 0.1), (0.02, 0.02), (0.05, 0.11), (0.15, 0.15),
+                                                  (0.008, 0.008), (0.07, 0.07), (0.12, 0.03), (0.04, 0.04)]),
 ]
 
 
@@ -86,12 +86,13 @@ def test_the_separation_point_falls_back_to_the_runs_where_the_modes_are_not_tru
     from halfcar.analysis import onset
 
     grid = np.linspace(1, 100, 400)
+    expected = sweep(TABLE1, 0.05, omega=grid).separation_omega
     monkeypatch.setattr(onset, "_MAX_COND", 0.0)  # every car's modes "ill-conditioned": the runs decide
-    assert onset.separation_point(TABLE1, 0.05, 0.05, grid) == sweep(TABLE1, 0.05, omega=grid).separation_omega
+    assert onset.separation_point(TABLE1, 0.05, 0.05, grid) == expected
     monkeypatch.setattr(onset, "_MAX_COND", 1e8)
     # a scan that cannot tell at any frequency: the exact run decides each one
     monkeypatch.setattr(onset._ContactMotion, "lifts", lambda self, js, horizon: np.full(js.size, -1))
-    assert onset.separation_point(TABLE1, 0.05, 0.05, grid) == sweep(TABLE1, 0.05, omega=grid).separation_omega
+    assert onset.separation_point(TABLE1, 0.05, 0.05, grid) == expected
 
 
 def test_the_contact_motion_is_the_exact_run_with_the_tyres_held_down():

@@ -21,7 +21,7 @@ import halfcar
 from halfcar.cache import ResultCache
 from halfcar.figures import bifurcation as bif_figures
 from halfcar.figures.theme import NORMAL, PRESENTATION_COMPACT, PlainFigure, plain_figures
-from halfcar.ui import callbacks, compute, ids
+from halfcar.ui import callbacks, compute
 
 QUERIES = ["?y0=0.1&omega=20", "?y0=0.01&omega=8&window=1", "?y0=0.05&omega=30&unequal=1&y02=0.08&phase=body",
            "?y0=0.08&omega=12&start=steady&m=430", "?y0=0.1&omega=20&present=1", "?y0=abc"]

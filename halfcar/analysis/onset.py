@@ -201,12 +201,13 @@ class _ContactMotion:
         self.fastest = float(np.max(np.abs(self.lam)))
 
     def may_lift(self) -> NDArray[np.bool_]:
-        """Per frequency: False where ``|G_i| + sum_k |alpha_ik|`` stays below ``x_Ti`` (no lift-off at all)."""
+        """Per frequency: False where ``|G_i| + sum_k |alpha_ik|`` stays below ``x_Ti`` (no lift-off)."""
         return np.any(self.amp + self.env0 >= self.x_T[None, :] - self.tol, axis=1)
 
     def decayed(self, js: NDArray[np.intp], level: NDArray[np.float64]) -> NDArray[np.float64]:
-        """Per frequency and tyre, a time from which the transient's bound ``sum_k |alpha_jik| e^{Re lam_k t}``
-        stays below ``level`` (0 where it starts below; inf for a level <= 0), shape (len(js), 2)."""
+        """Per frequency and tyre, a time from which the transient's bound
+        ``sum_k |alpha_jik| e^{Re lam_k t}`` stays below ``level`` (0 where it starts below; inf for
+        a level <= 0), shape (len(js), 2)."""
         mag = np.abs(self.alpha[js])  # (m, 2, 8)
         sigma = self.lam.real
         env = lambda t: np.einsum("mik,mik->mi", mag, np.exp(t[..., None] * sigma))  # noqa: E731
@@ -234,7 +235,7 @@ class _ContactMotion:
         return steady.real + np.einsum("mik,mk->mi", self.alpha[j], modes).real
 
     def _bound(self, j, t, d, step):
-        """Upper bounds of ``d`` on ``[t, t + step]`` from its samples at both ends: ``+ max|d''| step^2 / 8``."""
+        """Upper bounds of ``d`` on ``[t, t + step]`` from the end samples: ``+ max|d''| step^2 / 8``."""
         decay = np.exp(np.outer(t, self.lam.real))  # (m, 8): |e^{lam t}|, decreasing
         curv = self.amp[j] * self.omegas[j][:, None] ** 2 + np.einsum("mik,mk->mi", self.curv[j], decay)
         return d + curv * (step**2 / 8.0)[:, None]
@@ -256,8 +257,8 @@ class _ContactMotion:
         t_d = self.decayed(js, level)
         period = 2.0 * math.pi / self.omegas[js][:, None]
         sure = np.any(over & (t_d + period <= t_end[:, None]), axis=1)
-        horizon = np.where(np.all(below, axis=1), np.minimum(t_end, np.max(np.where(below, t_d, 0.0), axis=1)),
-                           t_end)
+        latest = np.max(np.where(below, t_d, 0.0), axis=1)
+        horizon = np.where(np.all(below, axis=1), np.minimum(t_end, latest), t_end)
         return sure, horizon
 
     def lifts(self, js: NDArray[np.intp], horizon: NDArray[np.float64]) -> NDArray:
@@ -275,7 +276,8 @@ class _ContactMotion:
         tol = self.tol[js]
         verdict = np.zeros(js.size, np.int64)
         fastest = np.maximum(self.omegas[js], self.fastest)
-        n = np.maximum(2, np.ceil(horizon * _SCAN_PER_PERIOD * fastest / (2.0 * math.pi)).astype(np.int64) + 1)
+        per_second = _SCAN_PER_PERIOD * fastest / (2.0 * math.pi)
+        n = np.maximum(2, np.ceil(horizon * per_second).astype(np.int64) + 1)
         step = horizon / (n - 1)
         owner = np.repeat(np.arange(js.size), n)
         first = np.concatenate(([0], np.cumsum(n)[:-1]))
@@ -375,8 +377,6 @@ def separation_point(
             f"`periods` = {periods:g} gives t_end = {t_end.max():.3g} s at omega = {omegas.min():g} rad/s, "
             f"over the limit of {MAX_T_END:g} s"
         )
-    x_T = np.array(vehicle.static_compressions)
-
     def run_lifts(idx: NDArray[np.intp]) -> NDArray[np.bool_]:
         runs = steady_peaks(vehicle, y01, y02, omegas[idx], t_end[idx], options=options)
         return runs.n_events > 0

@@ -238,7 +238,7 @@ _TYPED = {"int8": "i1", "uint8": "u1", "int16": "i2", "uint16": "u2", "int32": "
 
 
 def _typed(v: np.ndarray) -> Any:
-    """A numpy array as plotly.js's typed array spec, as ``_plotly_utils.utils.to_typed_array_spec`` makes it."""
+    """A numpy array as plotly.js's typed array spec (as ``_plotly_utils.utils.to_typed_array_spec``)."""
     if v.size == 0:
         return v
     if v.dtype == np.int64 or v.dtype == np.uint64:
@@ -272,7 +272,8 @@ def _plain(d: dict, typed: bool = True) -> dict:
             value = _typed(value) if keep else value
         elif isinstance(value, dict):
             value = _plain(value, keep)
-        elif isinstance(value, list | tuple) and value and (isinstance(value[0], dict) or isinstance(value[-1], dict)):
+        elif isinstance(value, list | tuple) and value and (
+                isinstance(value[0], dict) or isinstance(value[-1], dict)):
             # lists of objects (traces, shapes, annotations) are lists of objects throughout
             value = [_plain(v, keep) if isinstance(v, dict) else v for v in value]
         out[key] = value

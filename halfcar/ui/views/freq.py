@@ -7,9 +7,10 @@ the paper's window measurement (:func:`halfcar.sweep`) is an optional
 overlay (``window=1`` in the URL), computed only for it.  The steady sweep is
 computed only when the view is drawn; the status line always has the window
 sweep's separation point S, found without the sweep
-(:func:`halfcar.analysis.separation_point`, the same grid frequency).  Clicking the figure sets omega.  When only the
-current point moves, the figure gets a :class:`dash.Patch` moving its
-current-omega lines instead of a new figure.
+(:func:`halfcar.analysis.separation_point`, the same grid frequency).
+Clicking the figure sets omega.  When only the current point moves, the
+figure gets a :class:`dash.Patch` moving its current-omega lines instead of
+a new figure.
 """
 
 from __future__ import annotations
