@@ -433,7 +433,8 @@ def steady_response_figure(
     rollover_deg: tuple[float, float] = (7.0, 10.0),
     show_window: bool = False,
     baseline: SteadySweep | None = None,
-    baseline_window: SweepResult | None = None,
+    baseline_separation: float | None = None,
+    separation: float | None = None,
 ) -> go.Figure:
     """The steady-state frequency response with lift-off: ``x/y0, phi/y0, x1/y0, x2/y0`` vs omega.
 
@@ -482,7 +483,11 @@ def steady_response_figure(
     baseline : SteadySweep, optional
         the pinned baseline's steady sweep, drawn as a ghost (light grey, ratios to its own y0):
         its linear response solid, its stable periodic orbit's peak dashed; its steady onset
-        and its S (from ``baseline_window``) as grey vertical lines of the same dashes.
+        and its S (``baseline_separation`` [rad/s]) as grey vertical lines of the same dashes.
+    baseline_separation : float, optional
+        the baseline's separation point S [rad/s] (None: it does not separate, or no baseline).
+    separation : float, optional
+        S [rad/s] when no ``window`` is given (:func:`halfcar.analysis.onset.separation_point`).
     """
     y0 = steady.y01
     if y0 <= 0:
@@ -621,7 +626,7 @@ def steady_response_figure(
                                        "size": theme.marker + 2, "line": {"color": "white", "width": 1}},
                                hovertemplate="%{text}<extra></extra>"))
         tops.append(_top(*plotted))
-    S = window.separation_omega if window is not None else None
+    S = window.separation_omega if window is not None else separation
     onset = steady.steady_onset
     marks = []
     if S is not None:
@@ -631,7 +636,7 @@ def steady_response_figure(
     _frame(g, vehicle, y0, omega_now, theme, rollover_deg, tops, marks, roll_deg=True, cells=cells)
     if baseline is not None:  # its S and onset: grey, after the current-omega lines (patched by index)
         b_marks = [(w, dash) for w, dash in (
-            (baseline_window.separation_omega if baseline_window is not None else None, "dot"),
+            (baseline_separation, "dot"),
             (baseline.steady_onset, "dashdot")) if w is not None]
         lay["shapes"] += [vline(w, *g.xy[cell], color=GHOST, width=1.2, dash=dash)
                           for cell in cells for w, dash in b_marks]

@@ -126,6 +126,20 @@ def sweep(vehicle: VehicleParams, y01: float, y02: float,
     return _call(analysis.sweep, vehicle, float(y01), float(y02), omega_grid(), **_phase(phase))
 
 
+def separation_point(vehicle: VehicleParams, y01: float, y02: float,
+                     phase: float = 0.0) -> Computed[float | None]:
+    """The window sweep's separation point S on the default grid [rad/s].
+
+    On the in-phase road without the sweep (closed form,
+    :func:`halfcar.analysis.separation_point`); with a left-right ``phase`` lag [rad]
+    from the window sweep itself (the closed form is written for the in-phase road).
+    """
+    if phase:
+        got = sweep(vehicle, y01, y02, phase)
+        return Computed(got.result.separation_omega, got.seconds, got.hit)
+    return _call(analysis.separation_point, vehicle, float(y01), float(y02), omega_grid())
+
+
 def linear(vehicle: VehicleParams) -> Computed[analysis.LinearResponse]:
     """Linear transfer functions per metre of equal road on the default grid."""
     return _call(analysis.linear_response, vehicle, omega_grid(), 1.0, 1.0)
