@@ -412,3 +412,32 @@ def test_an_invalid_current_design_shows_its_message_with_the_token_the_page_exp
     children, tok = compare_view(subs["time"], subs["sweep"], run["base"])
     assert "Invalid input" in children[0].children and tok == expected["compare"]
     assert out["_base"] == run["base"]  # the baseline stays pinned meanwhile
+
+
+def test_ride_view_draws_the_baselines_drive_over_the_same_road():
+    """Pinned Table 1, current k = 20 kN/m, a bump: the ghosts are Table 1's own drive over that bump."""
+    from halfcar.analysis.ride import suspension_travel, tyre_forces
+    from halfcar.ui.views.ride import ride_view
+
+    road = "&road=bump&bump_h=0.1&speed=60"
+    values, warnings = state.parse_query("?y0=0.1&omega=20" + road)
+    assert warnings == []
+    base = baseline.pin(values)
+    values[ids.K] = CURRENT_K
+    subs = state.split(state.assemble(values))
+    r = state.restore(subs["ride"], "ride")
+    fig, _ = ride_view(subs["ride"], None, False, base)
+    oracle = halfcar.drive(BASE_CAR, r.ride.profile(), r.ride.speed)  # the baseline's drive, directly
+    assert oracle.n_events >= 2  # the bump throws Table 1's wheels too
+    ghosts = _ghosts(fig)
+    assert sum(bool(t.showlegend) for t in ghosts) == 1 and all(t.line.color == GHOST for t in ghosts)
+    force, travel = tyre_forces(oracle), suspension_travel(oracle)
+    for name, sym, values_, col in (("tyre force F1", "F1", force, 0), ("tyre force F2", "F2", force, 1),
+                                    ("d1 (left)", "d1", travel, 0), ("d2 (right)", "d2", travel, 1)):
+        current = next(t for t in fig.data if t.name == name)
+        ghost_ = next(t for t in ghosts if (t.xaxis, t.yaxis) == (current.xaxis, current.yaxis)
+                      and t.hovertemplate.startswith(f"baseline · {sym} ="))
+        _on(oracle.t, values_[:, col], *_xy(ghost_))
+    plain, _ = ride_view(subs["ride"])
+    assert not _ghosts(plain)
+    assert plain.layout.meta["token"] != fig.layout.meta["token"]  # the baseline is part of the token

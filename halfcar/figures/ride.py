@@ -35,7 +35,7 @@ from ..analysis.ride import RideReport
 from .decimate import shape_indices
 from .grid import axis_key, axis_title
 from .theme import COLORS, NORMAL, ROAD, Theme, figure, log_ticks
-from .traces import line, shade_trace
+from .traces import ghost, line, shade_trace
 
 __all__ = ["RIDE_PLANES", "SPECTRUM_BAND", "log_indices", "ride_figure"]
 
@@ -246,8 +246,42 @@ def _design(rep: RideReport, refs: dict, theme: Theme, max_points: int, period: 
     return data
 
 
+def _ghosts(base: RideReport, refs: dict, theme: Theme, max_points: int, period: float | None,
+            layout: dict) -> list[dict]:
+    """The baseline's tyre forces, travel and weighted spectra as ghosts; the planes widened to them."""
+    data: list[dict] = []
+    t = base.t
+    planes = (("F1", base.tyre_force[:, 0], "F1", "N", ".0f"),
+              ("F2", base.tyre_force[:, 1], "F2", "N", ".0f"),
+              ("travel", base.travel[:, 0], "d1", "m", ".4g"),
+              ("travel", base.travel[:, 1], "d2", "m", ".4g"))
+    for plane, y, sym, unit, fmt in planes:
+        xref, yref = refs[plane]
+        idx = shape_indices(t, y, period, max_points)
+        data.append(_timeline(t, y, idx, xref, yref, line={"width": theme.line},
+                              hovertemplate=f"{sym} = %{{y:{fmt}}} {unit}<extra></extra>"))
+        axis = layout[axis_key(yref)]
+        lo, hi = axis["range"]
+        if plane == "travel":
+            span = max(hi, 1.1 * float(np.abs(y).max(initial=0.0)))
+            axis["range"] = [-span, span]
+        else:
+            axis["range"] = [lo, max(hi, 1.08 * float(y.max(initial=0.0)))]
+    s = base.spectra
+    band = (s.frequency >= SPECTRUM_BAND[0]) & (s.frequency <= SPECTRUM_BAND[1])
+    for plane, psd, scale, sym, unit in (("body spectrum", s.body_weighted, 1.0, "x''", "(m/s²)²/Hz"),
+                                         ("roll spectrum", s.roll_weighted, _DEG2, "φ''", "(°/s²)²/Hz")):
+        xref, yref = refs[plane]
+        fb, pw = s.frequency[band], psd[band] * scale
+        keep = pw > 0
+        iw = log_indices(fb[keep], pw[keep])
+        data.append(line(fb[keep][iw], pw[keep][iw], xref, yref, line={"width": theme.line},
+                         hovertemplate=f"{sym} weighted: %{{y:.3g}} {unit} at %{{x:.3g}} Hz<extra></extra>"))
+    return [ghost(tr, theme, first=i == 0) for i, tr in enumerate(data)]
+
+
 def ride_figure(rep: RideReport, road: str, theme: Theme = NORMAL, max_points: int = 2000,
-                period: float | None = None) -> go.Figure:
+                period: float | None = None, baseline: RideReport | None = None) -> go.Figure:
     """The ride and road-holding figure of one run.
 
     Parameters
@@ -261,10 +295,15 @@ def ride_figure(rep: RideReport, road: str, theme: Theme = NORMAL, max_points: i
         points per time trace below which nothing is thinned (MinMaxLTTB keeps the peaks).
     period : float, optional
         the road period of a sine road [s]: at least 48 points per period are kept.
+    baseline : RideReport, optional
+        the pinned baseline's report on the same road (its own sine road on a sine road): its tyre
+        forces, travel and weighted spectra drawn as ghosts (light grey) under the current lines.
     """
     layout, refs = _axes(theme)
     notes: list[dict] = []
     data = _design(rep, refs, theme, max_points, period, layout, notes)
+    if baseline is not None:
+        data = _ghosts(baseline, refs, theme, max_points, period, layout) + data
     layout["annotations"] = notes
     _legends(layout, refs, theme)
     small = theme.present or theme.narrow

@@ -15,17 +15,19 @@ and the metrics (:func:`halfcar.tables.parameter_header`).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from typing import Any
 
 import numpy as np
 from dash import Input, Output, State, callback, dcc, html, no_update
 
-from ...analysis.ride import METRICS, RideMetrics
+from ...analysis.ride import METRICS, RideMetrics, RideReport
 from ...figures.ride import ride_figure
 from ...figures.theme import message_figure
 from ...tables import parameter_header, to_csv
 from .. import compute, ids
+from ..baseline import Baseline, baseline_of, recall
 from ..roads import RideRoad, rattle_of
 from ..state import DEFAULTS, HELP, Restored, StoreError, restore
 from .base import Change, View, cache_text, dev, draws, message_for, ms, restore_all, tag, theme_of, token_of
@@ -105,15 +107,32 @@ def _period(road: RideRoad) -> float | None:
     return road.harmonic.period if road.kind == "sine" else None
 
 
-def ride_view(sub: dict | None, rattle: Any = None, present: Any = False) -> tuple[Any, list]:
-    """The ride figure and what goes under it (metric table, notes) for the ``ride`` sub-store."""
+def _baseline_report(base: Baseline | None, road: RideRoad, limit: float) -> RideReport | None:
+    """The pinned baseline's report on the current road (on a sine road: its own sine road), or None."""
+    if base is None:
+        return None
+    on = dataclasses.replace(road, harmonic=base.road) if road.kind == "sine" else road
+    try:
+        return recall(compute.ride, base.vehicle, on, limit)
+    except ValueError:
+        return None
+
+
+def ride_view(sub: dict | None, rattle: Any = None, present: Any = False,
+              base: Any = None) -> tuple[Any, list]:
+    """The ride figure and what goes under it (metric table, notes) for the ``ride`` sub-store.
+
+    ``base`` is the pinned baseline (``ids.BASELINE``): its run on the same road (on a sine
+    road its own sine road) is drawn as a ghost.
+    """
     theme = theme_of(present)
     pairs = ((sub, "ride"),)
     try:
         (r,) = restore_all(*pairs)
     except StoreError as exc:
         return message_for(exc, pairs, TITLE, theme), [html.P(str(exc), className="error")]
-    tok = token_of(r, theme=theme)
+    b = baseline_of(base)
+    tok = token_of(r, theme=theme, base=b)
     limit, note = rattle_of(rattle)
     road = r.ride
     try:
@@ -124,7 +143,8 @@ def ride_view(sub: dict | None, rattle: Any = None, present: Any = False) -> tup
         return tag(message_figure(msg, TITLE, theme), tok), [html.P(msg, className="error")]
     sine = road.kind == "sine"
     fig = ride_figure(report, road.describe(), theme,
-                      max_points=SCREEN_POINTS_SINE if sine else SCREEN_POINTS_PROFILE, period=_period(road))
+                      max_points=SCREEN_POINTS_SINE if sine else SCREEN_POINTS_PROFILE, period=_period(road),
+                      baseline=_baseline_report(b, road, limit))
     m = report.metrics
     start = f", started {'from rest' if road.start == 'rest' else 'on the steady state'}" if sine else ""
     caption = html.P(className="ride-caption", children=[
@@ -174,7 +194,7 @@ def _update(change: Change) -> dict[str, Any]:
     """A new road or vehicle (or display mode): the figure and the table, when on screen."""
     if not change.redraw(("ride",)) or not change.draw["ride"]:
         return {}
-    fig, extra = ride_view(change.subs["ride"], change.values.get(ids.RATTLE), change.present)
+    fig, extra = ride_view(change.subs["ride"], change.values.get(ids.RATTLE), change.present, change.base)
     return {"ride": fig, "ride_table": extra}
 
 
@@ -222,6 +242,7 @@ VIEW = View(
     height=760,
     narrow_height=1100,
     caption=CAPTION,
+    ghost=True,
 )
 
 
@@ -232,12 +253,13 @@ VIEW = View(
     Input(ids.VISIBLE, "data"),
     State(ids.STORE_RIDE, "data"),
     State(ids.MODE, "data"),
+    State(ids.BASELINE, "data"),
     prevent_initial_call=True,
 )
-def on_ride(rattle, visible, sub, present):
+def on_ride(rattle, visible, sub, present, base):
     """A new rattle space, or the view came into view out of date: redraw (the state answer does the rest)."""
     (draw,) = draws(visible, "ride")
-    return ride_view(sub, rattle, present) if draw else (no_update, no_update)
+    return ride_view(sub, rattle, present, base) if draw else (no_update, no_update)
 
 
 @callback(
