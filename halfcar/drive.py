@@ -17,7 +17,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from . import _kernels
-from .flow import ExactFlow, build_flow, check_state, single_threaded_blas
+from .flow import ExactFlow, build_flow, check_kinematic, check_state, single_threaded_blas
 from .model import fastest_rate, matrices, mode_systems, ramp_forcing
 from .params import VehicleParams, check_real
 from .roads import SPEED_BOX, RoadProfile
@@ -76,6 +76,7 @@ def _ramp_flow(vehicle: VehicleParams, driven: DrivenProfile, options: SolverOpt
     h, out_rate = _steps(driven, rate, options, sample_rate)
     flow = build_flow(vehicle, 0.0, 0.0, np.array([h]), systems=systems)
     B, C = ramp_forcing(vehicle)
+    check_kinematic(flow.systems.A, B, flow.systems.b_const)
     breaks = p.distance[:-1] / v
     slopes_l = np.diff(p.left) / segment
     slopes_r = np.diff(p.right) / segment

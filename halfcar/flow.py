@@ -30,6 +30,7 @@ __all__ = [
     "ExactFlow",
     "RunResult",
     "build_flow",
+    "check_kinematic",
     "check_state",
     "contact_mode",
     "dyadic_levels",
@@ -198,8 +199,9 @@ class ExactFlow:
         exact propagators of ``w' = A w + b_const`` over each step.
     nt : int
         Taylor order of partial steps.
-    apow : ndarray, shape (4, nt, 8, 8)
-        ``A^n / (n + 1)!`` per mode.
+    apow : ndarray, shape (4, 8, 8, nt)
+        ``A^n / (n + 1)!`` per mode, indexed ``[mode, row, column, n]`` (the
+        kernel reads one row's coefficients of every order at once).
     forcing : ndarray, shape (4, 8, p)
         ``B``: how the road's input state ``u`` drives each mode.
     kind : int
@@ -342,6 +344,17 @@ def _propagators(systems: ModeSystems, steps: NDArray[np.float64]) -> tuple[NDAr
     return np.ascontiguousarray(expo[:, :, :8, :8]), np.ascontiguousarray(expo[:, :, :8, 8])
 
 
+def check_kinematic(A: NDArray[np.float64], B: NDArray[np.float64], b_const: NDArray[np.float64]) -> None:
+    """Raise unless every mode's position rows are ``q' = q'`` exactly (the kernel relies on it).
+
+    The kernel does not multiply out those rows of ``A`` (``[0 I]``), ``B``
+    and ``b_const`` (zero): see :mod:`halfcar._kernels.series`.
+    """
+    if (np.any(A[:, :4, :4] != 0.0) or np.any(A[:, :4, 4:] != np.eye(4)) or np.any(B[:, :4] != 0.0)
+            or np.any(b_const[:, :4] != 0.0)):
+        raise ValueError("the mode systems must have the kinematic rows q' = q' exactly")
+
+
 def build_flow(
     vehicle: VehicleParams,
     y01: float,
@@ -380,10 +393,11 @@ def build_flow(
     # Every run uses a step that resolves both the fastest mode and its road
     # frequency (see `level_for`); the worst product sets the Taylor order.
     nt = _taylor_order(max(float(np.max(steps)) * rate, float(np.min(steps)) * omega_max))
-    apow = np.empty((4, nt, 8, 8))
+    check_kinematic(systems.A, systems.forcing, systems.b_const)
+    apow = np.empty((4, 8, 8, nt))
     power = np.broadcast_to(np.eye(8), (4, 8, 8))
     for n in range(nt):
-        apow[:, n] = power / math.factorial(n + 1)
+        apow[:, :, :, n] = power / math.factorial(n + 1)
         power = power @ systems.A
     E, cE = _propagators(systems, steps)
     return ExactFlow(systems=systems, x_T=np.array(vehicle.static_compressions), rate=rate, steps=steps,

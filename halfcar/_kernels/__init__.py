@@ -8,10 +8,23 @@
 * :mod:`.events` -- lift-off and touch-down located inside a step;
 * :mod:`.integrate` -- the time-stepping loop, with peaks and tangents;
 * :mod:`.drivers` -- Newton on the stroboscopic map, parallel sweeps.
+
+Compiled code is cached on disk; :mod:`._compile` makes an edit to any of
+these modules recompile all of them (numba alone would keep a stale copy of
+a function compiled into another module's) and compiles them with LLVM's
+SLP vectoriser.
 """
 
-from .drivers import shoot, sweep, sweep_serial
-from .integrate import (
+from . import _compile
+
+_compile.install_cache_locators()
+
+from . import drivers as _drivers  # noqa: E402
+from . import events as _events  # noqa: E402
+from . import integrate as _integrate  # noqa: E402
+from . import series as _series  # noqa: E402
+from .drivers import shoot, sweep, sweep_serial  # noqa: E402
+from .integrate import (  # noqa: E402
     RESYNC,
     STATUS_EVENT_BUDGET,
     STATUS_OK,
@@ -21,7 +34,7 @@ from .integrate import (
     integrate,
     run,
 )
-from .series import KIND_HARMONIC, KIND_RAMP, ROOT_TOL, forcing_series, input_matrix
+from .series import KIND_HARMONIC, KIND_RAMP, ROOT_TOL, forcing_series, input_matrix, prepare  # noqa: E402
 
 __all__ = [
     "KIND_HARMONIC",
@@ -36,8 +49,11 @@ __all__ = [
     "forcing_series",
     "input_matrix",
     "integrate",
+    "prepare",
     "run",
     "shoot",
     "sweep",
     "sweep_serial",
 ]
+
+_compile.vectorise(_series, _events, _integrate, _drivers)

@@ -8,11 +8,11 @@ import numpy as np
 from numba import njit, prange
 
 from .integrate import STATUS_OK, TANGENT_MATRIX, TANGENT_NONE, contact_mode, integrate, run
-from .series import KIND_HARMONIC, forcing_series, input_at, input_matrix
+from .series import KIND_HARMONIC, input_at, prepare
 
 
 @njit(cache=True, nogil=True)
-def shoot(kind, omega, A, B, bc, E, cE, level, h, nt, Apow, C, breaks, ub, xT, z0, n_periods, period, tol,
+def shoot(kind, omega, A, B, bc, E, cE, level, h, nt, AT, C, breaks, ub, xT, z0, n_periods, period, tol,
           max_iter, max_events, J_guess, use_guess, z, rec_w, rec_mode, tan, peaks, stop_peaks, air, out):
     """Newton on ``P^n(z) - z = 0`` with the exact monodromy, damped by halving: all in one call.
 
@@ -28,10 +28,7 @@ def shoot(kind, omega, A, B, bc, E, cE, level, h, nt, Apow, C, breaks, ub, xT, z
     last run, total steps.
     """
     p = C.shape[1]
-    W = input_matrix(kind, omega, p)
-    R = np.empty((4, nt, 8, p))
-    G = np.empty((4, 8, p))
-    forcing_series(A, B, W, nt, h, R, G)
+    SF, RF, RT, W, fac = prepare(kind, omega, A, B, bc, E, cE, level, h, nt)
     u_start = np.empty(p)
     input_at(kind, omega, breaks, ub, 0, 0.0, u_start)
     stops = period * np.arange(1, n_periods + 1).astype(np.float64)
@@ -57,7 +54,7 @@ def shoot(kind, omega, A, B, bc, E, cE, level, h, nt, Apow, C, breaks, ub, xT, z
         for r in range(8):
             for c in range(8):
                 tn[r, c] = 1.0 if r == c else 0.0
-        integrate(kind, omega, A, B, bc, E, cE, level, h, nt, Apow, R, G, C, breaks, ub, xT, zz,
+        integrate(kind, omega, SF, RF, RT, W, fac, AT, h, nt, C, breaks, ub, xT, zz,
                   contact_mode(kind, omega, zz, C, u_start, xT), 0.0, stops, True, rw, rm, ev_t, ev_wheel, ev_kind,
                   ev_w, max_events, tangent, tn, 0, lyap, pk, sp, ar, info)
         return info[0], info[1], info[2]
@@ -161,7 +158,7 @@ def shoot(kind, omega, A, B, bc, E, cE, level, h, nt, Apow, C, breaks, ub, xT, z
 
 
 @njit(cache=True)
-def _sweep_one(i, omegas, A, B, bc, E, cE, levels, hs, nt, Apow, C, xT,
+def _sweep_one(i, omegas, A, B, bc, E, cE, levels, hs, nt, AT, C, xT,
                w_init, modes, t_ends, t_windows, max_events, peaks, air, info):
     stops = np.empty(2)
     stops[0] = 0.5 * t_ends[i]
@@ -177,14 +174,14 @@ def _sweep_one(i, omegas, A, B, bc, E, cE, levels, hs, nt, Apow, C, xT,
     stop_peaks = np.empty((0, 4))
     breaks = np.zeros(1)
     ub = np.zeros((1, C.shape[1]))
-    run(KIND_HARMONIC, omegas[i], A, B, bc, E, cE, levels[i], hs[i], nt, Apow, C, breaks, ub, xT,
+    run(KIND_HARMONIC, omegas[i], A, B, bc, E, cE, levels[i], hs[i], nt, AT, C, breaks, ub, xT,
         w_init[i], modes[i], t_windows[i], stops, False, rec_w, rec_mode,
         ev_t, ev_wheel, ev_kind, ev_w, max_events, TANGENT_NONE, tan, 0, lyap, peaks[i], stop_peaks,
         air[i], info[i])
 
 
 @njit(cache=True, parallel=True)
-def sweep(omegas, order, A, B, bc, E, cE, levels, hs, nt, Apow, C, xT,
+def sweep(omegas, order, A, B, bc, E, cE, levels, hs, nt, AT, C, xT,
           w_init, modes, t_ends, t_windows, max_events, peaks, air, info):
     """Run :func:`run` for every frequency in parallel; statistics over [t_window, t_end].
 
@@ -194,12 +191,12 @@ def sweep(omegas, order, A, B, bc, E, cE, levels, hs, nt, Apow, C, xT,
     short runs evenly.  Outputs are written at each frequency's own index.
     """
     for idx in prange(omegas.shape[0]):
-        _sweep_one(order[idx], omegas, A, B, bc, E, cE, levels, hs, nt, Apow, C, xT,
+        _sweep_one(order[idx], omegas, A, B, bc, E, cE, levels, hs, nt, AT, C, xT,
                    w_init, modes, t_ends, t_windows, max_events, peaks, air, info)
 
 
 @njit(cache=True)
-def sweep_serial(omegas, order, A, B, bc, E, cE, levels, hs, nt, Apow, C, xT,
+def sweep_serial(omegas, order, A, B, bc, E, cE, levels, hs, nt, AT, C, xT,
                  w_init, modes, t_ends, t_windows, max_events, peaks, air, info):
     """:func:`sweep` on one thread, for processes forked after the parallel pool started.
 
@@ -208,5 +205,5 @@ def sweep_serial(omegas, order, A, B, bc, E, cE, levels, hs, nt, Apow, C, xT,
     Celery's prefork pool fork such children.
     """
     for idx in range(omegas.shape[0]):
-        _sweep_one(order[idx], omegas, A, B, bc, E, cE, levels, hs, nt, Apow, C, xT,
+        _sweep_one(order[idx], omegas, A, B, bc, E, cE, levels, hs, nt, AT, C, xT,
                    w_init, modes, t_ends, t_windows, max_events, peaks, air, info)

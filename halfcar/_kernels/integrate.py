@@ -23,19 +23,16 @@ import math
 import numpy as np
 from numba import njit
 
-from .events import far_from_zero, locate_switch, may_switch
+from .events import far_from_zero, locate_event, may_switch
 from .series import (
     KIND_HARMONIC,
     bracket_root,
     evaluate,
-    forcing_series,
+    hermite_hull,
     input_at,
-    input_matrix,
-    load_step,
     matrix_step,
+    prepare,
     quintic_extremum,
-    rate,
-    rate_row,
     road_acceleration,
     road_coefficients,
     road_state,
@@ -57,89 +54,111 @@ TANGENT_NONE = 0
 TANGENT_MATRIX = 1
 TANGENT_VECTOR = 2
 
-
-@njit(cache=True)
-def _advance_tangent(tangent, A, mode, nt, tan, tau, vec, v1, y, tmp):
-    """Carry the tangent matrix (column by column) or vector over a partial step ``tau``."""
-    if tangent == TANGENT_MATRIX:
-        for c in range(8):
-            for i in range(8):
-                vec[i] = tan[i, c]
-            taylor_linear(A, mode, nt, vec, tau, v1, y, tmp)
-            for i in range(8):
-                tan[i, c] = v1[i]
-    elif tangent == TANGENT_VECTOR:
-        for i in range(8):
-            vec[i] = tan[i, 0]
-        taylor_linear(A, mode, nt, vec, tau, v1, y, tmp)
-        for i in range(8):
-            tan[i, 0] = v1[i]
+#: Columns of a peak candidate record: the segment's start state (8), input (p <= 4), length, mode.
+_CAND_TAU = 12
+_CAND_MODE = 13
 
 
-@njit(cache=True)
-def _close_interval(kind, omega, A, B, bc, Apow, R, W, C, nt, best, cand_w, cand_u, cand_tau, cand_mode, ipk,
-                    peaks, stop_peaks, istop, wc, uc, fw, fu, coef, rc):
+@njit(cache=True, inline="always")
+def _rate_row(RF, m, p, row, w, u):
+    """Row ``row`` of the state rate A w + B u + b_const (``RF`` columns ``[b_const | B | A]``)."""
+    s = RF[m, row]
+    for c in range(p):
+        s += RF[m, 8 * (1 + c) + row] * u[c]
+    for j in range(8):
+        s += RF[m, 8 * (1 + p + j) + row] * w[j]
+    return s
+
+
+@njit(cache=True, _nrt=False)
+def _close_interval(kind, RF, RT, AT, W, fac, C, nt, pk, cand, peaks, stop_peaks, istop, wc, uc, fw, fu, coef, rc,
+                    xs, fs, ds):
     """Close a stop interval: the exact extremum of each tracked quantity's best segment.
 
     Quantities 0-3 are ``|q_j|``; 4 and 5 the tyre extensions ``x_i - x_ri``
-    (signed: their maximum).  The interval's sampled maximum ``ipk`` is raised
-    to the located extremum, written to ``stop_peaks[istop]`` (``|q_j|``
-    only) when that log exists, and folded into ``peaks``; the interval's
-    records are reset.
+    (signed: their maximum).  ``pk[0]`` holds each quantity's best segment
+    estimate, ``pk[1]`` the interval's sampled maximum, which is raised to
+    the located extremum, written to ``stop_peaks[istop]`` (``|q_j|`` only)
+    when that log exists, and folded into ``peaks``; the interval's records
+    are reset.  ``cand[j]`` is the best segment (start state, input, length,
+    mode); the rest are scratch.
     """
-    p = uc.shape[0]
+    p = W.shape[0]
     for j in range(6):
-        if best[j] > -np.inf:
-            m = cand_mode[j]
+        if pk[0, j] > -np.inf:
+            m = int(cand[j, _CAND_MODE])
+            tau = cand[j, _CAND_TAU]
             for i in range(8):
-                wc[i] = cand_w[j, i]
+                wc[i] = cand[j, i]
             for c in range(p):
-                uc[c] = cand_u[j, c]
+                uc[c] = cand[j, 8 + c]
             for c in range(p):
                 a = 0.0
                 for d in range(p):
                     a += W[c, d] * uc[d]
                 fu[c] = a
-            rate(A, B, bc, m, wc, uc, fw)
+            for i in range(8):
+                fw[i] = _rate_row(RF, m, p, i, wc, uc)
             row = j if j < 4 else j - 2
-            state_coefficients(Apow, R, m, nt, row + 4, wc, fw, fu, coef)
+            state_coefficients(AT, RT, m, p, nt, row + 4, wc, fw, fu, coef)
             if j >= 4:  # the extension's rate: minus the road's, d/ds of its Taylor polynomial
-                road_coefficients(kind, omega, C, j - 4, uc, nt, rc)
+                road_coefficients(kind, fac, C, j - 4, uc, nt, rc)
                 for n in range(nt):
                     coef[n] -= (n + 1) * rc[n + 1]
             r_start, _, _ = evaluate(coef, nt, 0.0)
-            s_star = bracket_root(coef, nt, 0, 0.0, cand_tau[j], r_start < 0.0, 0.5 * cand_tau[j])
-            state_coefficients(Apow, R, m, nt, row, wc, fw, fu, coef)
+            s_star = bracket_root(coef, nt, 0, 0.0, tau, r_start < 0.0, 0.5 * tau, xs, fs, ds)
+            state_coefficients(AT, RT, m, p, nt, row, wc, fw, fu, coef)
             if j >= 4:
                 for n in range(nt + 1):
                     coef[n] -= rc[n]
             q_star, _, _ = evaluate(coef, nt, s_star)
             value = abs(q_star) if j < 4 else q_star
-            if value > ipk[j]:
-                ipk[j] = value
-        if ipk[j] > peaks[j]:
-            peaks[j] = ipk[j]
+            if value > pk[1, j]:
+                pk[1, j] = value
+        if pk[1, j] > peaks[j]:
+            peaks[j] = pk[1, j]
         if j < 4 and istop < stop_peaks.shape[0]:
-            stop_peaks[istop, j] = ipk[j]
-        ipk[j] = 0.0 if j < 4 else -np.inf
-        best[j] = -np.inf
+            stop_peaks[istop, j] = pk[1, j]
+        pk[1, j] = 0.0 if j < 4 else -np.inf
+        pk[0, j] = -np.inf
+
+
+@njit(cache=True, _nrt=False)
+def _advance_tangent(tangent, RF, m, p, nt, tan, tau):
+    """Carry the tangent matrix (column by column) or vector (column 0) over a partial step ``tau``."""
+    n_cols = 8 if tangent == TANGENT_MATRIX else 1
+    for c in range(n_cols):
+        taylor_linear(RF, m, p, nt, tan, c, tau)
+
+
+@njit(cache=True, _nrt=False)
+def _partial(RF, W, m, p, nt, w0, u0, tau, out, yu, tu):
+    """:func:`.series.taylor_advance` out of line: a partial step (rare next to full steps)."""
+    taylor_advance(RF, W, m, p, nt, w0, u0, tau, out, yu, tu)
+
+
+@njit(cache=True, inline="always")
+def _keep(cand, j, w0, u0, p, dt, mode):
+    for i in range(8):
+        cand[j, i] = w0[i]
+    for c in range(p):
+        cand[j, 8 + c] = u0[c]
+    cand[j, _CAND_TAU] = dt
+    cand[j, _CAND_MODE] = mode
 
 
 @njit(cache=True, nogil=True)
-def integrate(kind, omega, A, B, bc, E, cE, level, h, nt, Apow, R, G, C, breaks, ub, xT, w_init, mode0,
+def integrate(kind, omega, SF, RF, RT, W, fac, AT, h, nt, C, breaks, ub, xT, w_init, mode0,
               t_window, stops, record, rec_w, rec_mode, ev_t, ev_wheel, ev_kind, ev_w,
               max_events, tangent, tan, lyap_from, lyap, peaks, stop_peaks, air, info):
-    """Simulate one road from ``w_init`` at t = 0 to ``stops[-1]``, given its forcing data.
+    """Simulate one road from ``w_init`` at t = 0 to ``stops[-1]``, given its run data.
 
     Parameters
     ----------
     kind, omega : the input model (``KIND_HARMONIC`` with its frequency
         [rad/s], or ``KIND_RAMP``) -- see :mod:`.series`.
-    A, B, bc : (4, 8, 8), (4, 8, p), (4, 8) mode systems ``w' = A w + B u + bc``.
-    E, cE : (4, L, 8, 8), (4, L, 8) exact propagators of ``w' = A w + bc``;
-        ``level`` selects the one for step ``h`` [s].
-    nt, Apow : Taylor order and ``Apow[m, n] = A_m^n / (n + 1)!``, (4, nt, 8, 8).
-    R, G : the road's forcing data from :func:`.series.forcing_series` for step ``h``.
+    SF, RF, RT, W, fac : the run data from :func:`.series.prepare` for step ``h`` [s].
+    AT : (4, 8, 8, nt) ``AT[m, row, j, n] = (A_m^n / (n + 1)!)[row, j]``; ``nt`` the Taylor order.
     C : (2, p) the road under wheel i is ``C[i] . u``.
     breaks, ub : segment start times (K,) and the input state at each (K, p)
         of a ramp road (``breaks[0] = 0``); unused for a harmonic road.
@@ -163,7 +182,6 @@ def integrate(kind, omega, A, B, bc, E, cE, level, h, nt, Apow, R, G, C, breaks,
     info : (3,) int outputs: status, steps taken, events.
     """
     p = C.shape[1]
-    W = input_matrix(kind, omega, p)
     n_stops = stops.shape[0]
     n_breaks = breaks.shape[0]
     t_end = stops[n_stops - 1]
@@ -180,25 +198,25 @@ def integrate(kind, omega, A, B, bc, E, cE, level, h, nt, Apow, R, G, C, breaks,
     w1 = np.empty(8)
     u0 = np.empty(p)
     u1 = np.empty(p)
-    fu = np.empty(p)
+    yu = np.empty(p)
+    tu = np.empty(p)
+    wc = np.empty(8)
     uc = np.empty(p)
     fw = np.empty(8)
-    ybuf = np.empty(8 + p)
-    tmp = np.empty(8 + p)
+    fu = np.empty(p)
     coef = np.empty(nt + 1)
     rc = np.empty(nt + 1)
-    vec = np.empty(8)
-    v1 = np.empty(8)
+    xs = np.empty(8)
+    fs = np.empty(8)
+    ds = np.empty(8)
+    flags = np.zeros(2, np.int64)
+    ends = np.empty((2, 4))
     tmat = np.empty((8, 8))
-    S = np.empty((8, 8 + p + 1))
-    best = np.full(6, -np.inf)
-    ipk = np.zeros(6)
-    ipk[4] = -np.inf
-    ipk[5] = -np.inf
-    cand_w = np.zeros((6, 8))
-    cand_u = np.zeros((6, p))
-    cand_tau = np.zeros(6)
-    cand_mode = np.zeros(6, np.int64)
+    pk = np.empty((2, 6))
+    cand = np.zeros((6, 14))
+    for j in range(6):
+        pk[0, j] = -np.inf
+        pk[1, j] = 0.0 if j < 4 else -np.inf
     for j in range(4):
         peaks[j] = 0.0
     peaks[4] = -np.inf
@@ -210,7 +228,6 @@ def integrate(kind, omega, A, B, bc, E, cE, level, h, nt, Apow, R, G, C, breaks,
     t_lyap = 0.0
 
     mode = mode0
-    load_step(E, cE, G, mode, level, S)
     t = 0.0
     seg = 0
     next_break = breaks[1] if n_breaks > 1 else np.inf
@@ -243,9 +260,9 @@ def integrate(kind, omega, A, B, bc, E, cE, level, h, nt, Apow, R, G, C, breaks,
         tau = target - t
         full = abs(tau - h) <= tol_t
         if full:
-            step(S, w0, u0, w1)
+            step(SF, mode, p, w0, u0, w1)
         else:
-            taylor_advance(A, B, bc, W, mode, nt, w0, u0, tau, w1, fw, ybuf, tmp)
+            _partial(RF, W, mode, p, nt, w0, u0, tau, w1, yu, tu)
         if kind == KIND_HARMONIC and full and k % RESYNC != RESYNC - 1:
             # Advance the phase by the rotation through omega h; an exact
             # sin/cos every RESYNC steps bounds the drift to ~1e-15.
@@ -255,91 +272,86 @@ def integrate(kind, omega, A, B, bc, E, cE, level, h, nt, Apow, R, G, C, breaks,
             input_at(kind, omega, breaks, ub, seg, target, u1)
         road_state(kind, omega, C, u1, rd1, rr1)
 
-        s_first = np.inf
+        flagged = False
+        if tau > 0.0:
+            for wheel in range(2):
+                row = 2 + wheel
+                airborne = (mode >> wheel) & 1
+                g1 = w1[row] - rd1[wheel] - xT[wheel]
+                gd0 = w0[row + 4] - rr0[wheel]
+                gd1 = w1[row + 4] - rr1[wheel]
+                flag = may_switch(airborne, g1, gd0, gd1, gap_tol)
+                if flag != 0:
+                    g0 = w0[row] - rd0[wheel] - xT[wheel]
+                    if flag == 2 and far_from_zero(airborne, g0, gd0, g1, gd1, tau,
+                                                   _rate_row(RF, mode, p, row + 4, w0, u0)
+                                                   - road_acceleration(kind, omega, C, wheel, u0),
+                                                   _rate_row(RF, mode, p, row + 4, w1, u1)
+                                                   - road_acceleration(kind, omega, C, wheel, u1)):
+                        flag = 0
+                    else:
+                        ends[wheel, 0] = g0
+                        ends[wheel, 1] = g1
+                        ends[wheel, 2] = gd0
+                        ends[wheel, 3] = gd1
+                        flagged = True
+                flags[wheel] = flag
         wheel_first = -1
-        for wheel in range(2):
-            row = 2 + wheel
-            g1 = w1[row] - rd1[wheel] - xT[wheel]
-            gd0 = w0[row + 4] - rr0[wheel]
-            gd1 = w1[row + 4] - rr1[wheel]
-            flag = may_switch((mode >> wheel) & 1, g1, gd0, gd1, gap_tol)
-            if flag == 0 or tau <= 0.0:
-                continue
-            g0 = w0[row] - rd0[wheel] - xT[wheel]
-            if flag == 2 and far_from_zero((mode >> wheel) & 1, g0, gd0, g1, gd1, tau,
-                                           rate_row(A, B, bc, mode, row + 4, w0, u0)
-                                           - road_acceleration(kind, omega, C, wheel, u0),
-                                           rate_row(A, B, bc, mode, row + 4, w1, u1)
-                                           - road_acceleration(kind, omega, C, wheel, u1)):
-                continue
-            for c in range(p):
-                a = 0.0
-                for d in range(p):
-                    a += W[c, d] * u0[d]
-                fu[c] = a
-            s = locate_switch(kind, omega, wheel, mode, flag == 1, A, B, bc, Apow, R, C, nt, xT, tau, w0, u0,
-                              fw, fu, coef, rc, g0, g1, gd0, gd1, gap_tol)
-            if s >= 0.0 and s < s_first:
-                s_first = s
-                wheel_first = wheel
-        if wheel_first >= 0:
-            taylor_advance(A, B, bc, W, mode, nt, w0, u0, s_first, w1, fw, ybuf, tmp)
-            target = t + s_first
-            input_at(kind, omega, breaks, ub, seg, target, u1)
-            road_state(kind, omega, C, u1, rd1, rr1)
+        if flagged:
+            s_first, wheel_first = locate_event(kind, mode, flags, ends, RF, AT, RT, W, fac, C, xT, nt, tau,
+                                                w0, u0, coef, fw, fu, rc, xs, fs, ds, gap_tol)
+            if wheel_first >= 0:
+                _partial(RF, W, mode, p, nt, w0, u0, s_first, w1, yu, tu)
+                target = t + s_first
+                input_at(kind, omega, breaks, ub, seg, target, u1)
+                road_state(kind, omega, C, u1, rd1, rr1)
         dt = target - t
         if tangent != TANGENT_NONE:
             if wheel_first < 0 and full:
                 if tangent == TANGENT_MATRIX:
-                    matrix_step(S, tan, tmat)
+                    matrix_step(SF, mode, tan, tmat)
                 else:
-                    vector_step(S, tan, v1)
+                    vector_step(SF, mode, tan, tmat)
             else:
-                _advance_tangent(tangent, A, mode, nt, tan, dt, vec, v1, ybuf, tmp)
+                _advance_tangent(tangent, RF, mode, p, nt, tan, dt)
 
         if t >= t_window - tol_t:
             for wheel in range(2):
                 if (mode >> wheel) & 1:
                     air[wheel] += dt
             for j in range(4):
-                pk = max(abs(w0[j]), abs(w1[j]))
-                if pk > ipk[j]:
-                    ipk[j] = pk
+                q = max(abs(w0[j]), abs(w1[j]))
+                if q > pk[1, j]:
+                    pk[1, j] = q
                 va = w0[4 + j]
                 vb = w1[4 + j]
                 if va * vb < 0.0:
-                    a0 = rate_row(A, B, bc, mode, 4 + j, w0, u0)
-                    a1 = rate_row(A, B, bc, mode, 4 + j, w1, u1)
-                    est = abs(quintic_extremum(w0[j], va, a0, w1[j], vb, a1, dt))
-                    if est > best[j]:
-                        best[j] = est
-                        for i in range(8):
-                            cand_w[j, i] = w0[i]
-                        for c in range(p):
-                            cand_u[j, c] = u0[c]
-                        cand_tau[j] = dt
-                        cand_mode[j] = mode
+                    a0 = _rate_row(RF, mode, p, 4 + j, w0, u0)
+                    a1 = _rate_row(RF, mode, p, 4 + j, w1, u1)
+                    lo, hi = hermite_hull(w0[j], va, a0, w1[j], vb, a1, dt)
+                    if max(hi, -lo) > pk[0, j]:
+                        est = abs(quintic_extremum(w0[j], va, a0, w1[j], vb, a1, dt))
+                        if est > pk[0, j]:
+                            pk[0, j] = est
+                            _keep(cand, j, w0, u0, p, dt, mode)
             for wheel in range(2):
                 j = 4 + wheel
                 e0 = w0[2 + wheel] - rd0[wheel]
                 e1 = w1[2 + wheel] - rd1[wheel]
-                pk = max(e0, e1)
-                if pk > ipk[j]:
-                    ipk[j] = pk
+                q = max(e0, e1)
+                if q > pk[1, j]:
+                    pk[1, j] = q
                 r0 = w0[6 + wheel] - rr0[wheel]
                 r1 = w1[6 + wheel] - rr1[wheel]
                 if r0 > 0.0 and r1 < 0.0:
-                    a0 = rate_row(A, B, bc, mode, 6 + wheel, w0, u0) - road_acceleration(kind, omega, C, wheel, u0)
-                    a1 = rate_row(A, B, bc, mode, 6 + wheel, w1, u1) - road_acceleration(kind, omega, C, wheel, u1)
-                    est = quintic_extremum(e0, r0, a0, e1, r1, a1, dt)
-                    if est > best[j]:
-                        best[j] = est
-                        for i in range(8):
-                            cand_w[j, i] = w0[i]
-                        for c in range(p):
-                            cand_u[j, c] = u0[c]
-                        cand_tau[j] = dt
-                        cand_mode[j] = mode
+                    a0 = _rate_row(RF, mode, p, 6 + wheel, w0, u0) - road_acceleration(kind, omega, C, wheel, u0)
+                    a1 = _rate_row(RF, mode, p, 6 + wheel, w1, u1) - road_acceleration(kind, omega, C, wheel, u1)
+                    lo, hi = hermite_hull(e0, r0, a0, e1, r1, a1, dt)
+                    if hi > pk[0, j]:
+                        est = quintic_extremum(e0, r0, a0, e1, r1, a1, dt)
+                        if est > pk[0, j]:
+                            pk[0, j] = est
+                            _keep(cand, j, w0, u0, p, dt, mode)
         n_steps += 1
 
         if wheel_first >= 0:
@@ -355,7 +367,6 @@ def integrate(kind, omega, A, B, bc, E, cE, level, h, nt, Apow, R, G, C, breaks,
                 status = STATUS_EVENT_BUDGET
                 break
             mode ^= 1 << wheel_first
-            load_step(E, cE, G, mode, level, S)
             anchor = target
             k = 0
         elif full and not at_bound:
@@ -378,8 +389,8 @@ def integrate(kind, omega, A, B, bc, E, cE, level, h, nt, Apow, R, G, C, breaks,
             rd0[wheel] = rd1[wheel]
             rr0[wheel] = rr1[wheel]
         if wheel_first < 0 and at_bound and stop <= target + tol_t:
-            _close_interval(kind, omega, A, B, bc, Apow, R, W, C, nt, best, cand_w, cand_u, cand_tau, cand_mode,
-                            ipk, peaks, stop_peaks, istop, vec, uc, fw, fu, coef, rc)
+            _close_interval(kind, RF, RT, AT, W, fac, C, nt, pk, cand, peaks, stop_peaks, istop, wc, uc, fw, fu, coef, rc,
+                            xs, fs, ds)
             istop += 1
             if record:
                 for i in range(8):
@@ -403,15 +414,17 @@ def integrate(kind, omega, A, B, bc, E, cE, level, h, nt, Apow, R, G, C, breaks,
 
 
 @njit(cache=True, nogil=True)
-def run(kind, omega, A, B, bc, E, cE, level, h, nt, Apow, C, breaks, ub, xT, w_init, mode0,
+def run(kind, omega, A, B, bc, E, cE, level, h, nt, AT, C, breaks, ub, xT, w_init, mode0,
         t_window, stops, record, rec_w, rec_mode, ev_t, ev_wheel, ev_kind, ev_w,
         max_events, tangent, tan, lyap_from, lyap, peaks, stop_peaks, air, info):
-    """:func:`integrate`, with the road's forcing data computed first (one call per run)."""
-    p = C.shape[1]
-    R = np.empty((4, nt, 8, p))
-    G = np.empty((4, 8, p))
-    forcing_series(A, B, input_matrix(kind, omega, p), nt, h, R, G)
-    integrate(kind, omega, A, B, bc, E, cE, level, h, nt, Apow, R, G, C, breaks, ub, xT, w_init, mode0,
+    """:func:`integrate`, with the road's run data prepared first (one call per run).
+
+    ``A, B, bc`` (4, 8, 8), (4, 8, p), (4, 8): the mode systems
+    ``w' = A w + B u + bc``; ``E, cE`` (4, L, 8, 8), (4, L, 8): the exact
+    propagators of ``w' = A w + bc``, ``level`` selecting the one for ``h``.
+    """
+    SF, RF, RT, W, fac = prepare(kind, omega, A, B, bc, E, cE, level, h, nt)
+    integrate(kind, omega, SF, RF, RT, W, fac, AT, h, nt, C, breaks, ub, xT, w_init, mode0,
               t_window, stops, record, rec_w, rec_mode, ev_t, ev_wheel, ev_kind, ev_w,
               max_events, tangent, tan, lyap_from, lyap, peaks, stop_peaks, air, info)
 
