@@ -10,6 +10,13 @@ carry a tangent matrix (the monodromy of a periodic orbit) or a tangent
 vector renormalised at each output time (Benettin's largest Lyapunov
 exponent).
 
+Calls.  The rare heavy work -- locating a switch, a partial step, closing
+an output interval -- is out of line, to keep the step loop small.  numba
+increfs and decrefs every array argument of such a call (two atomic
+operations each: a quarter of the run time, measured); these functions
+allocate nothing, so they are compiled without reference counting
+(``_nrt=False``, a numba option, pinned with numba in requirements.txt).
+
 Peaks: per tracked quantity -- ``|q_j|`` and the tyre extensions
 ``x_i - x_ri`` -- the segment holding the largest extremum (ranked by a
 quintic Hermite estimate) is kept, and at every output time its extremum is
