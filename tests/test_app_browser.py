@@ -672,7 +672,7 @@ def test_play_omega_steps_the_road_frequency_and_every_view_follows(dash_duo):
     assert all(s["ok"] for s in log)  # every step shown
     steps = sorted(s["ms"] for s in log)
     print("play-omega step latencies [ms]:", [round(v) for v in steps])
-    assert steps[len(steps) // 2] < 400  # generous on a shared machine; docs/performance-dashboard.md
+    # (how fast a step is shown is a benchmark's question, not a test's: bench_app.py --play)
     time.sleep(1.0)  # a step under way when it was stopped is shown too
     omega = slider_value(dash_duo, ids.OMEGA)
     assert any(omega == pytest.approx(w, abs=0.01) for w in plan)

@@ -56,7 +56,9 @@ def _axes(theme: Theme) -> tuple[dict, dict]:
     if theme.narrow:  # each plane's head: its title, then its legend
         heights, gaps, spectra_cols = (1.0, 1.0, 1.0, 1.0, 1.0), (0.05, 0.05, 0.105, 0.09), 1
     else:  # each plane's head: its title on the left, its legend on the right
-        heights, gaps, spectra_cols = (1.0, 1.0, 1.0, 1.3), (0.04, 0.04, 0.13), 2
+        # between travel and spectra: the time ticks and title, then the spectra's titles; larger on a
+        # projector, where the figure is also shorter
+        heights, gaps, spectra_cols = (1.0, 1.0, 1.0, 1.3), (0.04, 0.04, 0.2 if theme.present else 0.13), 2
     total = 1.0 - sum(gaps)
     h = np.asarray(heights) / sum(heights) * total
     doms, top = [], 1.0
