@@ -11,7 +11,7 @@ from halfcar._kernels import _compile
 from halfcar.flow import check_kinematic
 from halfcar.model import mode_systems
 
-MODULES = ["series", "events", "integrate", "drivers"]
+MODULES = ["series", "roots", "events", "integrate", "drivers"]
 
 
 def _dispatchers():

@@ -4,7 +4,8 @@
   linear input model (harmonic, or piecewise linear between road samples),
   the exact step ``w(t+h) = E w + G u + cE`` with the forcing block ``G``
   summed from its Taylor series (nothing divided by ``(i w I - A)``: exact
-  next to an undamped resonance), Taylor partial steps, polynomials;
+  next to an undamped resonance), Taylor partial steps and coefficients;
+* :mod:`.roots` -- polynomials on a step: evaluation, bracketed roots, Hermite bounds;
 * :mod:`.events` -- lift-off and touch-down located inside a step;
 * :mod:`.integrate` -- the time-stepping loop, with peaks and tangents;
 * :mod:`.drivers` -- Newton on the stroboscopic map, parallel sweeps.
@@ -22,6 +23,7 @@ _compile.install_cache_locators()
 from . import drivers as _drivers  # noqa: E402
 from . import events as _events  # noqa: E402
 from . import integrate as _integrate  # noqa: E402
+from . import roots as _roots  # noqa: E402
 from . import series as _series  # noqa: E402
 from .drivers import shoot, sweep, sweep_serial  # noqa: E402
 from .integrate import (  # noqa: E402
@@ -34,7 +36,8 @@ from .integrate import (  # noqa: E402
     integrate,
     run,
 )
-from .series import KIND_HARMONIC, KIND_RAMP, ROOT_TOL, forcing_series, input_matrix, prepare  # noqa: E402
+from .roots import ROOT_TOL  # noqa: E402
+from .series import KIND_HARMONIC, KIND_RAMP, forcing_series, input_matrix, prepare  # noqa: E402
 
 __all__ = [
     "KIND_HARMONIC",
@@ -56,4 +59,4 @@ __all__ = [
     "sweep_serial",
 ]
 
-_compile.vectorise(_series, _events, _integrate, _drivers)
+_compile.vectorise(_series, _roots, _events, _integrate, _drivers)

@@ -18,15 +18,8 @@ from __future__ import annotations
 
 from numba import njit
 
-from .series import (
-    bracket_root,
-    evaluate,
-    hermite_hull,
-    hermite_root,
-    quintic_extremum,
-    road_coefficients,
-    state_coefficients,
-)
+from .roots import bracket_root, evaluate, hermite_hull, hermite_root, quintic_extremum
+from .series import road_coefficients, state_coefficients
 
 
 @njit(cache=True, inline="always")
@@ -61,7 +54,7 @@ def far_from_zero(airborne, g0, gd0, g1, gd1, tau, gdd0, gdd1):
     O((rho h)^6) of its bulge; only an estimate within a quarter of the bulge
     ``|g''| tau^2 / 8`` of zero is located exactly.  Most turning points --
     a tyre unloading and loading again, far from lifting -- stop here, most
-    of them on the interpolant's bounds alone (:func:`.series.hermite_hull`).
+    of them on the interpolant's bounds alone (:func:`.roots.hermite_hull`).
     """
     bulge = 0.125 * max(abs(gdd0), abs(gdd1)) * tau * tau
     lo, hi = hermite_hull(g0, gd0, gdd0, g1, gd1, gdd1, tau)

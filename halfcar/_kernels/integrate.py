@@ -31,15 +31,12 @@ import numpy as np
 from numba import njit
 
 from .events import far_from_zero, locate_event, may_switch
+from .roots import bracket_root, evaluate, hermite_hull, quintic_extremum
 from .series import (
     KIND_HARMONIC,
-    bracket_root,
-    evaluate,
-    hermite_hull,
     input_at,
     matrix_step,
     prepare,
-    quintic_extremum,
     road_acceleration,
     road_coefficients,
     road_state,
