@@ -83,8 +83,8 @@ def phase_portrait_figure(
         g = grid(4, 1, vspace=0.05, row_heights=[0.9, 0.9, 1.1, 1.1], scenes=[(3, 1), (4, 1)])
         cells = (((1, 1), (3, 1)), ((2, 1), (4, 1)))
     else:
-        # a projector's larger tick labels need more room between a plane and the helix title below it
-        g = grid(2, 2, hspace=0.11, vspace=0.17 if theme.present else 0.1, row_heights=[0.44, 0.56],
+        # room between a plane's x title and the helix title below it (more for a projector's fonts)
+        g = grid(2, 2, hspace=0.11, vspace=0.17 if theme.present else 0.14, row_heights=[0.44, 0.56],
                  scenes=[(2, 1), (2, 2)])
         cells = (((1, 1), (2, 1)), ((1, 2), (2, 2)))
     lay = g.layout
