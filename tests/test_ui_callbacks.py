@@ -15,7 +15,7 @@ import halfcar
 from halfcar import figures
 from halfcar.cache import ResultCache
 from halfcar.ui import callbacks as cb
-from halfcar.ui import compute, ids, state, views
+from halfcar.ui import compute, ids, presets, state, views
 from halfcar.ui.views.freq import freq_view, sweep_csv, window_csv
 from halfcar.ui.views.liftoff import liftoff_view
 from halfcar.ui.views.phase import phase_view
@@ -100,7 +100,7 @@ def test_bad_query_values_are_reported_and_replaced_by_defaults():
 
 
 def test_query_round_trip_carries_every_control():
-    values = state.preset_controls("fig3")
+    values = presets.preset_controls("fig3")
     values.update(
         {
             ids.M: 500.0,
@@ -121,12 +121,12 @@ def test_query_round_trip_carries_every_control():
     assert "y02=0.02" in search and "unequal=1" in search
 
 
-@pytest.mark.parametrize("name", list(state.PRESETS))
+@pytest.mark.parametrize("name", list(presets.PRESETS))
 def test_presets_set_their_figure_inputs(name):
     out = cb.sync_state({"type": ids.PRESET, "index": name}, "", {}, None)
-    expected = {**state.DEFAULTS, **state.PRESETS[name].values}
+    expected = {**state.DEFAULTS, **presets.PRESETS[name].values}
     c = cb.from_widgets(out["controls"])
-    for key, value in state.PRESETS[name].values.items():
+    for key, value in presets.PRESETS[name].values.items():
         assert c[key] == value
     road = out["store"]["road"]
     assert road["y01"] == expected[ids.Y0] and road["omega"] == expected[ids.OMEGA]
@@ -134,11 +134,11 @@ def test_presets_set_their_figure_inputs(name):
 
 
 def test_paper_preset_values():
-    assert state.PRESETS["fig2"].values[ids.Y0] == 0.01 and state.PRESETS["fig2"].values[ids.OMEGA] == 8.0
-    assert state.PRESETS["fig3"].values[ids.Y02] == 0.02
-    assert state.PRESETS["fig4"].values[ids.Y0] == 0.1 and state.PRESETS["fig4"].values[ids.OMEGA] == 20.0
-    assert state.PRESETS["fig5"].values[ids.OMEGA] == 30.0 and state.PRESETS["fig6"].values[ids.Y0] == 0.1
-    assert state.PRESETS["fig13"].values[ids.KR] == 1000.0
+    assert presets.PRESETS["fig2"].values[ids.Y0] == 0.01 and presets.PRESETS["fig2"].values[ids.OMEGA] == 8.0
+    assert presets.PRESETS["fig3"].values[ids.Y02] == 0.02
+    assert presets.PRESETS["fig4"].values[ids.Y0] == 0.1 and presets.PRESETS["fig4"].values[ids.OMEGA] == 20.0
+    assert presets.PRESETS["fig5"].values[ids.OMEGA] == 30.0 and presets.PRESETS["fig6"].values[ids.Y0] == 0.1
+    assert presets.PRESETS["fig13"].values[ids.KR] == 1000.0
 
 
 def test_reset_restores_table1():
@@ -166,7 +166,7 @@ def test_moving_a_control_rewrites_store_and_url_and_y02_follows_y0():
 
 
 def test_unequal_road_keeps_its_own_right_amplitude():
-    values = state.preset_controls("fig3")
+    values = presets.preset_controls("fig3")
     widgets = cb.to_widgets(values)
     out = cb.sync_state(ids.Y02, "", widgets, None)
     assert out["store"]["road"] == {"y01": 0.01, "y02": 0.02, "omega": 8.0, "phase": 0.0}
@@ -188,7 +188,7 @@ def test_unequal_road_keeps_its_own_right_amplitude():
     ],
 )
 def test_invalid_input_gives_a_message_in_status_and_every_view(key, value, match):
-    widgets = cb.to_widgets(state.preset_controls("table1"))
+    widgets = cb.to_widgets(presets.preset_controls("table1"))
     widgets[key] = value
     out = cb.sync_state(key, "", widgets, None)
     store = out["store"]
@@ -334,7 +334,7 @@ def test_presentation_mode_enlarges_figures_and_is_kept_by_presets_and_reset():
 
 
 def test_speed_input_sets_omega_by_eq13():
-    widgets = cb.to_widgets(state.preset_controls("table1"))
+    widgets = cb.to_widgets(presets.preset_controls("table1"))
     widgets[ids.DRIVE], widgets[ids.SPEED], widgets[ids.WAVELENGTH] = ["on"], 80.0, 8.0
     out = cb.sync_state(ids.SPEED, "", widgets, None)
     omega = 2 * math.pi * 80.0 / (3.6 * 8.0)
@@ -498,7 +498,7 @@ def test_steady_state_presets_start_on_the_orbit_at_their_place(name, omega, vie
     out = cb.sync_state({"type": ids.PRESET, "index": name}, "", {}, None)
     assert out["store"]["road"]["omega"] == omega and out["store"]["y0"] == 0.1
     assert out["store"]["start"] == "steady"
-    assert state.preset_view(name) == view and f"view={view}" in out["search"]
+    assert presets.preset_view(name) == view and f"view={view}" in out["search"]
 
 
 def test_the_preset_places_are_what_the_steady_sweep_finds():
@@ -563,7 +563,7 @@ def test_freq_view_shows_the_steady_response_and_the_status_names_both_onsets():
 
 def test_a_broken_continuation_is_a_message_not_a_500(monkeypatch):
     """If the period-1 continuation breaks down (it raises RuntimeError), the view says so."""
-    widgets = cb.to_widgets(state.preset_controls("fig4"))
+    widgets = cb.to_widgets(presets.preset_controls("fig4"))
     store = cb.sync_state(ids.Y0, "", widgets, None)["store"]
 
     def broken(*_args, **_kwargs):

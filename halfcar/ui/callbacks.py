@@ -45,10 +45,10 @@ from dash import (
 
 from . import baseline, ids
 from .layout import value_label_id
+from .presets import PRESETS, preset_controls
 from .roads import ROAD_SLIDERS
 from .state import (
     DEFAULTS,
-    PRESETS,
     SLIDER_SPECS,
     apply_drive,
     assemble,
@@ -56,7 +56,6 @@ from .state import (
     encode_query,
     mode_of,
     parse_query,
-    preset_controls,
     previous_subs,
     ride_error_of,
     split,

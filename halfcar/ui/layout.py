@@ -19,8 +19,9 @@ from dash import dcc, html
 
 from .. import WAVELENGTHS
 from . import ids
+from .presets import PRESETS, preset_view
 from .roads import KINDS, ROAD_CHOICES, ROAD_NUMBERS, ROAD_SLIDERS
-from .state import DEFAULTS, HELP, MORE_SPECS, PRESETS, SLIDER_SPECS, Control, preset_view
+from .state import DEFAULTS, HELP, MORE_SPECS, SLIDER_SPECS, Control
 from .studies import studies_panel
 from .views import VIEWS, figure_ids
 
