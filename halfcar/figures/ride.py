@@ -58,7 +58,7 @@ def _axes(theme: Theme) -> tuple[dict, dict]:
     else:  # each plane's head: its title on the left, its legend on the right
         # between travel and spectra: the time ticks and title, then the spectra's titles; larger on a
         # projector, where the figure is also shorter
-        heights, gaps, spectra_cols = (1.0, 1.0, 1.0, 1.3), (0.04, 0.04, 0.2 if theme.present else 0.13), 2
+        heights, gaps, spectra_cols = (1.0, 1.0, 1.0, 1.3), (0.04, 0.04, 0.22 if theme.present else 0.16), 2
     total = 1.0 - sum(gaps)
     h = np.asarray(heights) / sum(heights) * total
     doms, top = [], 1.0
@@ -125,9 +125,10 @@ def _font(theme: Theme) -> int:
     return theme.font - (2 if theme.present or theme.narrow else 1)
 
 
-def _panel_title(text: str, xref: str, yref: str, theme: Theme, above_legend: bool = False) -> dict:
-    """A plane's title, above its top left corner (on a phone above the plane's legend)."""
-    shift = int(1.5 * _font(theme) + 4) if above_legend and theme.narrow else 0
+def _panel_title(text: str, xref: str, yref: str, theme: Theme, above_legend: bool = False,
+                 stacked: bool = False) -> dict:
+    """A plane's title above its top left corner; above its legend on a phone, or when ``stacked``."""
+    shift = int(1.5 * _font(theme) + 4) if above_legend and (theme.narrow or stacked) else 0
     return {"text": text, "x": 0.0, "xref": f"{xref} domain", "xanchor": "left", "y": 1.0,
             "yref": f"{yref} domain", "yanchor": "bottom", "showarrow": False, "yshift": shift,
             "font": {"size": _font(theme), "color": "#333"}}
@@ -136,6 +137,8 @@ def _panel_title(text: str, xref: str, yref: str, theme: Theme, above_legend: bo
 #: The legend of each plane (plotly's multiple legends), by plane.
 LEGENDS = {"F1": "legend", "F2": "legend2", "travel": "legend3", "body spectrum": "legend4",
            "roll spectrum": "legend5"}
+#: Planes whose legend goes under their title on every screen (half-width planes: side by side they collide).
+STACKED = ("body spectrum", "roll spectrum")
 
 
 def _legends(layout: dict, refs: dict, theme: Theme) -> None:
@@ -143,10 +146,11 @@ def _legends(layout: dict, refs: dict, theme: Theme) -> None:
     font = {"size": _font(theme)}
     for plane, key in LEGENDS.items():
         xref, yref = (layout[axis_key(a)]["domain"] for a in refs[plane])
+        under = theme.narrow or plane in STACKED
         layout[key] = {"orientation": "h", "font": font, "xref": "paper", "yref": "paper",
                        "itemwidth": 30, "tracegroupgap": 0, "bgcolor": "rgba(255,255,255,0)",
-                       "x": xref[0] if theme.narrow else xref[1],
-                       "xanchor": "left" if theme.narrow else "right",
+                       "x": xref[0] if under else xref[1],
+                       "xanchor": "left" if under else "right",
                        "y": yref[1], "yanchor": "bottom"}
 
 
@@ -244,7 +248,7 @@ def _design(rep: RideReport, refs: dict, theme: Theme, max_points: int, period: 
                                       range=[math.log10(floor), math.log10(peak * 3.0 if peak > 0 else 1.0)])
         if peak <= 0:
             title += ": none on this road"
-        notes.append(_panel_title(title, xref, yref, theme, above_legend=True))
+        notes.append(_panel_title(title, xref, yref, theme, above_legend=True, stacked=plane in STACKED))
     return data
 
 
