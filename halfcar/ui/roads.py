@@ -31,6 +31,7 @@ from typing import Any
 from ..params import Road, check_int, check_real
 from ..roads import ISO8608_CLASSES, TRACKS, RoadProfile, bump_profile, iso8608_profile, pothole_profile
 from . import ids
+from .controls import Control
 
 __all__ = [
     "DRIVE_LIMIT",
@@ -66,51 +67,28 @@ DRIVE_LIMIT = 60.0
 LAG_STEP = math.pi / 36
 
 
-@dataclass(frozen=True)
-class Spec:
-    """One numeric control of the road selector: id (= URL key), label, unit, range, step, default.
-
-    ``lo_open``: the lower end is excluded (a length > 0).
-    """
-
-    id: str
-    label: str
-    unit: str
-    lo: float
-    hi: float
-    step: float
-    default: float
-    fmt: str = "{:g}"
-    lo_open: bool = False
-
-    @property
-    def limits(self) -> tuple[float, bool, float, bool, str]:
-        """The box for :func:`halfcar.params.check_real`."""
-        return (self.lo, not self.lo_open, self.hi, True, self.unit)
-
-
 #: The road selector's sliders (the phase lag is in the Road panel, with the sine road).
-ROAD_SLIDERS: dict[str, Spec] = {
+ROAD_SLIDERS: dict[str, Control] = {
     s.id: s
     for s in (
-        Spec(ids.LAG, "Left–right phase lag", "rad", -math.pi, math.pi, LAG_STEP, 0.0, "{:.3f}"),
-        Spec(ids.RIDE_SPEED, "Speed over the road v", "km/h", 5.0, 250.0, 1.0, 80.0, "{:.0f}"),
-        Spec(ids.BUMP_LEN, "Bump length", "m", 0.1, 5.0, 0.05, 0.5, "{:.2f}"),
-        Spec(ids.BUMP_H, "Bump height", "m", 0.0, 0.2, 0.005, 0.05, "{:.3f}"),
-        Spec(ids.HOLE_LEN, "Pothole length", "m", 0.1, 5.0, 0.05, 0.5, "{:.2f}"),
-        Spec(ids.HOLE_D, "Pothole depth", "m", 0.0, 0.2, 0.005, 0.05, "{:.3f}"),
+        Control(ids.LAG, "Left–right phase lag", "rad", -math.pi, math.pi, LAG_STEP, 0.0, "{:.3f}"),
+        Control(ids.RIDE_SPEED, "Speed over the road v", "km/h", 5.0, 250.0, 1.0, 80.0, "{:.0f}"),
+        Control(ids.BUMP_LEN, "Bump length", "m", 0.1, 5.0, 0.05, 0.5, "{:.2f}"),
+        Control(ids.BUMP_H, "Bump height", "m", 0.0, 0.2, 0.005, 0.05, "{:.3f}"),
+        Control(ids.HOLE_LEN, "Pothole length", "m", 0.1, 5.0, 0.05, 0.5, "{:.2f}"),
+        Control(ids.HOLE_D, "Pothole depth", "m", 0.0, 0.2, 0.005, 0.05, "{:.3f}"),
     )
 }
 #: Number boxes: the ISO profile's length and seed, the ride view's rattle-space limit.
-ROAD_NUMBERS: dict[str, Spec] = {
+ROAD_NUMBERS: dict[str, Control] = {
     s.id: s
     for s in (
-        Spec(ids.ISO_LENGTH, "Length L", "m", 10.0, 1000.0, 10.0, 200.0),
-        Spec(ids.SEED, "Seed", "-", 0.0, float(2**32 - 1), 1.0, 0.0, "{:.0f}"),
-        Spec(ids.RATTLE, "Rattle space", "m", 0.0, 0.5, 0.005, 0.08, lo_open=True),
+        Control(ids.ISO_LENGTH, "Length L", "m", 10.0, 1000.0, 10.0, 200.0),
+        Control(ids.SEED, "Seed", "-", 0.0, float(2**32 - 1), 1.0, 0.0, "{:.0f}"),
+        Control(ids.RATTLE, "Rattle space", "m", 0.0, 0.5, 0.005, 0.08, lo_open=True),
     )
 }
-ROAD_SPECS: dict[str, Spec] = {**ROAD_SLIDERS, **ROAD_NUMBERS}
+ROAD_SPECS: dict[str, Control] = {**ROAD_SLIDERS, **ROAD_NUMBERS}
 #: The text controls with a fixed set of values.
 ROAD_CHOICES: dict[str, tuple[str, ...]] = {
     ids.ROAD: tuple(KINDS),

@@ -21,6 +21,7 @@ from ..figures.theme import theme_for
 from ..params import FIELD_LIMITS, TRACK_WIDTH, check_real
 from . import ids
 from .compute import PMAP_SIZES
+from .controls import Control
 from .roads import (
     ROAD_DEFAULTS,
     ROAD_HELP,
@@ -38,20 +39,6 @@ from .roads import (
 def checked(value: Any) -> bool:
     """A checklist value (the list of ticked values) or a bool, as a bool."""
     return bool(value) if not isinstance(value, list | tuple) else "on" in value
-
-
-@dataclass(frozen=True)
-class Control:
-    """One numeric control: id (= URL key), label, unit, UI range and default."""
-
-    id: str
-    label: str
-    unit: str
-    lo: float
-    hi: float
-    step: float
-    default: float
-    fmt: str = "{:g}"
 
 
 TABLE1_P = TABLE1.p
