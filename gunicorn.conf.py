@@ -9,17 +9,17 @@ import os
 
 bind = os.environ.get("HALFCAR_BIND", "127.0.0.1:8050")
 workers = int(os.environ.get("WEB_CONCURRENCY", "2"))
-# Sync workers: a request is a burst of compiled numerics on one core, the
-# parallel sweep uses the worker's own thread pool, and the OpenMP runtime
-# behind it is thread-safe but must not be shared across a fork.
+# Sync workers: a request is a burst of compiled numerics; a sweep runs its
+# blocks on the worker's own threads (the kernel releases the GIL).
 worker_class = "sync"
 # The longest request is a sweep at the full step budget (5e7 steps, about
 # 15 s on one core); anything longer runs as a background job.
 timeout = 60
 graceful_timeout = 30
 keepalive = 5
-# Import the app in each worker after the fork, never in the master: the
-# OpenMP pool of the solver is not fork-safe.
+# Import the app in each worker after the fork, never in the master: each
+# worker opens its own result-cache connections (SQLite, Redis), which must
+# not be shared across a fork.
 preload_app = False
 max_requests = 2000
 max_requests_jitter = 200

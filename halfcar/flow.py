@@ -320,10 +320,12 @@ class ExactFlow:
         air = np.zeros(2)
         info = np.zeros(3, np.int64)
         h = float(self.steps[level])
-        _kernels.run(self.kind, omega, self.systems.A, self.forcing, self.systems.b_const, self.E, self.cE,
-                     level, h, self.nt, self.apow, self.road, self.breaks, self.ub, self.x_T, w0, mode0,
-                     t_window, stops, record, rec_w, rec_mode, ev_t, ev_wheel, ev_kind, ev_w,
-                     max_events, tangent, tan, lyapunov_from, lyap, peaks, per_stop, air, info)
+        # Plain float / int / bool scalars: numba compiles the kernel once per argument type.
+        _kernels.run(self.kind, float(omega), self.systems.A, self.forcing, self.systems.b_const, self.E,
+                     self.cE, int(level), h, self.nt, self.apow, self.road, self.breaks, self.ub, self.x_T,
+                     w0, mode0, float(t_window), stops, bool(record), rec_w, rec_mode, ev_t, ev_wheel,
+                     ev_kind, ev_w, int(max_events), int(tangent), tan, int(lyapunov_from), lyap, peaks,
+                     per_stop, air, info)
         n_events = int(info[2])
         kept = min(n_events, events)
         return RunResult(

@@ -7,13 +7,15 @@ crosses zero, located to ``1e-12`` s.  The solver never integrates across a
 switch, so no step-size control or tolerance is involved.
 
 Public entry points: :func:`simulate` (one road, one time response) and
-:func:`steady_peaks` (many frequencies in one compiled, parallel call).
+:func:`steady_peaks` (many frequencies, compiled, on every core).
 """
 
 from __future__ import annotations
 
 import math
 import os
+from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import numba
@@ -54,22 +56,32 @@ MAX_SAMPLES = 2_000_000
 _NO_LIFT = 1e3
 
 
-#: pid of the process in which the parallel sweep kernel started its thread pool.
-_parallel_owner: int | None = None
+def sweep_threads() -> int:
+    """Threads of one :func:`steady_peaks` call: numba's ``NUMBA_NUM_THREADS`` (default: every core)."""
+    return max(1, int(numba.config.NUMBA_NUM_THREADS))
 
 
-def _sweep_kernel():
-    """The parallel kernel, or the serial one in a process forked after the pool started.
+#: The process-wide pool of :func:`_in_threads`: (pid, size, executor).
+_pool: tuple[int, int, ThreadPoolExecutor] | None = None
 
-    numba's OpenMP layer terminates a forked child that enters a pool
-    started by its parent ("fork() called from a process already using GNU
-    OpenMP"); gunicorn, Dash background jobs and Celery all fork.
+
+def _in_threads(work: Callable[[NDArray[np.int64]], None], blocks: list[NDArray[np.int64]]) -> None:
+    """``work(block)`` for every block, the first in this thread and the others in a process-wide pool.
+
+    The kernel releases the GIL, so the blocks run at once.  A forked child
+    (a gunicorn worker, a Dash background job, a Celery task) inherits the
+    pool object but not its threads: it starts a pool of its own.
     """
-    global _parallel_owner
-    pid = os.getpid()
-    if _parallel_owner is None:
-        _parallel_owner = pid
-    return _kernels.sweep if _parallel_owner == pid else _kernels.sweep_serial
+    global _pool
+    helpers = len(blocks) - 1
+    if helpers and (_pool is None or _pool[0] != os.getpid() or _pool[1] < helpers):
+        _pool = (os.getpid(), helpers, ThreadPoolExecutor(helpers, thread_name_prefix="halfcar-sweep"))
+    others = [_pool[2].submit(work, block) for block in blocks[1:]] if helpers else []
+    try:
+        work(blocks[0])
+    finally:
+        for future in others:
+            future.result()
 
 
 @dataclass(frozen=True)
@@ -447,7 +459,7 @@ def steady_peaks(
 ) -> PeakResponse:
     """Peak |q| and airborne fractions over [window_from t_end, t_end] for many road frequencies.
 
-    One compiled call runs every frequency, in parallel; per frequency the
+    Compiled calls run every frequency, in parallel threads; per frequency the
     run is exactly :func:`simulate`'s (same propagation, same events).
 
     Parameters
@@ -469,7 +481,7 @@ def steady_peaks(
         keep the tyres on the road whatever their extension (the linear model:
         used for the first lift-off from rest, :func:`halfcar.analysis.onset.rest_onset`).
     serial : bool
-        run on one thread (the kernel forked processes use; to compile it ahead).
+        run on one thread (otherwise on :func:`sweep_threads` threads; the numbers are the same).
     options : SolverOptions
 
     Raises
@@ -499,18 +511,21 @@ def steady_peaks(
         w_init = np.zeros((n, 8))
     modes = np.zeros(n, np.int64) if contact_only else np.array(
         [flow.mode_of(w, om) for w, om in zip(w_init, omegas, strict=True)], np.int64)
-    # numba splits the prange into one contiguous block per thread: deal the
-    # runs out round-robin by cost so that every block gets an equal share.
-    kernel = _kernels.sweep_serial if serial else _sweep_kernel()
-    by_cost = np.argsort(-(t_end / hs), kind="stable")
-    threads = numba.get_num_threads() if kernel is _kernels.sweep else 1
-    order = np.concatenate([by_cost[b::threads] for b in range(threads)]).astype(np.int64)
+    # One block of runs per thread, dealt round-robin by cost so that every
+    # block gets an equal share.
+    threads = 1 if serial else min(sweep_threads(), n)
+    by_cost = np.argsort(-(t_end / hs), kind="stable").astype(np.int64)
+    blocks = [np.ascontiguousarray(by_cost[b::threads]) for b in range(threads)]  # one layout: one build
     peaks = np.zeros((n, 6))
     air = np.zeros((n, 2))
     info = np.zeros((n, 3), np.int64)
-    kernel(omegas, order, flow.systems.A, flow.forcing, flow.systems.b_const, flow.E, flow.cE,
-           levels, hs, flow.nt, flow.apow, flow.road, x_T, w_init, modes, t_end, window_from * t_end,
-           options.max_events, peaks, air, info)
+
+    def work(order: NDArray[np.int64]) -> None:
+        _kernels.sweep(omegas, order, flow.systems.A, flow.forcing, flow.systems.b_const, flow.E, flow.cE,
+                       levels, hs, flow.nt, flow.apow, flow.road, x_T, w_init, modes, t_end,
+                       window_from * t_end, options.max_events, peaks, air, info)
+
+    _in_threads(work, blocks)
     if np.any(info[:, 0] == _kernels.STATUS_EVENT_BUDGET):
         bad = omegas[info[:, 0] == _kernels.STATUS_EVENT_BUDGET][0]
         raise BudgetError(f"more than {options.max_events} events at omega = {bad:g} rad/s: budget exceeded")

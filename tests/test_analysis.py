@@ -175,8 +175,8 @@ def test_sweep_budget_refused():
 def test_sweep_in_a_forked_child():
     """gunicorn workers, Dash background jobs and Celery fork: a child must still sweep.
 
-    numba's OpenMP pool terminates a forked child that enters it; the solver
-    falls back to its serial kernel there, with identical numbers.
+    The child inherits the parent's sweep thread pool without its threads;
+    it must start its own, and give the parent's numbers.
     """
     import os
 
@@ -197,3 +197,16 @@ def test_sweep_in_a_forked_child():
     _, status = os.waitpid(pid, 0)
     assert os.waitstatus_to_exitcode(status) == 0
     np.testing.assert_array_equal(np.frombuffer(data).reshape(parent.separation.shape), parent.separation)
+
+
+def test_the_sweep_on_threads_is_the_serial_sweep():
+    """The blocks of a sweep run in threads, writing to shared outputs: the numbers are the serial run's."""
+    from halfcar.solver import steady_peaks, sweep_threads
+
+    omegas = frequency_grid(1, 100, 61)
+    t_end = 40 * 2 * np.pi / omegas
+    threaded = steady_peaks(TABLE1, 0.1, 0.08, omegas, t_end)
+    serial = steady_peaks(TABLE1, 0.1, 0.08, omegas, t_end, serial=True)
+    assert sweep_threads() >= 1
+    for field in ("peaks", "extension", "airborne", "n_events", "n_steps"):
+        np.testing.assert_array_equal(getattr(threaded, field), getattr(serial, field))

@@ -8,7 +8,7 @@
 * :mod:`.roots` -- polynomials on a step: evaluation, bracketed roots, Hermite bounds;
 * :mod:`.events` -- lift-off and touch-down located inside a step;
 * :mod:`.integrate` -- the time-stepping loop, with peaks and tangents;
-* :mod:`.drivers` -- Newton on the stroboscopic map, parallel sweeps.
+* :mod:`.drivers` -- Newton on the stroboscopic map, sweeps over frequency.
 
 Compiled code is cached on disk; :mod:`._compile` makes an edit to any of
 these modules recompile all of them (numba alone would keep a stale copy of
@@ -19,13 +19,14 @@ SLP vectoriser.
 from . import _compile
 
 _compile.install_cache_locators()
+_compile.lock_cache_index()
 
 from . import drivers as _drivers  # noqa: E402
 from . import events as _events  # noqa: E402
 from . import integrate as _integrate  # noqa: E402
 from . import roots as _roots  # noqa: E402
 from . import series as _series  # noqa: E402
-from .drivers import shoot, sweep, sweep_serial  # noqa: E402
+from .drivers import shoot, sweep  # noqa: E402
 from .integrate import (  # noqa: E402
     RESYNC,
     STATUS_EVENT_BUDGET,
@@ -56,7 +57,6 @@ __all__ = [
     "run",
     "shoot",
     "sweep",
-    "sweep_serial",
 ]
 
 _compile.vectorise(_series, _roots, _events, _integrate, _drivers)

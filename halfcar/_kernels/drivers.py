@@ -1,14 +1,23 @@
-"""Drivers over :func:`.integrate.integrate`: Newton on the stroboscopic map, parallel sweeps (numba)."""
+"""Drivers over :func:`.integrate.integrate`: Newton on the stroboscopic map, sweeps over frequency (numba)."""
 
 from __future__ import annotations
 
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from .integrate import STATUS_OK, TANGENT_MATRIX, TANGENT_NONE, contact_mode, integrate, run
 from .series import KIND_HARMONIC, input_at, prepare
+
+# A constant argument of a call between kernels is typed as a literal, and numba
+# compiles the callee once more for each literal it is given: integrate, the
+# largest kernel (~20 s to compile), was compiled six times (two thirds of a
+# fresh install's compile time).  The callers pass these typed values instead,
+# so that every caller links the one build that Python calls too.
+_TRUE = np.bool_(True)
+_FALSE = np.bool_(False)
+_ZERO = np.int64(0)
 
 
 @njit(cache=True, nogil=True)
@@ -55,8 +64,8 @@ def shoot(kind, omega, A, B, bc, E, cE, level, h, nt, AT, C, breaks, ub, xT, z0,
             for c in range(8):
                 tn[r, c] = 1.0 if r == c else 0.0
         integrate(kind, omega, SF, RF, RT, W, fac, AT, h, nt, C, breaks, ub, xT, zz,
-                  contact_mode(kind, omega, zz, C, u_start, xT), 0.0, stops, True, rw, rm, ev_t, ev_wheel, ev_kind,
-                  ev_w, max_events, tangent, tn, 0, lyap, pk, sp, ar, info)
+                  np.int64(contact_mode(kind, omega, zz, C, u_start, xT)), 0.0, stops, _TRUE, rw, rm, ev_t,
+                  ev_wheel, ev_kind, ev_w, max_events, np.int64(tangent), tn, _ZERO, lyap, pk, sp, ar, info)
         return info[0], info[1], info[2]
 
     it = 0
@@ -157,7 +166,7 @@ def shoot(kind, omega, A, B, bc, E, cE, level, h, nt, AT, C, breaks, ub, xT, z0,
     out[5] = total
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _sweep_one(i, omegas, A, B, bc, E, cE, levels, hs, nt, AT, C, xT,
                w_init, modes, t_ends, t_windows, max_events, peaks, air, info):
     stops = np.empty(2)
@@ -180,30 +189,20 @@ def _sweep_one(i, omegas, A, B, bc, E, cE, levels, hs, nt, AT, C, xT,
         air[i], info[i])
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, nogil=True)
 def sweep(omegas, order, A, B, bc, E, cE, levels, hs, nt, AT, C, xT,
           w_init, modes, t_ends, t_windows, max_events, peaks, air, info):
-    """Run :func:`run` for every frequency in parallel; statistics over [t_window, t_end].
+    """Run :func:`run` for the frequencies ``omegas[order]``, one after the other; statistics over [t_window, t_end].
 
     ``w_init`` and ``modes`` (the initial state and its contact mode) are per
-    frequency (leading axis).
-    ``order`` permutes the frequencies so that the threads share long and
-    short runs evenly.  Outputs are written at each frequency's own index.
+    frequency (leading axis).  Outputs are written at each frequency's own
+    index, so that threads given disjoint ``order`` blocks can share the
+    output arrays: the GIL is released, and :func:`halfcar.solver.steady_peaks`
+    runs one block per thread.  (Python threads rather than numba's parallel
+    layer: that layer's OpenMP runtime does not survive a fork, which gunicorn,
+    Dash background jobs and Celery all do, and compiling a parallel loop took
+    15 s of a fresh install.)
     """
-    for idx in prange(omegas.shape[0]):
-        _sweep_one(order[idx], omegas, A, B, bc, E, cE, levels, hs, nt, AT, C, xT,
-                   w_init, modes, t_ends, t_windows, max_events, peaks, air, info)
-
-
-@njit(cache=True)
-def sweep_serial(omegas, order, A, B, bc, E, cE, levels, hs, nt, AT, C, xT,
-                 w_init, modes, t_ends, t_windows, max_events, peaks, air, info):
-    """:func:`sweep` on one thread, for processes forked after the parallel pool started.
-
-    The OpenMP runtime that numba's parallel layer uses is not fork-safe: a
-    forked child that enters it is terminated.  Dash's background jobs and
-    Celery's prefork pool fork such children.
-    """
-    for idx in range(omegas.shape[0]):
+    for idx in range(order.shape[0]):
         _sweep_one(order[idx], omegas, A, B, bc, E, cE, levels, hs, nt, AT, C, xT,
                    w_init, modes, t_ends, t_windows, max_events, peaks, air, info)

@@ -253,12 +253,14 @@ class Shooter:
         stop_peaks = np.empty((n, 4))
         air = np.empty(2)
         out = np.empty(6)
-        _kernels.shoot(flow.kind, self.omega, flow.systems.A, flow.forcing, flow.systems.b_const, flow.E,
-                       flow.cE, self.level, float(flow.steps[self.level]), flow.nt, flow.apow, flow.road,
-                       flow.breaks, flow.ub, flow.x_T, np.ascontiguousarray(z0, dtype=float), n, self.period,
-                       tol, max_iter,
-                       self.options.max_events, _EYE if jacobian is None else jacobian, jacobian is not None,
-                       z, rec_w, rec_mode, tan, peaks, stop_peaks, air, out)
+        # Plain scalars and C-ordered arrays: numba compiles the kernel once per argument type and layout
+        # (a neighbour's monodromy may come as a view in another layout).
+        guess = _EYE if jacobian is None else np.ascontiguousarray(jacobian, dtype=float)
+        _kernels.shoot(flow.kind, float(self.omega), flow.systems.A, flow.forcing, flow.systems.b_const,
+                       flow.E, flow.cE, int(self.level), float(flow.steps[self.level]), flow.nt, flow.apow,
+                       flow.road, flow.breaks, flow.ub, flow.x_T, np.ascontiguousarray(z0, dtype=float),
+                       int(n), float(self.period), float(tol), int(max_iter), int(self.options.max_events),
+                       guess, jacobian is not None, z, rec_w, rec_mode, tan, peaks, stop_peaks, air, out)
         code, it, res = int(out[0]), int(out[1]), float(out[2])
         run = RunResult(
             states=rec_w, modes=rec_mode, event_t=_NO_EVENTS, event_wheel=_NO_WHEELS, event_kind=_NO_WHEELS,
