@@ -1,4 +1,4 @@
-"""Time the 400-point window sweep as bench_sweep.py does, for two checkouts in one run, interleaved.
+"""Time the 400-point window sweep (as bench_sweep.py does) or the steady sweep, for two checkouts in one run.
 
 Each measurement is a fresh subprocess with the checkout on PYTHONPATH and
 NUMBA_NUM_THREADS set (1: one core; 2: both), which warms the kernels and
@@ -8,7 +8,7 @@ checkouts so that both see the same machine load.
 
 Usage::
 
-    python benchmarks/ab_sweep_time.py /work/main [--rounds 3] [--repeats 21]
+    python benchmarks/ab_sweep_time.py /work/main [--rounds 3] [--repeats 21] [--what steady]
 """
 
 from __future__ import annotations
@@ -21,13 +21,26 @@ import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-CHILD = """
+CHILD = {
+    "window": """
 import statistics, numba, halfcar
 grid = halfcar.frequency_grid(1.0, 100.0, 400)
 halfcar.sweep(halfcar.TABLE1, 0.1, omega=grid)
 t = [halfcar.sweep(halfcar.TABLE1, 0.1, omega=grid).compute_seconds for _ in range({repeats})]
 print(statistics.median(t) * 1e3, numba.get_num_threads())
-"""
+""",
+    "steady": """
+import statistics, time, numba, halfcar
+grid = halfcar.frequency_grid(1.0, 100.0, 400)
+halfcar.steady_sweep(halfcar.TABLE1, 0.1, omega=grid)
+t = []
+for _ in range({repeats}):
+    start = time.perf_counter()
+    halfcar.steady_sweep(halfcar.TABLE1, 0.1, omega=grid)
+    t.append(time.perf_counter() - start)
+print(statistics.median(t) * 1e3, numba.get_num_threads())
+""",
+}
 
 
 def main() -> None:
@@ -35,6 +48,8 @@ def main() -> None:
     parser.add_argument("other", help="the other checkout (e.g. /work/main)")
     parser.add_argument("--rounds", type=int, default=3)
     parser.add_argument("--repeats", type=int, default=21)
+    parser.add_argument("--what", choices=sorted(CHILD), default="window",
+                        help="the window sweep (default) or the steady-state sweep (Table 1, y0 = 0.1 m)")
     args = parser.parse_args()
     trees = {"other": Path(args.other).resolve(), "this": ROOT}
     results: dict = {(k, th): [] for k in trees for th in (1, 2)}
@@ -42,7 +57,7 @@ def main() -> None:
         for th in (1, 2):
             for key, tree in trees.items():
                 env = dict(os.environ, PYTHONPATH=str(tree), NUMBA_NUM_THREADS=str(th))
-                out = subprocess.run([sys.executable, "-c", CHILD.format(repeats=args.repeats)], env=env,
+                out = subprocess.run([sys.executable, "-c", CHILD[args.what].format(repeats=args.repeats)], env=env,
                                      capture_output=True, text=True, check=True, cwd="/").stdout.split()
                 results[key, th].append(float(out[0]))
                 load = open("/proc/loadavg").read().split()[0]

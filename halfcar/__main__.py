@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import re
 import sys
 import threading
@@ -30,7 +31,6 @@ from .analysis import (
     liftoff_onset,
     periodic_orbit,
     rest_onset,
-    steady_sweep,
     sweep,
     vehicle_speed,
 )
@@ -147,6 +147,13 @@ def _count(text: str) -> int:
         return int(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+
+
+def _processes(text: str) -> int:
+    count = _count(text)
+    if count < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1, got {count}")
+    return count
 
 
 def _add_vehicle(parser: argparse.ArgumentParser) -> None:
@@ -384,7 +391,7 @@ def _cmd_figures(args: argparse.Namespace, out: TextIO) -> None:
 def _cmd_warmup(args: argparse.Namespace, out: TextIO) -> None:
     start = time.perf_counter()
     print("halfcar warmup: compiling the solver kernels into numba's disk cache "
-          "(about a minute on a fresh install; well under a second once cached) ...",
+          "(about a minute on a fresh install, on two cores; well under a second once cached) ...",
           file=sys.stderr, flush=True)
     done = threading.Event()
 
@@ -396,11 +403,7 @@ def _cmd_warmup(args: argparse.Namespace, out: TextIO) -> None:
     if ticker is not None:
         ticker.start()
     try:
-        warm_up()
-        # A steady sweep long enough for the continuation's chord steps: they call the shooting kernel
-        # with a second array layout (the neighbour's monodromy), which warm_up() alone leaves to the
-        # dashboard's first frequency view to compile (16 s measured on a fresh clone).
-        steady_sweep(TABLE1, 0.1, omega=frequency_grid(1.0, 100.0, 40))
+        warm_up(processes=args.processes)
     finally:
         done.set()
         if ticker is not None:
@@ -549,6 +552,8 @@ def build_parser() -> argparse.ArgumentParser:
     warm = sub.add_parser("warmup", help="compile the solver kernels into numba's disk cache",
                           description="Compile (or load) every kernel once; run at build time "
                                       "so that no server worker pays the compile (NUMBA_CACHE_DIR).")
+    warm.add_argument("--processes", type=_processes, default=min(2, os.cpu_count() or 1),
+                      help="compile the kernel groups in this many processes at once (default: %(default)s)")
     warm.add_argument("--quiet", action="store_true", help="no elapsed-time line on stderr")
     warm.set_defaults(run=_cmd_warmup)
     return parser

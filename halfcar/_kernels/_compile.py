@@ -10,6 +10,13 @@ package is stamped with one hash of all its modules, so an edit anywhere
 recompiles everything (numba's usual cache directories, ``NUMBA_CACHE_DIR``,
 ``__pycache__`` or the user-wide cache, are kept).
 
+Parallel compiles.  ``python -m halfcar warmup`` compiles in two processes
+at once (:mod:`halfcar.warmup`).  numba updates a function's cache index by
+load, modify, save; two processes saving entries of one function at once
+could lose one, or number two data files alike.  Every index update and
+read here holds a lock on the cache directory (``fcntl.flock``), so that
+each is atomic across processes.
+
 Vectorisation.  numba leaves LLVM's SLP vectoriser off by default (it
 miscompiled some code in 2023, numba PR 8852), and without it the kernels'
 8-row matrix-vector products stay scalar.  It is switched on while *these*
@@ -23,6 +30,11 @@ from __future__ import annotations
 import functools
 import hashlib
 import os
+
+try:
+    import fcntl
+except ImportError:  # not POSIX: no locking, and the warm-up compiles in one process
+    fcntl = None
 
 from numba.core import caching, config
 from numba.core.registry import CPUDispatcher
@@ -85,6 +97,35 @@ def install_cache_locators() -> None:
     for cls in (UserWideLocator, InTreeLocator, UserProvidedLocator):
         if cls not in classes:
             classes.insert(0, cls)
+
+
+def _locked(method):
+    @functools.wraps(method)
+    def locked(self, *args):
+        try:
+            handle = open(os.path.join(self._cache_path, ".halfcar-cache.lock"), "a")
+        except OSError:  # a read-only cache directory: nothing is saved there to race with
+            return method(self, *args)
+        with handle:  # closing the file releases the lock
+            fcntl.flock(handle, fcntl.LOCK_EX)
+            return method(self, *args)
+
+    locked.halfcar_locked = True
+    return locked
+
+
+def lock_cache_index() -> None:
+    """Make every numba cache index update (and read) atomic across processes, by a directory lock."""
+    if fcntl is None:
+        return
+    cls = caching.IndexDataCacheFile
+    for name in ("save", "load"):
+        method = getattr(cls, name)
+        if not getattr(method, "halfcar_locked", False):
+            setattr(cls, name, _locked(method))
+
+
+PARALLEL_COMPILE = fcntl is not None
 
 
 def _with_slp(compile_):
