@@ -19,7 +19,9 @@ parameter sets accumulate and are mostly cache misses -- and has its own
 views on screen (the time response and phase portrait, the frequency
 response, the lift-off map and speeds, or several).  Offered load is
 ``users / MEAN`` changes/s; the report adds the changes/s served and the p95
-per change.  ``--ramp`` repeats that for several think times on one server
+per change, and the CPU time per change of the server and of the simulated
+clients (which share this machine's cores with the server; a lecture hall's
+browsers do not).  ``--ramp`` repeats that for several think times on one server
 to find where p95 crosses 1 s (the saturation point).
 
 Usage::
@@ -108,6 +110,7 @@ class Stats:
         self.invalid_unanswered = 0
         self.change_seconds: list[float] = []
         self.changes_done = 0
+        self.client_cpu = 0.0  # CPU seconds of the simulated clients' changes (their own threads)
 
     def add(self, **kw) -> None:
         with self.lock:
@@ -190,7 +193,7 @@ def thinking_user(base: str, changes: int, seed: int, stats: Stats, kill_at: thr
         else:  # a value of this user's own, on top of its earlier changes: a cache miss
             lo, hi = RANGES[control]
             value = float(f"{lo + (hi - lo) * rng.random():.4g}")
-        start = time.perf_counter()
+        start, cpu_start = time.perf_counter(), time.thread_time()
         try:
             results = session.set(control, "value", value)
         except (urllib.error.URLError, ConnectionError, OSError):
@@ -198,11 +201,41 @@ def thinking_user(base: str, changes: int, seed: int, stats: Stats, kill_at: thr
             continue
         elapsed = time.perf_counter() - start
         bad = [r for r in results if r.status not in (200, 204)]
-        stats.add(requests=len(results), errors_valid=len(bad))
+        stats.add(requests=len(results), errors_valid=len(bad), client_cpu=time.thread_time() - cpu_start)
         if not bad:
             stats.add(change_seconds=elapsed)
         if stats.changes_done >= total // 2:
             kill_at.set()
+
+
+class CpuMeter:
+    """CPU seconds (user + system) spent by the server: master and workers, killed ones included.
+
+    Sampled every 0.1 s: a worker's last sample before it was killed still counts.
+    """
+
+    def __init__(self, master: psutil.Process) -> None:
+        self.master = master
+        self.seen: dict[int, float] = {}
+        self.stop = threading.Event()
+        threading.Thread(target=self._sample, daemon=True).start()
+
+    def _sample(self) -> None:
+        while not self.stop.wait(0.1):
+            self.server()
+
+    def server(self) -> float:
+        try:
+            procs = [self.master, *self.master.children(recursive=True)]
+        except psutil.Error:
+            procs = []
+        for proc in procs:
+            try:
+                times = proc.cpu_times()
+                self.seen[proc.pid] = times.user + times.system
+            except psutil.Error:
+                pass
+        return sum(self.seen.values())
 
 
 def _p(lat: list[float], q: float) -> float:
@@ -235,6 +268,7 @@ def think_main(args: argparse.Namespace) -> None:
                 return
 
     threading.Thread(target=killer, daemon=True).start()
+    cpu = CpuMeter(master)
     thinks = args.ramp or [args.think]
     rows = []
     try:
@@ -242,7 +276,9 @@ def think_main(args: argparse.Namespace) -> None:
         for i, think in enumerate(thinks):
             phase_kill = kill_at if i == len(thinks) - 1 else threading.Event()
             screens = ((args.views.split(","), 1.0),) if args.views else SCREENS
+            server0 = cpu.server()
             stats, wall = run_phase(base, args.users, args.changes, think, phase_kill, 1000 * i, screens)
+            server_cpu = cpu.server() - server0
             lat = sorted(stats.change_seconds)
             rows.append((think, args.users / think, len(lat) / wall, _p(lat, 0.5), _p(lat, 0.95),
                          lat[-1] if lat else float("nan"), stats))
@@ -250,8 +286,16 @@ def think_main(args: argparse.Namespace) -> None:
                   f"{len(lat) / wall:.1f} changes/s; per change median {_p(lat, 0.5) * 1e3:.0f} ms, "
                   f"p95 {_p(lat, 0.95) * 1e3:.0f} ms, max {lat[-1] * 1e3:.0f} ms over {len(lat)} changes; "
                   f"errors {stats.errors_valid}; lost in flight {stats.lost_in_flight}", flush=True)
+            if lat:
+                per = server_cpu / len(lat)
+                print(f"  CPU per change: server {per * 1e3:.0f} ms (its share of the page loads included), "
+                      f"these simulated clients {stats.client_cpu / len(lat) * 1e3:.0f} ms; "
+                      f"with the clients on other machines the "
+                      f"{os.cpu_count()} cores here would serve at most {os.cpu_count() / per:.0f} changes/s",
+                      flush=True)
     finally:
         stop.set()
+        cpu.stop.set()
         proc.send_signal(signal.SIGTERM)
         proc.wait(timeout=30)
     text = log.read_text()

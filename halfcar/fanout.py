@@ -25,7 +25,8 @@ compute-only workers that need nothing of the dashboard::
 
 Waiting inside a Celery task (a Dash background job on a worker) is allowed
 here, but the job then holds a worker slot: give the pool at least two slots
-in all.
+in all.  (The dashboard's own map job does not wait: it computes the rows
+itself too, :func:`halfcar.ui.compute.periodicity_map`.)
 """
 
 from __future__ import annotations

@@ -78,7 +78,9 @@ def app(tmp_path_factory):
         assert time.monotonic() < deadline and worker.poll() is None, log.read_text()[-2000:]
         time.sleep(0.2)
     assert "halfcar.fanout.map_rows" in log.read_text()  # the worker registered the tasks
-    yield fanout.celery_app(url)
+    celery = fanout.celery_app(url)
+    celery.halfcar_log = log
+    yield celery
     worker.terminate()
     try:
         worker.wait(timeout=30)
@@ -117,3 +119,37 @@ def test_design_study_equals_the_local_one(app):
 def test_cancel_returns_none(app):
     assert fanout.periodicity_map(TABLE1, np.linspace(20, 80, 30), np.linspace(0.01, 0.2, 12), settle=200,
                                   app=app, progress=lambda done, total: False) is None
+
+
+def _dashboard_map(monkeypatch, cache, fan_out):
+    from halfcar.ui import compute
+
+    monkeypatch.setitem(compute.PMAP_SIZES, "coarse", (9, 6))
+    monkeypatch.setattr(compute, "PMAP_SETTLE", 40)
+    monkeypatch.setattr(compute, "PMAP_SAMPLES", 16)
+    calls = []
+    got = compute.periodicity_map(TABLE1, "coarse", progress=lambda done, total: calls.append(done) or True,
+                                  cache=cache, fan_out=fan_out)
+    omega, y0 = compute.pmap_grid("coarse")
+    local = periodicity_map(TABLE1, omega, y0, settle=40, samples=16)
+    for name in ("omega", "y0", "period", "chaotic", "lifts_off"):
+        assert np.array_equal(getattr(got.result, name), getattr(local, name)), name
+    assert np.array_equal(got.result.lyapunov, local.lyapunov, equal_nan=True)
+    assert calls == list(range(1, 7))
+
+
+def test_the_dashboard_map_fans_out_its_rows(app, tmp_path, monkeypatch):
+    """The dashboard's map job sends its rows to the workers and works through them itself from the end."""
+    from halfcar.cache import ResultCache
+
+    before = app.halfcar_log.read_text().count("map_rows[")
+    _dashboard_map(monkeypatch, ResultCache(tmp_path, redis_url=app.conf.broker_url), app)
+    assert app.halfcar_log.read_text().count("map_rows[") > before  # the worker took some of the rows
+
+
+def test_the_dashboard_map_finishes_with_no_worker_free(app, tmp_path, monkeypatch):
+    """Tasks nobody runs (here: a broker database no worker listens on) must not stall the job."""
+    from halfcar.cache import ResultCache
+
+    idle = fanout.celery_app(app.conf.broker_url.rsplit("/", 1)[0] + "/7")
+    _dashboard_map(monkeypatch, ResultCache(tmp_path, redis_url=app.conf.broker_url), idle)

@@ -20,6 +20,7 @@ on a grid chosen by name (:data:`PMAP_SIZES`).
 from __future__ import annotations
 
 import contextvars
+import os
 import threading
 import time
 from collections.abc import Callable
@@ -330,15 +331,45 @@ def _assemble(omega: np.ndarray, y0: np.ndarray, rows: list, seconds: float) -> 
                                    lifts_off=lifts, compute_seconds=seconds)
 
 
+def _fan_out_rows(app: Any, vehicle: VehicleParams, y0: np.ndarray, omega: np.ndarray) -> Any:
+    """Send one Celery task per row (:func:`halfcar.fanout.map_rows`), first row first: a GroupResult."""
+    from celery import group
+
+    from .. import fanout
+
+    args = (fanout.encode(vehicle), fanout.encode(omega), int(PMAP_SETTLE), int(PMAP_SAMPLES),
+            fanout.encode(solver.DEFAULT_OPTIONS))
+    return group([app.signature(fanout.map_rows.name, args=(args[0], [float(y)], *args[1:])) for y in y0],
+                 app=app).apply_async()
+
+
+def _shared_app() -> Any:
+    """The fan-out's Celery application when ``HALFCAR_REDIS_URL`` is set (the shared cache), else None."""
+    if not os.environ.get("HALFCAR_REDIS_URL"):
+        return None
+    from .. import fanout
+
+    return fanout.celery_app()
+
+
 @single_threaded_blas
 def periodicity_map(vehicle: VehicleParams, size: str, progress: Progress | None = None,
-                    cache: ResultCache | None = None) -> Computed[analysis.PeriodicityMap]:
+                    cache: ResultCache | None = None,
+                    fan_out: Any = "auto") -> Computed[analysis.PeriodicityMap]:
     """The periodicity map of grid ``size`` (:func:`pmap_grid`), row by row through the cache.
 
     Each row (one upward sweep at one amplitude, :func:`halfcar.analysis.bifurcation.map_row`)
     is a cache entry of its own -- the entry the Celery fan-out's workers write too -- so a
     cancelled map keeps the rows it finished.  The result equals
     ``halfcar.periodicity_map(vehicle, omega, y0, settle=PMAP_SETTLE, samples=PMAP_SAMPLES)``.
+
+    With a Celery application (``fan_out``; by default the fan-out's own when
+    ``HALFCAR_REDIS_URL`` is set) the rows also go out as tasks, first row first,
+    while this job works through them from the last row down: a row a worker
+    wrote is a cache hit here, and the other way round, so more worker hosts
+    shorten the map, and it is finished even when no worker slot is free (a
+    job that only waited for its tasks would wait for ever inside the last
+    slot).  The tasks left are revoked at the end.
 
     Parameters
     ----------
@@ -349,6 +380,8 @@ def periodicity_map(vehicle: VehicleParams, size: str, progress: Progress | None
         called with the rows done (cache hits included) after every row; returning False cancels.
     cache : ResultCache, optional
         default :func:`get_cache` (a background worker passes its own).
+    fan_out : celery.Celery or None or "auto"
+        where to send the rows as tasks too; None: nowhere.
 
     Raises
     ------
@@ -357,6 +390,8 @@ def periodicity_map(vehicle: VehicleParams, size: str, progress: Progress | None
     """
     omega, y0 = pmap_grid(size)
     store = cache or get_cache()
+    app = _shared_app() if isinstance(fan_out, str) and fan_out == "auto" else fan_out
+    tasks = _fan_out_rows(app, vehicle, y0, omega) if app is not None else None
     start = time.perf_counter()
     rows: list = [None] * y0.size
     hits = [0]
@@ -374,8 +409,13 @@ def periodicity_map(vehicle: VehicleParams, size: str, progress: Progress | None
             if progress is not None and progress(done[0], y0.size) is False:
                 stop.set()
 
-    with ThreadPoolExecutor(max_workers=PMAP_THREADS) as pool:
-        list(pool.map(one, range(y0.size)))
+    try:
+        with ThreadPoolExecutor(max_workers=PMAP_THREADS) as pool:
+            list(pool.map(one, range(y0.size) if tasks is None else range(y0.size - 1, -1, -1)))
+    finally:
+        if tasks is not None:
+            tasks.revoke()
+            tasks.forget()
     if stop.is_set():
         raise Cancelled
     seconds = time.perf_counter() - start
