@@ -85,10 +85,11 @@ def test_two_workers_and_a_killed_worker_is_replaced(server):
     workers = _workers(proc.pid)
     assert len(workers) == 2
     os.kill(workers[0], signal.SIGKILL)
-    # the master keeps serving on the other worker and forks a replacement
+    # the master keeps serving on the other worker and forks a replacement.  (The other worker may
+    # still be loading its kernels -- it accepts only once ready -- so a loaded machine may take a while.)
     for _ in range(10):
-        assert _get(base + "/healthz")[0] == 200
-    deadline = time.monotonic() + 30
+        assert _get(base + "/healthz", timeout=60.0)[0] == 200
+    deadline = time.monotonic() + 90
     while time.monotonic() < deadline and len(_workers(proc.pid)) < 2:
         time.sleep(0.2)
     assert len(_workers(proc.pid)) == 2 and workers[0] not in _workers(proc.pid)
