@@ -172,31 +172,44 @@ def test_sweep_budget_refused():
         sweep(TABLE1, 0.1, omega=[0.001], periods=1e4)
 
 
+_FORK_SCRIPT = """
+import os, sys
+import numpy as np
+from halfcar import TABLE1, sweep
+omegas = [10.0, 20.0, 30.0, 45.0, 60.0, 75.0]
+parent = sweep(TABLE1, 0.1, omega=omegas)  # the parent's sweep thread pool is started
+read, write = os.pipe()
+pid = os.fork()
+if pid == 0:
+    try:
+        os.write(write, sweep(TABLE1, 0.1, omega=omegas).separation.tobytes())
+    finally:
+        os._exit(0)
+os.close(write)
+data = b""
+while chunk := os.read(read, 4096):
+    data += chunk
+_, status = os.waitpid(pid, 0)
+assert os.waitstatus_to_exitcode(status) == 0
+assert np.array_equal(np.frombuffer(data).reshape(parent.separation.shape), parent.separation)
+print("same")
+"""
+
+
 def test_sweep_in_a_forked_child():
     """gunicorn workers, Dash background jobs and Celery fork: a child must still sweep.
 
     The child inherits the parent's sweep thread pool without its threads;
-    it must start its own, and give the parent's numbers.
+    it must start its own, and give the parent's numbers.  The fork happens
+    in a fresh interpreter: forking pytest itself, with whatever threads
+    earlier tests left, tests something else (a lock held by one of those
+    threads at the fork stays held in the child).
     """
-    import os
+    import subprocess
+    import sys
 
-    omegas = [10.0, 20.0, 30.0]
-    parent = sweep(TABLE1, 0.1, omega=omegas)
-    read, write = os.pipe()
-    pid = os.fork()
-    if pid == 0:  # child
-        try:
-            child = sweep(TABLE1, 0.1, omega=omegas)
-            os.write(write, child.separation.tobytes())
-        finally:
-            os._exit(0)
-    os.close(write)
-    data = b""
-    while chunk := os.read(read, 4096):
-        data += chunk
-    _, status = os.waitpid(pid, 0)
-    assert os.waitstatus_to_exitcode(status) == 0
-    np.testing.assert_array_equal(np.frombuffer(data).reshape(parent.separation.shape), parent.separation)
+    proc = subprocess.run([sys.executable, "-c", _FORK_SCRIPT], capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0 and proc.stdout.strip() == "same", proc.stderr[-2000:]
 
 
 def test_the_sweep_on_threads_is_the_serial_sweep():
