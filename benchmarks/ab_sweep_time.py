@@ -57,8 +57,9 @@ def main() -> None:
         for th in (1, 2):
             for key, tree in trees.items():
                 env = dict(os.environ, PYTHONPATH=str(tree), NUMBA_NUM_THREADS=str(th))
-                out = subprocess.run([sys.executable, "-c", CHILD[args.what].format(repeats=args.repeats)], env=env,
-                                     capture_output=True, text=True, check=True, cwd="/").stdout.split()
+                child = CHILD[args.what].format(repeats=args.repeats)
+                out = subprocess.run([sys.executable, "-c", child], env=env, capture_output=True, text=True,
+                                     check=True, cwd="/").stdout.split()
                 results[key, th].append(float(out[0]))
                 load = open("/proc/loadavg").read().split()[0]
                 print(f"round {rnd + 1} {key:5s} threads {th}: median {float(out[0]):6.1f} ms (load {load})",

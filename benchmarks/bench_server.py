@@ -1,7 +1,7 @@
 """Server time per slider change: the dashboard's callbacks alone, no browser, no network.
 
 Imports ``app`` in this process with a fresh result cache (a new diskcache
-directory), opens the page through Dash's own protocol (tests/dash_client.py:
+directory), opens the page through Dash's own protocol (halfcar/ui/protocol.py:
 layout, dependencies, the initial callbacks) and says which views are on
 screen (the page's visibility store, as assets/visibility.js writes it).
 Then it moves sliders as a student would -- one of ``y0, omega, k, m, c,
@@ -57,9 +57,8 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
-sys.path.insert(0, str(ROOT / "tests"))
 
-from dash_client import DashSession, flask_transport, http_transport  # noqa: E402
+from halfcar.ui.protocol import DashSession, flask_transport, http_transport  # noqa: E402
 
 #: The sliders a student moves and their ranges (inside the dashboard's limits), as benchmarks/load.py.
 RANGES = {"y0": (0.005, 0.15), "omega": (2.0, 90.0), "k": (5000.0, 40000.0), "m": (300.0, 600.0),

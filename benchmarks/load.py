@@ -52,9 +52,8 @@ from pathlib import Path
 import psutil
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "tests"))
 
-from dash_client import DashSession, http_transport  # noqa: E402
+from halfcar.ui.protocol import DashSession, http_transport  # noqa: E402
 
 SHARED = {"y0": [0.01, 0.05, 0.1], "omega": [8.0, 20.0, 30.0], "k": [10000.0, 20000.0], "m": [420.0, 500.0]}
 INVALID = ["abc", float("nan"), -1.0, 1e300, None]

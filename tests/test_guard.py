@@ -22,7 +22,8 @@ import urllib.request
 from pathlib import Path
 
 import pytest
-from dash_client import DashSession, _split_outputs, flask_transport
+
+from halfcar.ui.protocol import DashSession, _split_outputs, flask_transport
 
 ROOT = Path(__file__).resolve().parents[1]
 UPDATE = "/_dash-update-component"

@@ -2,13 +2,14 @@
 
 Every callback of the real app is posted to ``/_dash-update-component`` with
 each input replaced by garbage (NaN, inf, strings, huge numbers, wrong
-types, forged stores), through Dash's own protocol (tests/dash_client.py).
+types, forged stores), through Dash's own protocol (halfcar/ui/protocol.py).
 """
 
 import math
 
 import pytest
-from dash_client import DashSession, flask_transport
+
+from halfcar.ui.protocol import DashSession, flask_transport
 
 HOSTILE = [math.nan, math.inf, -math.inf, "abc", "<script>alert(1)</script>", -5, 0, 1e308,
            10**400 // 10**390, None, {"x": 1}, [1, 2], True, "1e9", "../../etc/passwd",

@@ -93,7 +93,7 @@ def test_cache_index_updates_are_atomic_across_processes(tmp_path):
 
 
 def test_each_kernel_is_built_once():
-    """A constant argument between kernels, another array layout or an int for a float: each is one more compile.
+    """A literal between kernels, another array layout, an int for a float: each is one more compile.
 
     Every entry point Python calls has one build for everything this test
     runs (a single run on a sine and on a profile road, a sweep on threads

@@ -19,10 +19,10 @@ import urllib.request
 from pathlib import Path
 
 import pytest
-from dash_client import DashSession, http_transport
 
 from halfcar import TABLE1, Road, simulate
 from halfcar.cache import ResultCache, cache_directory
+from halfcar.ui.protocol import DashSession, http_transport
 
 ROOT = Path(__file__).resolve().parents[1]
 

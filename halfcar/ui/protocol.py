@@ -4,8 +4,10 @@ It reads ``/_dash-layout`` and ``/_dash-dependencies``, keeps every
 component property, and when a property changes it posts each dependent
 callback to ``/_dash-update-component`` exactly as the renderer does (flat
 inputs and states with values, ``changedPropIds``), applies the outputs
-and follows the chain.  Used by the hostile-input tests (forged values) and
-by ``benchmarks/load.py`` (many users at once, no browser per user).
+and follows the chain.  Used to warm a server's first page before it
+listens (:func:`halfcar.ui.warm.warm_page`), by the hostile-input tests
+(forged values) and by ``benchmarks/load.py`` (many users at once, no
+browser per user).  Standard library only.
 
 The transport is pluggable: a Flask test client or an HTTP base URL.
 """
