@@ -24,6 +24,7 @@ from halfcar.ui.guard import register_guard
 from halfcar.ui.health import register_health
 from halfcar.ui.layout import build_layout
 from halfcar.ui.plain import register_plain_figures
+from halfcar.ui.warm import warm_page
 
 background_manager, celery_app = make_manager()
 app = dash.Dash(__name__, title="halfcar — wheel\u2013road separation lab", update_title=None,
@@ -40,7 +41,12 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--host", default="127.0.0.1", help="interface to listen on (default 127.0.0.1)")
     parser.add_argument("--port", type=int, default=8050, help="port (default 8050)")
     parser.add_argument("--debug", action="store_true", help="Dash debug mode (reloader, dev tools)")
+    parser.add_argument("--no-warm", dest="warm", action="store_false",
+                        help="listen at once, without opening the first page inside the server first")
     args = parser.parse_args(argv)
+    if args.warm:
+        seconds = warm_page(server)
+        print(f"halfcar: first page warmed in {seconds:.1f} s", flush=True)
     app.run(host=args.host, port=args.port, debug=args.debug)
 
 

@@ -29,7 +29,7 @@ loglevel = "info"
 
 
 def post_worker_init(worker):
-    """Load the compiled kernels from the disk cache before the first request, then freeze the heap.
+    """Load the compiled kernels from the disk cache and open the first page once, then freeze the heap.
 
     ``gc.freeze()`` moves everything the app and the kernels hold after start-up
     (~200,000 objects: Dash, plotly, numba) out of the collector's reach, so that a
@@ -37,9 +37,11 @@ def post_worker_init(worker):
     """
     import gc
 
+    from halfcar.ui.warm import warm_page
     from halfcar.warmup import warm_up
 
     warm_up()
+    seconds = warm_page(worker.wsgi)  # the first page once, through the app itself: no visitor pays it
     gc.collect()
     gc.freeze()
-    worker.log.info("halfcar kernels ready")
+    worker.log.info("halfcar kernels ready, first page warmed in %.1f s", seconds)
