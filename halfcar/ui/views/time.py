@@ -78,9 +78,12 @@ def time_view(sub: dict | None, present: Any = False, draw: bool = True, base: A
             className="item dev",
         ),
         html.Span(start.status, title=start.detail, className="item start"),
-        html.Span(f"lift-offs: left {n1}, right {n2}", className="item lift" if n1 + n2 else "item",
+        html.Span(f"lift-offs: left {n1}, right {n2} on the sine road",
+                  className="item lift" if n1 + n2 else "item",
                   title="a lift-off: the tyre extends past its static compression x_T, so it no longer "
-                        "touches the road (indicator I = ±0.05 in the time response)"),
+                        "touches the road (indicator I = ±0.05 in the time response). Counted on the time "
+                        "response's sine road (y0, ω, lag); the ride view's table has the flights on the "
+                        "road selected there"),
         html.Span(f"airborne: left {a1:.1%}, right {a2:.1%}", className="item",
                   title="the share of the run each wheel spends in the air"),
     ]
