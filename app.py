@@ -45,8 +45,10 @@ def main(argv: list[str] | None = None) -> None:
                         help="listen at once, without opening the first page inside the server first")
     args = parser.parse_args(argv)
     if args.warm:
-        seconds = warm_page(server)
-        print(f"halfcar: first page warmed in {seconds:.1f} s", flush=True)
+        try:
+            print(f"halfcar: first page warmed in {warm_page(server):.1f} s", flush=True)
+        except Exception as exc:  # a page that fails here fails for visitors too: serve, and say so
+            print(f"halfcar: warming the first page failed ({exc}); serving anyway", flush=True)
     app.run(host=args.host, port=args.port, debug=args.debug)
 
 

@@ -41,7 +41,9 @@ def post_worker_init(worker):
     from halfcar.warmup import warm_up
 
     warm_up()
-    seconds = warm_page(worker.wsgi)  # the first page once, through the app itself: no visitor pays it
+    try:  # the first page once, through the app itself: no visitor pays it
+        worker.log.info("halfcar kernels ready, first page warmed in %.1f s", warm_page(worker.wsgi))
+    except Exception as exc:  # a page that fails here fails for visitors too: serve, and say so
+        worker.log.warning("halfcar: warming the first page failed (%s); serving anyway", exc)
     gc.collect()
     gc.freeze()
-    worker.log.info("halfcar kernels ready, first page warmed in %.1f s", seconds)

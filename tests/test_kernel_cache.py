@@ -4,6 +4,7 @@ import importlib
 
 import numpy as np
 import pytest
+from numba.core import types
 from numba.core.registry import CPUDispatcher
 
 from halfcar import TABLE1
@@ -114,5 +115,8 @@ def test_each_kernel_is_built_once():
     steady_peaks(TABLE1, 0.1, 0.1, omegas, 20 / omegas, serial=True)
     steady_sweep(TABLE1, 0.1, omega=frequency_grid(1, 100, 40))
     for kernel in (drivers.run, drivers.shoot, drivers.sweep):
-        assert len(kernel.signatures) == 1, (kernel.py_func.__qualname__, kernel.signatures)
+        # (A kernel compiled in this process also lists the builds its callers made: the sweep's of `run`,
+        # with literal arguments.  Python's calls never pass literals.)
+        from_python = [sig for sig in kernel.signatures if not any(isinstance(a, types.Literal) for a in sig)]
+        assert len(from_python) == 1, (kernel.py_func.__qualname__, kernel.signatures)
     assert len(drivers.integrate._cache._cache_file._load_index()) == 2
