@@ -20,7 +20,6 @@ on a grid chosen by name (:data:`PMAP_SIZES`).
 from __future__ import annotations
 
 import contextvars
-import os
 import threading
 import time
 from collections.abc import Callable
@@ -32,7 +31,7 @@ import numpy as np
 
 from .. import analysis, solver
 from ..analysis.ride import RideReport, ride_report
-from ..cache import ResultCache, default_cache
+from ..cache import ResultCache, default_cache, shared_url
 from ..drive import drive
 from ..flow import single_threaded_blas
 from ..params import Road, VehicleParams
@@ -345,7 +344,7 @@ def _fan_out_rows(app: Any, vehicle: VehicleParams, y0: np.ndarray, omega: np.nd
 
 def _shared_app() -> Any:
     """The fan-out's Celery application when ``HALFCAR_REDIS_URL`` is set (the shared cache), else None."""
-    if not os.environ.get("HALFCAR_REDIS_URL"):
+    if shared_url() is None:
         return None
     from .. import fanout
 

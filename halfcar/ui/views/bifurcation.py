@@ -27,13 +27,12 @@ columns ``omega,direction,sample,x,phi,x1,x2``.
 
 from __future__ import annotations
 
-import threading
 import time
 from collections.abc import Callable
 from typing import Any
 
 import numpy as np
-from dash import Input, Output, Patch, State, callback, clientside_callback, ctx, dcc, html, no_update
+from dash import Input, Output, Patch, State, callback, ctx, dcc, html, no_update
 
 from ...cache import ResultCache
 from ...figures.bifurcation import BIF_OMEGA_SHAPES, bifurcation_figure, bifurcation_placeholder_figure
@@ -55,6 +54,7 @@ from .base import (
     theme_of,
     token_of,
 )
+from .jobs import POLL_MS, SetProgress, cancel_note, clicked, job_controls, job_settings, throttled
 
 __all__ = [
     "CAPTION",
@@ -69,10 +69,6 @@ __all__ = [
     "run_bifurcation",
 ]
 
-#: How often the page asks for the job's progress [ms].
-POLL_MS = 100
-#: Least time between two progress reports of the job [s] (each is a write to the job store).
-PROGRESS_EVERY = 0.08
 TITLE = "Bifurcation diagram"
 CAPTION = (
     "What you see: once per road period 2π/ω the state is sampled after the motion has settled "
@@ -81,9 +77,6 @@ CAPTION = (
     "sweep, red circles: downward sweep — where they differ, two attractors coexist (hysteresis). "
     "Click a point to set ω."
 )
-
-SetProgress = Callable[[tuple[int, int, str]], None]
-
 
 def _coordinate(coord: Any) -> int:
     """The index of the coordinate control's value (x by default)."""
@@ -163,32 +156,16 @@ def _cached_baseline(b, cache: ResultCache | None = None):
 
 
 def _reporter(set_progress: SetProgress) -> Callable[[int, int], bool]:
-    """A progress callback for the diagram that reports at most every :data:`PROGRESS_EVERY` s.
-
-    It is called from both sweeps' threads; it never cancels (Dash ends the job instead).
-    """
-    lock = threading.Lock()
-    last = [0.0]
-    start = time.perf_counter()
-
-    def progress(done: int, total: int) -> bool:
-        now = time.perf_counter()
-        with lock:
-            if done < total and now - last[0] < PROGRESS_EVERY:
-                return True
-            last[0] = now
-        text = (f"{done} of {total} frequencies (up and down sweeps), {now - start:.1f} s" if done < total
-                else f"{total} of {total} frequencies, drawing…")
-        set_progress((done, total, text))
-        return True
-
-    return progress
+    """A progress callback for the diagram (called from both sweeps' threads)."""
+    return throttled(set_progress, lambda done, total, elapsed: (
+        f"{done} of {total} frequencies (up and down sweeps), {elapsed:.1f} s" if done < total
+        else f"{total} of {total} frequencies, drawing…"))
 
 
 def _triggered(trigger: Any, n_clicks: Any, request: Any, sweep_token: str) -> bool:
     """Whether the job was really asked for: a click on Compute, or a request for these parameters."""
     if trigger == ids.BIF_RUN:
-        return isinstance(n_clicks, int) and not isinstance(n_clicks, bool) and n_clicks > 0
+        return clicked(n_clicks)
     if trigger == ids.BIF_REQUEST:
         return isinstance(request, dict) and request.get("token") == sweep_token
     return False
@@ -290,14 +267,9 @@ def _tools() -> list:
             options=[{"label": f" {label}", "value": value}
                      for value, label in zip(BIF_COORDS, ("x", "φ", "x1", "x2"), strict=True)],
         )),
-        html.Button("Compute", id=ids.BIF_RUN, n_clicks=0, className="study-run",
-                    title="compute the diagram for these parameters (a background job of a few seconds)"),
-        html.Button("Cancel", id=ids.BIF_CANCEL, n_clicks=0, disabled=True, className="study-cancel",
-                    title="stop the job"),
-        html.Label(className="study-progress", children=[
-            html.Progress(id=ids.BIF_PROGRESS, value=0, max=1),
-            html.Span("", id=ids.BIF_PROGRESS_TEXT, className="study-progress-text", role="status"),
-        ]),
+        *job_controls(ids.BIF_RUN, ids.BIF_CANCEL, ids.BIF_PROGRESS, ids.BIF_PROGRESS_TEXT,
+                      "compute the diagram for these parameters (a background job of a few seconds)",
+                      "stop the job"),
         html.Button("Download diagram (CSV)", id=ids.DOWNLOAD_BIF_BTN, n_clicks=0, className="download",
                     title="one row per sample: omega, direction, sample, x, phi [rad], x1, x2 (the CLI's)"),
     ]
@@ -352,19 +324,7 @@ def on_bif(coord, visible, sweep_sub, point, present, base=None):
     State(ids.BIF_COORD, "value"),
     State(ids.MODE, "data"),
     State(ids.BASELINE, "data"),
-    background=True,
-    interval=POLL_MS,
-    running=[
-        (Output(ids.BIF_RUN, "disabled"), True, False),
-        (Output(ids.BIF_CANCEL, "disabled"), False, True),
-        (Output(ids.BIF_RUN, "children"), "Computing…", "Compute"),
-    ],
-    progress=[
-        Output(ids.BIF_PROGRESS, "value"),
-        Output(ids.BIF_PROGRESS, "max"),
-        Output(ids.BIF_PROGRESS_TEXT, "children"),
-    ],
-    cancel=[Input(ids.BIF_CANCEL, "n_clicks")],
+    **job_settings(ids.BIF_RUN, ids.BIF_CANCEL, ids.BIF_PROGRESS, ids.BIF_PROGRESS_TEXT),
     prevent_initial_call=True,
 )
 def on_run_bifurcation(set_progress, n_clicks, request, sweep_sub, point, coord, present, base=None):
@@ -373,14 +333,7 @@ def on_run_bifurcation(set_progress, n_clicks, request, sweep_sub, point, coord,
     return run_bifurcation(set_progress, trigger, n_clicks, request, sweep_sub, point, coord, present, base)
 
 
-clientside_callback(
-    """function(n) {
-        return n ? 'cancelled \\u2014 press Compute to run it again' : window.dash_clientside.no_update;
-    }""",
-    Output(ids.BIF_PROGRESS_TEXT, "children", allow_duplicate=True),
-    Input(ids.BIF_CANCEL, "n_clicks"),
-    prevent_initial_call=True,
-)
+cancel_note(ids.BIF_CANCEL, ids.BIF_PROGRESS_TEXT, "cancelled \u2014 press Compute to run it again")
 
 
 @callback(

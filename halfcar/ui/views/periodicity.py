@@ -26,13 +26,12 @@ under a header block of the vehicle and the grid.
 from __future__ import annotations
 
 import math
-import threading
 import time
 from collections.abc import Callable
 from typing import Any
 
 import numpy as np
-from dash import Input, Output, Patch, State, callback, clientside_callback, ctx, dcc, html, no_update
+from dash import Input, Output, Patch, State, callback, ctx, dcc, html, no_update
 
 from ...cache import ResultCache
 from ...figures.periodicity import PMAP_MARKER_TRACE, periodicity_figure
@@ -43,6 +42,7 @@ from ..export import columns_to_csv
 from ..state import DEFAULTS, HELP, PMAP_GRIDS, SLIDER_SPECS, StoreError, restore
 from ..state import visibility as visibility_of
 from .base import Change, View, draws, message_for, ms, omega_of_click, restore_all, tag, theme_of, token_of
+from .jobs import POLL_MS, SetProgress, cancel_note, clicked, job_controls, job_settings, throttled
 
 __all__ = [
     "CAPTION",
@@ -59,10 +59,6 @@ __all__ = [
     "y0_of_click",
 ]
 
-#: How often the page asks for the job's progress [ms].
-POLL_MS = 100
-#: Least time between two progress reports [s] (each is a write to the job store).
-PROGRESS_EVERY = 0.08
 TITLE = "Periodicity map"
 #: Appended to the token of the empty map drawn before the page said the view is on screen.
 PENDING = ":pending"
@@ -76,7 +72,6 @@ CAPTION = (
     "Click a cell to set ω and y0."
 )
 
-SetProgress = Callable[[tuple[int, int, str]], None]
 
 
 def grid_of(value: Any) -> str:
@@ -159,30 +154,17 @@ def pmap_view(
 
 
 def _reporter(set_progress: SetProgress, size: str) -> Callable[[int, int], bool]:
-    """A progress callback reporting at most every :data:`PROGRESS_EVERY` s (called from two threads)."""
-    lock = threading.Lock()
-    last = [0.0]
-    start = time.perf_counter()
+    """A progress callback for the map (called from two threads)."""
     w, _r = compute.PMAP_SIZES[size]
-
-    def progress(done: int, total: int) -> bool:
-        now = time.perf_counter()
-        with lock:
-            if done < total and now - last[0] < PROGRESS_EVERY:
-                return True
-            last[0] = now
-        text = (f"{done} of {total} amplitude rows ({w} frequencies each), {now - start:.1f} s"
-                if done < total else f"{total} of {total} rows, drawing…")
-        set_progress((done, total, text))
-        return True  # Dash ends a cancelled job itself
-
-    return progress
+    return throttled(set_progress, lambda done, total, elapsed: (
+        f"{done} of {total} amplitude rows ({w} frequencies each), {elapsed:.1f} s" if done < total
+        else f"{total} of {total} rows, drawing…"))
 
 
 def _triggered(trigger: Any, n_clicks: Any, request: Any, vehicle_token: str, size: str) -> bool:
     """Whether the job was really asked for: a click on Compute, or a request for these inputs."""
     if trigger == ids.PMAP_RUN:
-        return isinstance(n_clicks, int) and not isinstance(n_clicks, bool) and n_clicks > 0
+        return clicked(n_clicks)
     if trigger == ids.PMAP_REQUEST:
         return (isinstance(request, dict) and request.get("token") == vehicle_token
                 and request.get("grid") == size)
@@ -305,15 +287,10 @@ def _tools() -> list:
             options=[{"label": f" {name} {w}×{r}", "value": name}
                      for name, (w, r) in compute.PMAP_SIZES.items()],
         )),
-        html.Button("Compute", id=ids.PMAP_RUN, n_clicks=0, className="study-run",
-                    title="compute the map for this vehicle and grid (a background job of seconds; "
-                          "rows already computed come from the cache)"),
-        html.Button("Cancel", id=ids.PMAP_CANCEL, n_clicks=0, disabled=True, className="study-cancel",
-                    title="stop the job (the rows done so far stay cached)"),
-        html.Label(className="study-progress", children=[
-            html.Progress(id=ids.PMAP_PROGRESS, value=0, max=1),
-            html.Span("", id=ids.PMAP_PROGRESS_TEXT, className="study-progress-text", role="status"),
-        ]),
+        *job_controls(ids.PMAP_RUN, ids.PMAP_CANCEL, ids.PMAP_PROGRESS, ids.PMAP_PROGRESS_TEXT,
+                      "compute the map for this vehicle and grid (a background job of seconds; "
+                      "rows already computed come from the cache)",
+                      "stop the job (the rows done so far stay cached)"),
         html.Button("Download map (CSV)", id=ids.DOWNLOAD_PMAP_BTN, n_clicks=0, className="download",
                     title="one row per cell: omega [rad/s], y0 [m], period (0: none), lyapunov [1/s], "
                           "chaotic, lifts_off, under a header of the vehicle and the grid"),
@@ -365,19 +342,7 @@ def on_pmap(grid, visible, sub, point, present):
     State(ids.STORE_POINT, "data"),
     State(ids.PMAP_GRID, "value"),
     State(ids.MODE, "data"),
-    background=True,
-    interval=POLL_MS,
-    running=[
-        (Output(ids.PMAP_RUN, "disabled"), True, False),
-        (Output(ids.PMAP_CANCEL, "disabled"), False, True),
-        (Output(ids.PMAP_RUN, "children"), "Computing…", "Compute"),
-    ],
-    progress=[
-        Output(ids.PMAP_PROGRESS, "value"),
-        Output(ids.PMAP_PROGRESS, "max"),
-        Output(ids.PMAP_PROGRESS_TEXT, "children"),
-    ],
-    cancel=[Input(ids.PMAP_CANCEL, "n_clicks")],
+    **job_settings(ids.PMAP_RUN, ids.PMAP_CANCEL, ids.PMAP_PROGRESS, ids.PMAP_PROGRESS_TEXT),
     prevent_initial_call=True,
 )
 def on_run_pmap(set_progress, n_clicks, request, sub, point, grid, present):
@@ -385,15 +350,8 @@ def on_run_pmap(set_progress, n_clicks, request, sub, point, grid, present):
     return run_pmap(set_progress, ctx.triggered_id, n_clicks, request, sub, point, grid, present)
 
 
-clientside_callback(
-    """function(n) {
-        return n ? 'cancelled \\u2014 press Compute to go on (the rows done are kept)'
-                 : window.dash_clientside.no_update;
-    }""",
-    Output(ids.PMAP_PROGRESS_TEXT, "children", allow_duplicate=True),
-    Input(ids.PMAP_CANCEL, "n_clicks"),
-    prevent_initial_call=True,
-)
+cancel_note(ids.PMAP_CANCEL, ids.PMAP_PROGRESS_TEXT,
+            "cancelled \u2014 press Compute to go on (the rows done are kept)")
 
 
 @callback(

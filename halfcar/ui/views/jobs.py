@@ -1,0 +1,95 @@
+"""What the views with a background job share: its controls, its callback settings, its progress reports.
+
+The bifurcation diagram and the periodicity map each run as a Dash
+background callback with a Compute and a Cancel button, a progress bar with
+a line of text, and progress reports from the computation's threads.  The
+pieces here are built from the four ids of a view's controls.
+"""
+
+from __future__ import annotations
+
+import json
+import threading
+import time
+from collections.abc import Callable
+from typing import Any
+
+from dash import Input, Output, clientside_callback, html
+
+__all__ = ["POLL_MS", "PROGRESS_EVERY", "SetProgress", "cancel_note", "clicked", "job_controls",
+           "job_settings", "throttled"]
+
+#: How often the page asks for a job's progress [ms].
+POLL_MS = 100
+#: Least time between two progress reports of a job [s] (each is a write to the job store).
+PROGRESS_EVERY = 0.08
+
+SetProgress = Callable[[tuple[int, int, str]], None]
+
+
+def job_controls(run: str, cancel: str, bar: str, text: str, run_title: str, cancel_title: str) -> list:
+    """The Compute and Cancel buttons and the progress bar with its line of text."""
+    return [
+        html.Button("Compute", id=run, n_clicks=0, className="study-run", title=run_title),
+        html.Button("Cancel", id=cancel, n_clicks=0, disabled=True, className="study-cancel",
+                    title=cancel_title),
+        html.Label(className="study-progress", children=[
+            html.Progress(id=bar, value=0, max=1),
+            html.Span("", id=text, className="study-progress-text", role="status"),
+        ]),
+    ]
+
+
+def job_settings(run: str, cancel: str, bar: str, text: str) -> dict[str, Any]:
+    """The keyword arguments of the job's ``@callback``: background, polling, running, progress, cancel."""
+    return {
+        "background": True,
+        "interval": POLL_MS,
+        "running": [
+            (Output(run, "disabled"), True, False),
+            (Output(cancel, "disabled"), False, True),
+            (Output(run, "children"), "Computing…", "Compute"),
+        ],
+        "progress": [Output(bar, "value"), Output(bar, "max"), Output(text, "children")],
+        "cancel": [Input(cancel, "n_clicks")],
+    }
+
+
+def cancel_note(cancel: str, text: str, message: str) -> None:
+    """Register the browser-side callback that says ``message`` in the progress text on Cancel."""
+    clientside_callback(
+        f"""function(n) {{
+            return n ? {json.dumps(message)} : window.dash_clientside.no_update;
+        }}""",
+        Output(text, "children", allow_duplicate=True),
+        Input(cancel, "n_clicks"),
+        prevent_initial_call=True,
+    )
+
+
+def clicked(n_clicks: Any) -> bool:
+    """Whether a button's ``n_clicks`` says it was really pressed (a positive int, not a forged value)."""
+    return isinstance(n_clicks, int) and not isinstance(n_clicks, bool) and n_clicks > 0
+
+
+def throttled(set_progress: SetProgress,
+              describe: Callable[[int, int, float], str]) -> Callable[[int, int], bool]:
+    """A ``progress(done, total)`` that reports at most every :data:`PROGRESS_EVERY` s, and always the last.
+
+    ``describe(done, total, elapsed)`` words a report; it may be called from
+    several threads.  It never cancels: Dash ends a cancelled job itself.
+    """
+    lock = threading.Lock()
+    last = [0.0]
+    start = time.perf_counter()
+
+    def progress(done: int, total: int) -> bool:
+        now = time.perf_counter()
+        with lock:
+            if done < total and now - last[0] < PROGRESS_EVERY:
+                return True
+            last[0] = now
+        set_progress((done, total, describe(done, total, now - start)))
+        return True
+
+    return progress
