@@ -21,7 +21,8 @@ from halfcar.analysis import BifurcationDiagram
 from halfcar.cache import ResultCache
 from halfcar.ui import compute, ids, state, views
 from halfcar.ui.views.base import omega_of_click
-from halfcar.ui.views.bifurcation import PENDING, bif_csv, bif_view, run_bifurcation
+from halfcar.ui.views.bifurcation import PENDING, STOPPED, bif_csv, bif_view, run_bifurcation
+from halfcar.ui.views.jobs import Reports, job_settings
 
 TIMEOUT = 60
 #: A small grid around the first period doubling (41.425 rad/s at y0 = 0.1 m) and into the chaotic band.
@@ -181,6 +182,21 @@ def test_the_job_runs_only_when_really_asked(trigger, clicks, asked):
     assert calls == []
 
 
+def test_the_job_answers_with_its_last_report_and_a_stopped_job_says_cancelled():
+    """The page applies the progress default when a job ends, then the job's answer: "done" must be in it."""
+    subs = _subs("?y0=0.1&omega=41.5&m=415")
+    sent: list = []
+    reports = Reports(sent.append)
+    assert reports.last() == (0, 1, "")  # a job not asked for clears the bar
+    asked = {"token": subs["sweep"]["token"]}
+    run_bifurcation(reports, ids.BIF_REQUEST, 0, asked, subs["sweep"], subs["point"])
+    total = 2 * SMALL["BIF_POINTS"]
+    assert reports.last() == sent[-1] and reports.last()[:2] == (total, total) and "done" in reports.last()[2]
+    settings = job_settings(ids.BIF_RUN, ids.BIF_CANCEL, ids.BIF_PROGRESS, ids.BIF_PROGRESS_TEXT, STOPPED)
+    assert len(settings["progress_default"]) == len(settings["progress"]) == len(reports.last())
+    assert "cancelled" in settings["progress_default"][-1]
+
+
 def test_the_job_refuses_an_invalid_store_with_a_message():
     calls: list = []
     fig = run_bifurcation(calls.append, ids.BIF_RUN, 1, None, {"vehicle": "heavy"}, None)
@@ -280,7 +296,10 @@ def test_browser_diagram_runs_with_progress_and_a_click_sets_omega(dash_duo):
     _wait(dash_duo, lambda: "fig-bifurcation" in _js(dash_duo, "return document.body.innerHTML;"))
     start = time.perf_counter()
     _scroll_to_bif(dash_duo)  # on screen and not cached: the job starts by itself
-    _wait(dash_duo, lambda: " of " in _text(dash_duo, ids.BIF_PROGRESS_TEXT))
+    # The first report the page shows: "k of n" -- or already "done", when the small job (well under a
+    # second once the server's kernels are loaded) ends before the first poll.  That intermediate
+    # reports reach the page is the cancel test's (a long job).
+    _wait(dash_duo, lambda: any(w in _text(dash_duo, ids.BIF_PROGRESS_TEXT) for w in (" of ", "done")))
     shown = time.perf_counter() - start
     _wait(dash_duo, lambda: "done" in _text(dash_duo, ids.BIF_PROGRESS_TEXT))
     _wait(dash_duo, lambda: _traces(dash_duo) > 0)

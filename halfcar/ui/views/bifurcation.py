@@ -54,7 +54,7 @@ from .base import (
     theme_of,
     token_of,
 )
-from .jobs import POLL_MS, SetProgress, cancel_note, clicked, job_controls, job_settings, throttled
+from .jobs import POLL_MS, Reports, SetProgress, clicked, job_controls, job_outputs, job_settings, throttled
 
 __all__ = [
     "CAPTION",
@@ -83,6 +83,8 @@ def _coordinate(coord: Any) -> int:
     return BIF_COORDS.index(coord) if isinstance(coord, str) and coord in BIF_COORDS else 0
 
 
+#: The progress line once a job ended without a result.
+STOPPED = "cancelled \u2014 press Compute to run it again"
 #: Appended to the token of the empty axes drawn before the page said the view is on screen.
 PENDING = ":pending"
 
@@ -317,6 +319,7 @@ def on_bif(coord, visible, sweep_sub, point, present, base=None):
 
 @callback(
     Output(ids.FIG_BIF, "figure", allow_duplicate=True),
+    *job_outputs(ids.BIF_PROGRESS, ids.BIF_PROGRESS_TEXT),
     Input(ids.BIF_RUN, "n_clicks"),
     Input(ids.BIF_REQUEST, "data"),
     State(ids.STORE_SWEEP, "data"),
@@ -324,16 +327,15 @@ def on_bif(coord, visible, sweep_sub, point, present, base=None):
     State(ids.BIF_COORD, "value"),
     State(ids.MODE, "data"),
     State(ids.BASELINE, "data"),
-    **job_settings(ids.BIF_RUN, ids.BIF_CANCEL, ids.BIF_PROGRESS, ids.BIF_PROGRESS_TEXT),
+    **job_settings(ids.BIF_RUN, ids.BIF_CANCEL, ids.BIF_PROGRESS, ids.BIF_PROGRESS_TEXT, STOPPED),
     prevent_initial_call=True,
 )
 def on_run_bifurcation(set_progress, n_clicks, request, sweep_sub, point, coord, present, base=None):
-    """Background job: the diagram with progress reports (see :func:`run_bifurcation`)."""
-    trigger = ctx.triggered_id
-    return run_bifurcation(set_progress, trigger, n_clicks, request, sweep_sub, point, coord, present, base)
-
-
-cancel_note(ids.BIF_CANCEL, ids.BIF_PROGRESS_TEXT, "cancelled \u2014 press Compute to run it again")
+    """Background job: the diagram with progress reports (:func:`run_bifurcation`), and its last report."""
+    reports = Reports(set_progress)
+    fig = run_bifurcation(reports, ctx.triggered_id, n_clicks, request, sweep_sub, point, coord, present,
+                          base)
+    return fig, *reports.last()
 
 
 @callback(

@@ -4,20 +4,27 @@ The bifurcation diagram and the periodicity map each run as a Dash
 background callback with a Compute and a Cancel button, a progress bar with
 a line of text, and progress reports from the computation's threads.  The
 pieces here are built from the four ids of a view's controls.
+
+How a job's last word reaches the page: the page polls the job every
+:data:`POLL_MS` ms and applies the latest report.  A poll answered just
+before a Cancel took effect could otherwise leave "k of n" on screen, and a
+job faster than one poll would never show its "done".  So the *stopped* text
+is the progress default, which Dash applies on Cancel and again when the
+job has ended, and a finished job returns its last report with its figure,
+which the page applies after that default.
 """
 
 from __future__ import annotations
 
-import json
 import threading
 import time
 from collections.abc import Callable
 from typing import Any
 
-from dash import Input, Output, clientside_callback, html
+from dash import Input, Output, html
 
-__all__ = ["POLL_MS", "PROGRESS_EVERY", "SetProgress", "cancel_note", "clicked", "job_controls",
-           "job_settings", "throttled"]
+__all__ = ["POLL_MS", "PROGRESS_EVERY", "Reports", "SetProgress", "clicked", "job_controls",
+           "job_outputs", "job_settings", "throttled"]
 
 #: How often the page asks for a job's progress [ms].
 POLL_MS = 100
@@ -40,8 +47,12 @@ def job_controls(run: str, cancel: str, bar: str, text: str, run_title: str, can
     ]
 
 
-def job_settings(run: str, cancel: str, bar: str, text: str) -> dict[str, Any]:
-    """The keyword arguments of the job's ``@callback``: background, polling, running, progress, cancel."""
+def job_settings(run: str, cancel: str, bar: str, text: str, stopped: str) -> dict[str, Any]:
+    """The keyword arguments of the job's ``@callback``: background, polling, running, progress, cancel.
+
+    ``stopped`` is the text once a job ended without a result (cancelled);
+    the bar then reads 0.
+    """
     return {
         "background": True,
         "interval": POLL_MS,
@@ -51,20 +62,34 @@ def job_settings(run: str, cancel: str, bar: str, text: str) -> dict[str, Any]:
             (Output(run, "children"), "Computing…", "Compute"),
         ],
         "progress": [Output(bar, "value"), Output(bar, "max"), Output(text, "children")],
+        "progress_default": [0, 1, stopped],
         "cancel": [Input(cancel, "n_clicks")],
     }
 
 
-def cancel_note(cancel: str, text: str, message: str) -> None:
-    """Register the browser-side callback that says ``message`` in the progress text on Cancel."""
-    clientside_callback(
-        f"""function(n) {{
-            return n ? {json.dumps(message)} : window.dash_clientside.no_update;
-        }}""",
-        Output(text, "children", allow_duplicate=True),
-        Input(cancel, "n_clicks"),
-        prevent_initial_call=True,
-    )
+def job_outputs(bar: str, text: str) -> list[Output]:
+    """The outputs, after the figure, that carry a finished job's last report (see :class:`Reports`)."""
+    return [Output(bar, "value", allow_duplicate=True), Output(bar, "max", allow_duplicate=True),
+            Output(text, "children", allow_duplicate=True)]
+
+
+class Reports:
+    """A ``set_progress`` that passes each report on and keeps the last, for the job's own answer.
+
+    :meth:`last` is ``(done, total, text)`` of the last report, or an empty
+    bar and no text if there was none (a job that was not asked for).
+    """
+
+    def __init__(self, set_progress: SetProgress) -> None:
+        self._set = set_progress
+        self._last: tuple[int, int, str] = (0, 1, "")
+
+    def __call__(self, report: tuple[int, int, str]) -> None:
+        self._last = report
+        self._set(report)
+
+    def last(self) -> tuple[int, int, str]:
+        return self._last
 
 
 def clicked(n_clicks: Any) -> bool:

@@ -42,7 +42,7 @@ from ..export import columns_to_csv
 from ..state import DEFAULTS, HELP, PMAP_GRIDS, SLIDER_SPECS, StoreError, restore
 from ..state import visibility as visibility_of
 from .base import Change, View, draws, message_for, ms, omega_of_click, restore_all, tag, theme_of, token_of
-from .jobs import POLL_MS, SetProgress, cancel_note, clicked, job_controls, job_settings, throttled
+from .jobs import POLL_MS, Reports, SetProgress, clicked, job_controls, job_outputs, job_settings, throttled
 
 __all__ = [
     "CAPTION",
@@ -60,6 +60,8 @@ __all__ = [
 ]
 
 TITLE = "Periodicity map"
+#: The progress line once a job ended without a result.
+STOPPED = "cancelled \u2014 press Compute to go on (the rows done are kept)"
 #: Appended to the token of the empty map drawn before the page said the view is on screen.
 PENDING = ":pending"
 CAPTION = (
@@ -336,22 +338,21 @@ def on_pmap(grid, visible, sub, point, present):
 
 @callback(
     Output(ids.FIG_PMAP, "figure", allow_duplicate=True),
+    *job_outputs(ids.PMAP_PROGRESS, ids.PMAP_PROGRESS_TEXT),
     Input(ids.PMAP_RUN, "n_clicks"),
     Input(ids.PMAP_REQUEST, "data"),
     State(ids.STORE_VEHICLE, "data"),
     State(ids.STORE_POINT, "data"),
     State(ids.PMAP_GRID, "value"),
     State(ids.MODE, "data"),
-    **job_settings(ids.PMAP_RUN, ids.PMAP_CANCEL, ids.PMAP_PROGRESS, ids.PMAP_PROGRESS_TEXT),
+    **job_settings(ids.PMAP_RUN, ids.PMAP_CANCEL, ids.PMAP_PROGRESS, ids.PMAP_PROGRESS_TEXT, STOPPED),
     prevent_initial_call=True,
 )
 def on_run_pmap(set_progress, n_clicks, request, sub, point, grid, present):
-    """Background job: the map with progress reports (see :func:`run_pmap`)."""
-    return run_pmap(set_progress, ctx.triggered_id, n_clicks, request, sub, point, grid, present)
-
-
-cancel_note(ids.PMAP_CANCEL, ids.PMAP_PROGRESS_TEXT,
-            "cancelled \u2014 press Compute to go on (the rows done are kept)")
+    """Background job: the map with progress reports (see :func:`run_pmap`), and its last report."""
+    reports = Reports(set_progress)
+    fig = run_pmap(reports, ctx.triggered_id, n_clicks, request, sub, point, grid, present)
+    return fig, *reports.last()
 
 
 @callback(
