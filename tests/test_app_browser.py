@@ -293,13 +293,31 @@ def _legend(dash_duo, graph: str) -> str:
     return dash_duo.find_element(f"#{graph} .legend").text
 
 
+_FREQ_JS = """
+var gd = document.querySelector('#fig-freq .js-plotly-plot');
+var tokens = document.getElementById('view-tokens');
+if (!gd || !gd.layout || !gd.layout.meta || !tokens || !tokens.textContent) { return null; }
+return {token: gd.layout.meta.token, filling: !!gd.layout.meta.filling,
+        expected: JSON.parse(tokens.textContent).freq};
+"""
+
+
+def wait_filled(dash_duo) -> str:
+    """Wait until the frequency view shows the current parameters in full (its fill painted, if any)."""
+
+    def filled(_driver):
+        st = dash_duo.driver.execute_script(_FREQ_JS)
+        return st["token"] if st and st["token"] == st["expected"] and not st["filling"] else False
+
+    return WebDriverWait(dash_duo.driver, TIMEOUT, poll_frequency=0.1).until(filled)
+
+
 def test_frequency_view_shows_the_steady_state_and_overlays_the_window_on_request(dash_duo):
     dash_duo.start_server(app)
     open_page(dash_duo, "?y0=0.1&omega=41.5")
     show(dash_duo, ids.FIG_FREQ)
-    WebDriverWait(dash_duo.driver, TIMEOUT).until(
-        lambda _d: "Steady-state frequency response" in dash_duo.find_element(f"#{ids.FIG_FREQ} .gtitle").text
-    )
+    wait_filled(dash_duo)  # the steady state follows the quick answer
+    assert "Steady-state frequency response" in dash_duo.find_element(f"#{ids.FIG_FREQ} .gtitle").text
     legend = _legend(dash_duo, ids.FIG_FREQ)
     for entry in ("linear (wheels on the road)", "steady state, period 1", "period 2",
                   "period-1 orbit, unstable", "chaotic: peaks in the road periods", "period doubling",
@@ -323,6 +341,117 @@ def test_frequency_view_shows_the_steady_state_and_overlays_the_window_on_reques
     WebDriverWait(dash_duo.driver, TIMEOUT).until(
         lambda _d: "paper's window measurement" in _legend(dash_duo, ids.FIG_FREQ))
     assert "window=1" in dash_duo.driver.current_url
+    assert dash_duo.get_logs() == []
+
+
+#: Every state the frequency view goes through, sampled every 20 ms: its token, whether it is a quick
+#: figure, whether it has the steady state's traces and the computing note, the current-omega line, the
+#: status line's sweep part; and every fill that reached the page, painted or dropped (assets/freqfill.js).
+_FREQ_LOG_JS = """
+window.freqLog = [];
+window.fillCalls = [];
+var gate = window.dash_clientside.freq.fill;
+window.dash_clientside.freq.fill = function (filled) {
+  var out = gate.apply(this, arguments), nu = window.dash_clientside.no_update;
+  window.fillCalls.push({token: filled && filled.token, painted: out[0] !== nu});
+  return out;
+};
+window.freqLogTimer = setInterval(function () {
+  var gd = document.querySelector('#fig-freq .js-plotly-plot');
+  if (!gd || !gd.layout || !gd.layout.meta) { return; }
+  var names = (gd.data || []).map(function (t) { return t.name; });
+  var notes = (gd.layout.annotations || []).map(function (a) { return a.text || ''; }).join(' ');
+  var s = {token: gd.layout.meta.token, filling: !!gd.layout.meta.filling,
+           steady: names.indexOf('steady state, period 1') >= 0,
+           linear: names.indexOf('linear (wheels on the road)') >= 0,
+           note: notes.indexOf('Steady state with lift-off: computing') >= 0,
+           omega: gd.layout.shapes && gd.layout.shapes[0] ? gd.layout.shapes[0].x0 : null,
+           status: document.getElementById('status-sweep').textContent};
+  var last = window.freqLog[window.freqLog.length - 1];
+  if (!last || JSON.stringify(last) !== JSON.stringify(s)) { window.freqLog.push(s); }
+}, 20);
+"""
+
+
+@pytest.fixture
+def slow_steady_sweep(monkeypatch):
+    """The steady sweep takes 1.5 s longer (the server runs in this process): the quick answer stays
+    on screen long enough to be seen, and a second change lands before the fill."""
+    original = compute.steady_sweep
+
+    def slow(*args, **kwargs):
+        time.sleep(1.5)
+        return original(*args, **kwargs)
+
+    monkeypatch.setattr(compute, "steady_sweep", slow)
+
+
+def _set(dash_duo, control: str, value: float) -> None:
+    """Set a control as a user would (dash's set_props: the state callback follows)."""
+    dash_duo.driver.execute_script(
+        "window.dash_clientside.set_props(arguments[0], {value: arguments[1]});", control, value)
+
+
+def _freq_log(dash_duo) -> list[dict]:
+    return dash_duo.driver.execute_script("return window.freqLog")
+
+
+def _fills(dash_duo) -> list[dict]:
+    return dash_duo.driver.execute_script("return window.fillCalls")
+
+
+def test_a_new_car_draws_the_linear_response_at_once_and_the_steady_state_after(dash_duo, slow_steady_sweep):
+    dash_duo.start_server(app)
+    open_page(dash_duo, "?y0=0.1&omega=20")
+    show(dash_duo, ids.FIG_FREQ)
+    first = wait_filled(dash_duo)
+    dash_duo.driver.execute_script(_FREQ_LOG_JS)
+    _set(dash_duo, ids.K, 10500.0)  # a vehicle slider: a new car, its steady state not in the cache
+    wait_status(dash_duo, r"steady state with lift-off: computing…")
+    new = wait_filled(dash_duo)
+    assert new != first
+    log = [s for s in _freq_log(dash_duo) if s["token"] == new]
+    quick, full = log[0], log[-1]
+    assert quick["filling"] and quick["note"] and quick["linear"] and not quick["steady"]
+    assert "computing" in quick["status"] and "steady onset" not in quick["status"]
+    assert not full["filling"] and not full["note"] and full["steady"] and full["linear"]
+    assert re.search(r"steady onset: ω = \d+\.\d rad/s", full["status"]) and "computing" not in full["status"]
+    assert "separation point S" in quick["status"] and "separation point S" in full["status"]
+    # omega moved while the steady state is computed: the quick figure's lines move (a patch), and
+    # the fill, for the same car, is painted with them where omega is now
+    _set(dash_duo, ids.K, 11000.0)
+    wait_status(dash_duo, r"steady state with lift-off: computing…")
+    _set(dash_duo, ids.OMEGA, 30.0)
+    moved = wait_filled(dash_duo)
+    shown = _freq_log(dash_duo)[-1]
+    assert shown["token"] == moved and shown["steady"] and shown["omega"] == 30.0
+    assert any(s["filling"] and s["omega"] == 30.0 for s in _freq_log(dash_duo))  # patched while quick
+    last = _fills(dash_duo)[-1]
+    assert last["painted"] and last["token"] != moved  # asked for at the old omega, painted at the new
+    assert dash_duo.get_logs() == []
+
+
+def test_a_fill_for_a_car_left_meanwhile_is_never_painted(dash_duo, slow_steady_sweep):
+    dash_duo.start_server(app)
+    open_page(dash_duo, "?y0=0.1&omega=20")
+    show(dash_duo, ids.FIG_FREQ)
+    first = wait_filled(dash_duo)
+    dash_duo.driver.execute_script(_FREQ_LOG_JS)
+    _set(dash_duo, ids.K, 12500.0)  # a new car: a quick answer, its fill under way (1.5 s and more)
+    WebDriverWait(dash_duo.driver, TIMEOUT).until(
+        lambda _d: any(s["filling"] and s["token"] != first for s in _freq_log(dash_duo)))
+    _set(dash_duo, ids.K, 10000.0)  # back before the fill: that car is in the cache, drawn in full at once
+    WebDriverWait(dash_duo.driver, TIMEOUT).until(
+        lambda _d: (_freq_log(dash_duo)[-1]["token"] == first and not _freq_log(dash_duo)[-1]["filling"]))
+    left = {s["token"] for s in _freq_log(dash_duo) if s["filling"]}
+    # the old car's fill comes back: the page drops it
+    WebDriverWait(dash_duo.driver, TIMEOUT).until(
+        lambda _d: any(f["token"] in left for f in _fills(dash_duo)))
+    assert not any(f["painted"] for f in _fills(dash_duo) if f["token"] in left)
+    time.sleep(0.3)
+    log = _freq_log(dash_duo)
+    assert not any(s["token"] in left and not s["filling"] for s in log), log  # never on screen
+    assert log[-1]["token"] == first and log[-1]["steady"] and wait_filled(dash_duo) == first
     assert dash_duo.get_logs() == []
 
 

@@ -362,6 +362,32 @@ def test_steady_response_overlays_the_paper_window_measurement_only_when_asked(s
     assert json.loads(fig.to_json())["data"]
 
 
+def test_steady_response_without_the_steady_sweep_is_its_frame_with_the_linear_curve(steady, window):
+    lin = halfcar.linear_response(halfcar.TABLE1, steady.omega, 0.1, 0.1)
+    pending = ["steady state with lift-off"]
+    fig = figures.steady_response_figure(None, None, halfcar.TABLE1, omega_now=20.0, separation=12.5,
+                                         linear=lin, pending=pending)
+    full = figures.steady_response_figure(steady, window, halfcar.TABLE1, omega_now=20.0)
+    _assert_units_on_every_axis(fig)
+    assert [tr.name for tr in fig.data] == ["linear (wheels on the road)"] * 4
+    for quick, drawn in zip(fig.data, _named(full, "linear (wheels on the road)"), strict=True):
+        np.testing.assert_array_equal(quick.y, drawn.y)  # the steady sweep's own linear curve
+    assert fig.layout.title.text == full.layout.title.text
+    assert "Steady state with lift-off: computing…" in [a.text.replace("<b>", "").replace("</b>", "")
+                                                        for a in fig.layout.annotations]
+    sub = fig.layout.title.subtitle.text.replace("<br>", " ")
+    assert "S (first lift-off from rest) at ω = 12.5 rad/s" in sub and "computing…" in sub
+    assert "onset" not in sub
+    for i in figures.FREQ_OMEGA_SHAPES:  # the current-omega lines where the full figure has them
+        assert fig.layout.shapes[i].x0 == full.layout.shapes[i].x0 == 20.0
+    assert sum(1 for s in fig.layout.shapes if s.x0 == 12.5 and s.line.dash == "dot") == 4  # S
+    unknown = figures.steady_response_figure(None, None, halfcar.TABLE1, linear=lin, pending=pending,
+                                             separation_known=False)
+    assert "lift-off from rest" not in unknown.layout.title.subtitle.text  # S not said to be absent
+    with pytest.raises(ValueError, match="linear"):
+        figures.steady_response_figure(None, None, halfcar.TABLE1)
+
+
 def test_resonance_speed_figure_labels_every_line_once_with_both_resonance_speeds():
     v = halfcar.TABLE1
     lin = halfcar.linear_response(v, GRID)

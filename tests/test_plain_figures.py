@@ -15,13 +15,15 @@ import re
 import numpy as np
 import plotly.graph_objects as go
 import pytest
+from dash import no_update
 from dash._utils import to_json
 
 import halfcar
 from halfcar.cache import ResultCache
 from halfcar.figures import bifurcation as bif_figures
 from halfcar.figures.theme import NORMAL, PRESENTATION_COMPACT, PlainFigure, plain_figures
-from halfcar.ui import callbacks, compute
+from halfcar.ui import callbacks, compute, ids, views
+from halfcar.ui.views.freq import freq_fill
 
 QUERIES = ["?y0=0.1&omega=20", "?y0=0.01&omega=8&window=1", "?y0=0.05&omega=30&unequal=1&y02=0.08&phase=body",
            "?y0=0.08&omega=12&start=steady&m=430", "?y0=0.1&omega=20&present=1", "?y0=abc"]
@@ -45,8 +47,10 @@ def _json(value) -> object:
 
 
 def _timeless(value) -> object:
-    """The JSON of a status line without its compute times and cache notes (they differ run to run)."""
+    """The JSON of a status line without its compute times and cache notes (they differ run to run),
+    or of a request without its time stamp."""
     text = re.sub(r"\d+(\.\d+)? (ms|s)\b", "T", to_json(value))
+    text = re.sub(r'"at": ?[\d.e+-]+', '"at": 0', text)
     return json.loads(re.sub(r"cache (hit|miss, computed)", "C", text))
 
 
@@ -64,6 +68,26 @@ def test_every_view_answers_the_same_json_plain_or_validated(query, narrow):
         else:
             assert _timeless(plain[key]) == _timeless(validated[key]), key
     assert figures >= 5
+
+
+@pytest.mark.parametrize("narrow", [False, True])
+@pytest.mark.parametrize("query", QUERIES)
+def test_the_frequency_views_fill_is_the_same_json_plain_or_validated(query, narrow):
+    """The steady state that follows a quick answer (views/freq.py's second step) is sent plain too."""
+    out = callbacks.sync_state(None, query, {}, None, {"narrow": narrow})
+    sweep, point = out["_subs"]["sweep"], out["_subs"]["point"]
+    window = out["_values"][ids.WINDOW]
+    request = {"token": views.view_tokens(out["_subs"], out["_mode"]["key"])["freq"], "window": window}
+    filled = {}
+    for plain in (False, True):
+        with plain_figures(plain):
+            filled[plain] = freq_fill(request, sweep, point, out["_mode"], window)
+    if out["store"]["error"]:  # an invalid input: the state callback's message, nothing to fill
+        assert filled[True] is no_update and filled[False] is no_update
+        return
+    assert isinstance(filled[True]["figure"], PlainFigure) and isinstance(filled[False]["figure"], go.Figure)
+    assert _json(filled[True]["figure"]) == _json(filled[False]["figure"])
+    assert _timeless(filled[True]["status"]) == _timeless(filled[False]["status"])
 
 
 def test_a_plain_figure_reads_like_a_go_figure():

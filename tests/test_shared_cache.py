@@ -169,7 +169,27 @@ def test_computed_through_one_host_is_a_hit_through_the_other(two_hosts, client)
     second = b.set("y0", "value", 0.0734)
     assert all(r.status in (200, 204) for r in second)
     assert client.zcard("halfcar:cache:@lru") == entries and _writes(client) == writes
-    figures = [{k: v for k, v in r.body["response"].items() if k.startswith("fig-")}
-               for r in first + second if r.status == 200]
-    assert figures[: len(figures) // 2] == figures[len(figures) // 2:]  # the same figures from the cache
-    assert any("fig-time" in f for f in figures)
+    # the same figures from the cache: what each page ends up showing.  Host A answered the frequency
+    # view quick and filled its steady state in a second request (views/freq.py); host B had it all in
+    # the cache, so its first answer is the full figure, the one A's fill painted.
+    assert _filled(first) and not _filled(second)
+    assert _shown(first) == _shown(second) and "fig-time" in _shown(first) and "fig-freq" in _shown(first)
+
+
+def _filled(results) -> list:
+    return [r for r in results if r.status == 200 and r.body["response"].get("freq-filled")]
+
+
+def _shown(results) -> dict:
+    """The figures a page shows after these answers: each view's last, the frequency view's fill over
+    its quick answer (as assets/freqfill.js paints it: the fills here are for the figure on screen)."""
+    out = {}
+    for r in results:
+        if r.status != 200:
+            continue
+        response = r.body["response"]
+        out.update({k: v["figure"] for k, v in response.items() if k.startswith("fig-")})
+        if filled := response.get("freq-filled", {}).get("data"):
+            assert filled["token"] == out["fig-freq"]["layout"]["meta"]["token"]
+            out["fig-freq"] = filled["figure"]
+    return out

@@ -438,7 +438,8 @@ def test_point_only_updates_are_patches_that_move_the_markers():
     for i in figures.FREQ_OMEGA_SHAPES:
         assert full.layout.shapes[i].x0 == 25.0  # the current-omega lines come first
         assert targets[("layout", "shapes", i, "x0")] == 30.0
-    assert targets[("layout", "meta")]["token"] == f"{sweep['token']}:{moved['token']}|n"
+    # the token only: a quick figure (layout.meta.filling) stays one until its fill arrives
+    assert targets[("layout", "meta", "token")] == f"{sweep['token']}:{moved['token']}|n"
     full_map = liftoff_view(vehicle, point, 8.0)
     for i in figures.LIFTOFF_MARKER_TRACES:
         assert full_map.data[i].name == "current (ω, y0)"

@@ -425,7 +425,7 @@ def _bifurcation_text(b: Bifurcation) -> str:
 
 
 def steady_response_figure(
-    steady: SteadySweep,
+    steady: SteadySweep | None,
     window: SweepResult | None,
     vehicle: VehicleParams,
     omega_now: float | None = None,
@@ -435,6 +435,9 @@ def steady_response_figure(
     baseline: SteadySweep | None = None,
     baseline_separation: float | None = None,
     separation: float | None = None,
+    linear: LinearResponse | None = None,
+    pending: Sequence[str] = (),
+    separation_known: bool = True,
 ) -> go.Figure:
     """The steady-state frequency response with lift-off: ``x/y0, phi/y0, x1/y0, x2/y0`` vs omega.
 
@@ -466,9 +469,14 @@ def steady_response_figure(
     dotted), and the steady onset (first grazing of the period-1 orbit,
     dash-dotted); the green line is ``omega_now``.
 
+    Without ``steady`` (still being computed) the figure is the same frame with
+    the linear response of ``linear`` only, and ``pending`` says what is still
+    to come; the figure that replaces it is the full one on the same axes.
+
     Parameters
     ----------
-    steady : SteadySweep
+    steady : SteadySweep or None
+        None: not computed yet (then ``linear`` is required).
     window : SweepResult or None
         the paper's window sweep on the same road: its separation point S, and
         the overlay.
@@ -479,7 +487,7 @@ def steady_response_figure(
     rollover_deg : (float, float)
         the rollover band [deg], drawn as ``phi/y0`` on the roll panel.
     show_window : bool
-        overlay the window measurement.
+        overlay the window measurement (when ``window`` is given).
     baseline : SteadySweep, optional
         the pinned baseline's steady sweep, drawn as a ghost (light grey, ratios to its own y0):
         its linear response solid, its stable periodic orbit's peak dashed; its steady onset
@@ -488,8 +496,19 @@ def steady_response_figure(
         the baseline's separation point S [rad/s] (None: it does not separate, or no baseline).
     separation : float, optional
         S [rad/s] when no ``window`` is given (:func:`halfcar.analysis.onset.separation_point`).
+    linear : LinearResponse, optional
+        the linear response to the same road (:func:`halfcar.analysis.linear_response`), drawn when
+        ``steady`` is None (the steady sweep carries its own).
+    pending : sequence of str
+        what is still being computed, in words ("the steady state with lift-off"): said in a
+        note over the plots and in the subtitle.
+    separation_known : bool
+        False: S is still being computed (it is neither marked nor said to be absent).
     """
-    y0 = steady.y01
+    if steady is None and linear is None:
+        raise ValueError("`linear` is required when there is no `steady` sweep")
+    y0 = steady.y01 if steady is not None else linear.y01
+    y02_road = steady.y02 if steady is not None else linear.y02
     if y0 <= 0:
         return message_figure("The road amplitude y0 is 0: no ratio to show.", "Frequency response", theme)
     cells = _CELLS_NARROW if theme.narrow else _CELLS
@@ -497,15 +516,9 @@ def steady_response_figure(
          else grid(2, 2, hspace=0.1, vspace=0.15, shared_x=True))
     lay = g.layout
     data: list[dict] = []
-    omega = steady.omega
+    omega = steady.omega if steady is not None else linear.omega
+    linear_amp = steady.linear if steady is not None else linear.amplitude
     lw = theme.line
-    br = steady.branch
-    jumps = _breaks(omega, steady.bifurcations)
-    periods = sorted(int(n) for n in np.unique(steady.period) if n > 0)
-    nonper = np.flatnonzero(steady.period == 0)
-    chaotic = [k for k in nonper if steady.chaotic[k]]
-    quasi = [k for k in nonper if not steady.chaotic[k]]
-    kinds = [k for k in BIFURCATION_SYMBOLS if any(b.kind == k for b in steady.bifurcations)]
     tops = []
     for i, cell in enumerate(cells):
         xref, yref = g.xy[cell]
@@ -520,94 +533,17 @@ def steady_response_figure(
         def rad(ys, k=k):
             return _rad(ys, k) if k != 1.0 else None
 
-        lin = steady.linear[:, i] / y0i
+        lin = linear_amp[:, i] / y0i
         data.append(line(omega, lin, xref, yref, name="linear (wheels on the road)", legendgroup="lin",
                          showlegend=first, line={"color": COLORS[0], "width": lw}, customdata=rad(lin),
                          hovertemplate=hover + "<br>linear, wheels on the road<extra></extra>"))
         plotted = [lin]
-        # the period-1 branch: stable thin dashed, unstable dotted (each unstable piece joined to its ends)
-        amp_b = br.amplitude[:, i] / y0i if br.omega.size else np.zeros(0)
-        if br.omega.size:
-            plotted.append(amp_b)
-            xs, ys = _joined(br.omega, amp_b, _runs(br.stable))
-            if xs:
-                data.append(_trace("lines", xs, ys, xref, yref, name="period-1 orbit, stable (branch)",
-                                   legendgroup="p1", showlegend=False, customdata=rad(ys),
-                                   line={"color": period_color(1), "width": max(1.0, 0.6 * lw),
-                                         "dash": "dash"},
-                                   hovertemplate=hover + "<br>period-1 orbit, stable<extra></extra>"))
-            unstable = [(max(a - 1, 0), min(b + 1, br.omega.size)) for a, b in _runs(~br.stable)]
-            xs, ys = _joined(br.omega, amp_b, unstable)
-            if xs:
-                data.append(_trace("lines", xs, ys, xref, yref, name="period-1 orbit, unstable",
-                                   legendgroup="p1u", showlegend=first, customdata=rad(ys),
-                                   line={"color": period_color(1), "width": lw, "dash": "dot"},
-                                   hovertemplate=hover + "<br>period-1 orbit, unstable<extra></extra>"))
-        # the attractor of the upward sweep, by period
-        amp = steady.amplitude[:, i] / y0i
-        for n in periods:
-            ranges = _period_ranges(steady.period, n, jumps)
-            xs, ys = _joined(omega, amp, ranges)
-            color = period_color(n)
-            name = f"steady state, period {n}" if n == 1 else f"period {n}"
-            data.append(_trace("lines", xs, ys, xref, yref, name=name, legendgroup=f"p{n}", showlegend=first,
-                               line={"color": color, "width": lw, "dash": "dash"}, customdata=rad(ys),
-                               hovertemplate=hover + f"<br>stable period-{n} orbit (peak)<extra></extra>"))
-            if n >= 2:
-                xs, ys = _levels(omega, steady.period_peaks, i, n, ranges)
-                plotted.append(np.asarray([v for v in ys if v is not None], dtype=float) / y0i)
-                ys = [None if v is None else v / y0i for v in ys]
-                data.append(_trace("lines", xs, ys, xref, yref, customdata=rad(ys),
-                                   name=f"period {n}: peak in each road period", legendgroup=f"p{n}",
-                                   showlegend=False,
-                                   line={"color": color, "width": max(1.0, 0.6 * lw), "dash": "dash"},
-                                   hovertemplate=hover + f"<br>period {n}: peak in one of its road periods"
-                                                         "<extra></extra>"))
-        plotted.append(amp[steady.period > 0])
+        if steady is not None:
+            plotted += _orbit_traces(data, steady, i, xref, yref, first, theme, hover, rad, y0i)
         if baseline is not None:
-            yb = baseline.y01 / k
-            lin_b = baseline.linear[:, i] / yb
-            data.append(ghost(line(baseline.omega, lin_b, xref, yref, customdata=rad(lin_b),
-                                   line={"dash": "solid"},
-                                   hovertemplate=hover + "<br>linear, wheels on the road<extra></extra>"),
-                              theme, first=first))
-            amp_b = baseline.amplitude[:, i] / yb
-            b_jumps = _breaks(baseline.omega, baseline.bifurcations)
-            ranges = [r for n in sorted(int(n) for n in np.unique(baseline.period) if n > 0)
-                      for r in _period_ranges(baseline.period, n, b_jumps)]
-            xs, ys = _joined(baseline.omega, amp_b, sorted(ranges))
-            if xs:  # typed arrays, gaps as NaN: a fraction of the validation time of lists
-                xs, ys = (f32(np.array([np.nan if v is None else v for v in a], dtype=float))
-                          for a in (xs, ys))
-                data.append(ghost(_trace("lines", xs, ys, xref, yref, customdata=rad(ys),
-                                         line={"dash": "dash"},
-                                         hovertemplate=hover + "<br>stable periodic orbit (peak)"
-                                                               "<extra></extra>"), theme))
-            plotted += [lin_b, amp_b[baseline.period > 0]]
-        # no periodic attractor: the cloud of per-period peaks, as their density (one image, not
-        # thousands of markers: those are what makes a figure slow to draw and to repaint)
-        for ks, name, color, group, note in (
-            (chaotic, "chaotic: peaks in the road periods", CHAOS_COLOR, "chaos", "chaotic"),
-            (quasi, "non-periodic, not chaotic: peaks in the road periods", QUASI_COLOR, "quasi",
-             "non-periodic, not chaotic"),
-        ):
-            if not ks:
-                continue
-            cloud = _cloud(omega, steady.period_peaks, steady.lyapunov, ks, i, y0i)
-            plotted.append(cloud["y_range"])
-            data.append({"type": "heatmap", "x": f32(cloud["x"]), "y": f32(cloud["y"]), "z": f32(cloud["z"]),
-                         "customdata": f32(cloud["lyapunov"]), "xaxis": xref, "yaxis": yref, "name": name,
-                         "legendgroup": group, "showscale": False, "zmin": 0.0, "zmax": CLOUD_FULL,
-                         "colorscale": [[0.0, _alpha(color, 0.45)], [1.0, _alpha(color, 1.0)]],
-                         "hoverongaps": False,
-                         "hovertemplate": f"ω = %{{x:.3f}} rad/s<br>{label} ≈ %{{y:.3g}}"
-                                          f"{' °/m' if i == 1 else unit_txt}<br>"
-                                          f"{note}: %{{z:.0%}} of the sampled road periods peak here"
-                                          "<br>Lyapunov exponent λ = %{customdata:.3f} 1/s<extra></extra>"})
-            data.append(_trace("markers", [None], [None], xref, yref, name=name, legendgroup=group,
-                               showlegend=first, hoverinfo="skip",
-                               marker={"color": _alpha(color, 0.8), "size": theme.marker,
-                                       "symbol": "square"}))
+            plotted += _baseline_traces(data, baseline, i, xref, yref, first, theme, hover, rad, k)
+        if steady is not None:
+            plotted += _cloud_traces(data, steady, i, xref, yref, first, theme, label, unit_txt, y0i)
         if show_window and window is not None:
             sep = window.separation[:, i] * k / window.y01
             plotted.append(sep)
@@ -616,18 +552,11 @@ def steady_response_figure(
                              customdata=rad(sep),
                              line={"color": WINDOW_COLOR, "width": max(1.0, 0.7 * lw), "dash": "dash"},
                              hovertemplate=hover + "<br>paper's window measurement<extra></extra>"))
-        for kind in kinds:
-            items = [b for b in steady.bifurcations if b.kind == kind]
-            data.append(_trace("markers", [b.omega for b in items],
-                               [_bifurcation_height(steady, b, i) / y0i for b in items], xref, yref,
-                               text=[_bifurcation_text(b) for b in items], name=kind,
-                               legendgroup=f"bif-{kind}", showlegend=first,
-                               marker={"color": "black", "symbol": BIFURCATION_SYMBOLS[kind],
-                                       "size": theme.marker + 2, "line": {"color": "white", "width": 1}},
-                               hovertemplate="%{text}<extra></extra>"))
+        if steady is not None:
+            _bifurcation_traces(data, steady, i, xref, yref, first, theme, y0i)
         tops.append(_top(*plotted))
     S = window.separation_omega if window is not None else separation
-    onset = steady.steady_onset
+    onset = steady.steady_onset if steady is not None else None
     marks = []
     if S is not None:
         marks.append((S, "S", "dot", "left"))
@@ -640,19 +569,165 @@ def steady_response_figure(
             (baseline.steady_onset, "dashdot")) if w is not None]
         lay["shapes"] += [vline(w, *g.xy[cell], color=GHOST, width=1.2, dash=dash)
                           for cell in cells for w, dash in b_marks]
+    note = f"{', '.join(pending)}: computing…" if pending else None
+    if note:
+        note = note[0].upper() + note[1:]
+        if theme.narrow:  # inside the first plot, above its curve (the gaps are too narrow for it)
+            x_dom, y_dom = g.domains[cells[0]]
+            where = (0.5 * (x_dom[0] + x_dom[1]), y_dom[0] + 0.6 * (y_dom[1] - y_dom[0]))
+        else:  # in the gap between the four plots
+            where = (0.5, 0.5)
+        lay["annotations"].append(_pending_note(note, theme, *where))
     legend, bottom = legend_below(data, theme)
     lay.update(hovermode="closest", legend=legend)
-    parts = [f"S (first lift-off from rest) at ω = {S:.1f} rad/s" if S is not None
-             else "no lift-off from rest on this range",
-             f"steady onset at ω = {onset:.1f} rad/s" if onset is not None
-             else "the steady orbit never lifts a wheel on this range",
-             "green line: current ω"]
+    if S is not None:
+        parts = [f"S (first lift-off from rest) at ω = {S:.1f} rad/s"]
+    else:
+        parts = ["no lift-off from rest on this range"] if separation_known or window is not None else []
+    if steady is not None:
+        parts.append(f"steady onset at ω = {onset:.1f} rad/s" if onset is not None
+                     else "the steady orbit never lifts a wheel on this range")
+    if note:
+        parts.append(note[0].lower() + note[1:])
+    parts.append("green line: current ω")
     if baseline is not None:
         parts.append("grey: the pinned baseline (its S and onset the grey vertical lines)")
-    y02 = "" if steady.y02 == y0 else f", y02 = {steady.y02:g} m"
+    y02 = "" if y02_road == y0 else f", y02 = {y02_road:g} m"
     title = f"Steady-state frequency response with lift-off — y0 = {y0:g} m{y02}"
     return figure(data, lay, title, theme, 1500 if theme.narrow else 780, top=2 * theme.font + 4,
                   subtitle="; ".join(parts), uirevision="freq", bottom=bottom)
+
+
+def _pending_note(text: str, theme: Theme, x: float, y: float) -> dict:
+    """The note of what is still being computed, centred on ``(x, y)`` [paper coordinates]."""
+    return {"text": f"<b>{text}</b>", "x": x, "y": y, "xref": "paper", "yref": "paper",
+            "xanchor": "center", "yanchor": "middle", "showarrow": False,
+            "bgcolor": "rgba(255, 255, 255, 0.92)", "bordercolor": "#777", "borderwidth": 1, "borderpad": 8,
+            "font": {"size": theme.font + 2}}
+
+
+def _orbit_traces(data: list[dict], steady: SteadySweep, i: int, xref: str, yref: str, first: bool,
+                  theme: Theme, hover: str, rad, y0i: float) -> list[NDArray]:
+    """The period-1 branch and the attractor by period in panel ``i``, appended to ``data``; the values
+    plotted (for the axis range)."""
+    plotted: list[NDArray] = []
+    omega, lw, br = steady.omega, theme.line, steady.branch
+    jumps = _breaks(omega, steady.bifurcations)
+    # the period-1 branch: stable thin dashed, unstable dotted (each unstable piece joined to its ends)
+    if br.omega.size:
+        amp_b = br.amplitude[:, i] / y0i
+        plotted.append(amp_b)
+        xs, ys = _joined(br.omega, amp_b, _runs(br.stable))
+        if xs:
+            data.append(_trace("lines", xs, ys, xref, yref, name="period-1 orbit, stable (branch)",
+                               legendgroup="p1", showlegend=False, customdata=rad(ys),
+                               line={"color": period_color(1), "width": max(1.0, 0.6 * lw),
+                                     "dash": "dash"},
+                               hovertemplate=hover + "<br>period-1 orbit, stable<extra></extra>"))
+        unstable = [(max(a - 1, 0), min(b + 1, br.omega.size)) for a, b in _runs(~br.stable)]
+        xs, ys = _joined(br.omega, amp_b, unstable)
+        if xs:
+            data.append(_trace("lines", xs, ys, xref, yref, name="period-1 orbit, unstable",
+                               legendgroup="p1u", showlegend=first, customdata=rad(ys),
+                               line={"color": period_color(1), "width": lw, "dash": "dot"},
+                               hovertemplate=hover + "<br>period-1 orbit, unstable<extra></extra>"))
+    # the attractor of the upward sweep, by period
+    amp = steady.amplitude[:, i] / y0i
+    for n in sorted(int(n) for n in np.unique(steady.period) if n > 0):
+        ranges = _period_ranges(steady.period, n, jumps)
+        xs, ys = _joined(omega, amp, ranges)
+        color = period_color(n)
+        name = f"steady state, period {n}" if n == 1 else f"period {n}"
+        data.append(_trace("lines", xs, ys, xref, yref, name=name, legendgroup=f"p{n}", showlegend=first,
+                           line={"color": color, "width": lw, "dash": "dash"}, customdata=rad(ys),
+                           hovertemplate=hover + f"<br>stable period-{n} orbit (peak)<extra></extra>"))
+        if n >= 2:
+            xs, ys = _levels(omega, steady.period_peaks, i, n, ranges)
+            plotted.append(np.asarray([v for v in ys if v is not None], dtype=float) / y0i)
+            ys = [None if v is None else v / y0i for v in ys]
+            data.append(_trace("lines", xs, ys, xref, yref, customdata=rad(ys),
+                               name=f"period {n}: peak in each road period", legendgroup=f"p{n}",
+                               showlegend=False,
+                               line={"color": color, "width": max(1.0, 0.6 * lw), "dash": "dash"},
+                               hovertemplate=hover + f"<br>period {n}: peak in one of its road periods"
+                                                     "<extra></extra>"))
+    plotted.append(amp[steady.period > 0])
+    return plotted
+
+
+def _baseline_traces(data: list[dict], baseline: SteadySweep, i: int, xref: str, yref: str, first: bool,
+                     theme: Theme, hover: str, rad, k: float) -> list[NDArray]:
+    """The pinned baseline's linear response and stable orbits in panel ``i`` as ghosts, appended to
+    ``data``; the values plotted."""
+    yb = baseline.y01 / k
+    lin_b = baseline.linear[:, i] / yb
+    data.append(ghost(line(baseline.omega, lin_b, xref, yref, customdata=rad(lin_b),
+                           line={"dash": "solid"},
+                           hovertemplate=hover + "<br>linear, wheels on the road<extra></extra>"),
+                      theme, first=first))
+    amp_b = baseline.amplitude[:, i] / yb
+    b_jumps = _breaks(baseline.omega, baseline.bifurcations)
+    ranges = [r for n in sorted(int(n) for n in np.unique(baseline.period) if n > 0)
+              for r in _period_ranges(baseline.period, n, b_jumps)]
+    xs, ys = _joined(baseline.omega, amp_b, sorted(ranges))
+    if xs:  # typed arrays, gaps as NaN: a fraction of the validation time of lists
+        xs, ys = (f32(np.array([np.nan if v is None else v for v in a], dtype=float))
+                  for a in (xs, ys))
+        data.append(ghost(_trace("lines", xs, ys, xref, yref, customdata=rad(ys),
+                                 line={"dash": "dash"},
+                                 hovertemplate=hover + "<br>stable periodic orbit (peak)"
+                                                       "<extra></extra>"), theme))
+    return [lin_b, amp_b[baseline.period > 0]]
+
+
+def _cloud_traces(data: list[dict], steady: SteadySweep, i: int, xref: str, yref: str, first: bool,
+                  theme: Theme, label: str, unit_txt: str, y0i: float) -> list[NDArray]:
+    """Where there is no periodic attractor, the cloud of per-period peaks in panel ``i``, appended to
+    ``data`` as their density (one image, not thousands of markers: those are what makes a figure slow
+    to draw and to repaint); the ranges plotted."""
+    plotted: list[NDArray] = []
+    nonper = np.flatnonzero(steady.period == 0)
+    chaotic = [k for k in nonper if steady.chaotic[k]]
+    quasi = [k for k in nonper if not steady.chaotic[k]]
+    for ks, name, color, group, note in (
+        (chaotic, "chaotic: peaks in the road periods", CHAOS_COLOR, "chaos", "chaotic"),
+        (quasi, "non-periodic, not chaotic: peaks in the road periods", QUASI_COLOR, "quasi",
+         "non-periodic, not chaotic"),
+    ):
+        if not ks:
+            continue
+        cloud = _cloud(steady.omega, steady.period_peaks, steady.lyapunov, ks, i, y0i)
+        plotted.append(cloud["y_range"])
+        data.append({"type": "heatmap", "x": f32(cloud["x"]), "y": f32(cloud["y"]), "z": f32(cloud["z"]),
+                     "customdata": f32(cloud["lyapunov"]), "xaxis": xref, "yaxis": yref, "name": name,
+                     "legendgroup": group, "showscale": False, "zmin": 0.0, "zmax": CLOUD_FULL,
+                     "colorscale": [[0.0, _alpha(color, 0.45)], [1.0, _alpha(color, 1.0)]],
+                     "hoverongaps": False,
+                     "hovertemplate": f"ω = %{{x:.3f}} rad/s<br>{label} ≈ %{{y:.3g}}"
+                                      f"{' °/m' if i == 1 else unit_txt}<br>"
+                                      f"{note}: %{{z:.0%}} of the sampled road periods peak here"
+                                      "<br>Lyapunov exponent λ = %{customdata:.3f} 1/s<extra></extra>"})
+        data.append(_trace("markers", [None], [None], xref, yref, name=name, legendgroup=group,
+                           showlegend=first, hoverinfo="skip",
+                           marker={"color": _alpha(color, 0.8), "size": theme.marker,
+                                   "symbol": "square"}))
+    return plotted
+
+
+def _bifurcation_traces(data: list[dict], steady: SteadySweep, i: int, xref: str, yref: str, first: bool,
+                        theme: Theme, y0i: float) -> None:
+    """The located bifurcations in panel ``i``, one marker trace per kind, appended to ``data``."""
+    for kind in BIFURCATION_SYMBOLS:
+        items = [b for b in steady.bifurcations if b.kind == kind]
+        if not items:
+            continue
+        data.append(_trace("markers", [b.omega for b in items],
+                           [_bifurcation_height(steady, b, i) / y0i for b in items], xref, yref,
+                           text=[_bifurcation_text(b) for b in items], name=kind,
+                           legendgroup=f"bif-{kind}", showlegend=first,
+                           marker={"color": "black", "symbol": BIFURCATION_SYMBOLS[kind],
+                                   "size": theme.marker + 2, "line": {"color": "white", "width": 1}},
+                           hovertemplate="%{text}<extra></extra>"))
 
 
 def linear_response_figure(lin: LinearResponse, theme: Theme = NORMAL) -> go.Figure:

@@ -46,7 +46,7 @@ from .roads import ROAD_SLIDERS
 from .state import DEFAULTS, NUMERIC_SPECS, assemble, token
 
 __all__ = ["BASE_KEYS", "MAX_TEXT", "Baseline", "baseline_of", "decode", "encode", "from_query", "pin",
-           "recall", "summary", "with_query"]
+           "recall", "recall_cached", "summary", "with_query"]
 
 #: The controls a baseline holds, in the order they are written: the design, then the road.
 BASE_KEYS = (ids.M, ids.P, ids.K, ids.C, ids.KR, ids.IX, ids.M1, ids.M2, ids.KT, ids.B, ids.Y0, ids.OMEGA,
@@ -258,3 +258,26 @@ def recall(func: Callable[..., Any], *args: Any) -> Any:
         while len(_recalled) > RECALL_SIZE:
             _recalled.popitem(last=False)
     return result
+
+
+def recall_cached(func: Callable[..., Any], look: Callable[..., Any], *args: Any) -> tuple[bool, Any]:
+    """What :func:`recall` would give for ``func(*args)``, but never computed: ``(found, result)``.
+
+    ``look`` is the look-only twin of ``func`` in :mod:`.compute` (``cached_steady_sweep`` for
+    ``steady_sweep``): a :class:`~.compute.Computed` if the cache has the result, else None.  A
+    result found either way is kept in memory under ``func``'s key, as :func:`recall` keeps it.
+    ``found`` tells a missing result from a result that is None (a baseline without S).
+    """
+    key = (func.__module__, func.__qualname__, *args)
+    with _recall_lock:
+        if key in _recalled:
+            _recalled.move_to_end(key)
+            return True, _recalled[key]
+    got = look(*args)
+    if got is None:
+        return False, None
+    with _recall_lock:
+        _recalled[key] = got.result
+        while len(_recalled) > RECALL_SIZE:
+            _recalled.popitem(last=False)
+    return True, got.result

@@ -9,10 +9,12 @@ Flow: one callback (:func:`sync_state`) owns the URL, the presets and every
 control; it writes the params store and its sub-stores by dependency
 (:func:`halfcar.ui.state.split`), each only when it changes, and in the same
 answer draws the views on screen whose sub-store changed (:func:`state_views`:
-one round trip per control change), so moving omega does not recompute the
-sweep; when only the current point moves, the frequency response and the
-lift-off map get a :class:`dash.Patch` that moves their markers instead of a
-new figure.  The view callbacks read the sub-stores as State and redraw only
+one round trip per control change; the frequency view answers a new car with
+what is quick and fills its steady state in a second request,
+:mod:`.views.freq`), so moving omega does not recompute the sweep; when only
+the current point moves, the frequency response and the lift-off map get a
+:class:`dash.Patch` that moves their markers instead of a new figure.  The
+view callbacks read the sub-stores as State and redraw only
 on a phase-pair, threshold or wavelength change, or when a view comes
 into view out of date.
 

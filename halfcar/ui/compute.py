@@ -12,6 +12,14 @@ and run lengths are module settings (:data:`BIF_POINTS`, :data:`BIF_SETTLE`,
 :data:`BIF_SAMPLES`), so tests can use a small one; every one of them is
 part of the cache key.
 
+The steady-state frequency response (:func:`steady_sweep`, ~0.65 s for a new
+car) is drawn in two steps: the frequency view first draws what the cache
+has and what is cheap -- the linear response to the road (:func:`linear_road`,
+closed form) and the separation point S (:func:`separation_point`) -- and
+asks whether the cache has the rest without computing it
+(:func:`cached_steady_sweep`, :func:`cached_sweep`,
+:func:`cached_separation_point`); a second request computes it.
+
 The (omega, y0) periodicity map is the other background job: one cache entry
 per amplitude row (:func:`periodicity_map`, :func:`cached_periodicity_map`),
 on a grid chosen by name (:data:`PMAP_SIZES`).
@@ -77,6 +85,13 @@ def _call(func, *args: Any, cache: ResultCache | None = None, **kwargs: Any) -> 
     return Computed(result, time.perf_counter() - start, hit)
 
 
+def _lookup(func, *args: Any, **kwargs: Any) -> Computed | None:
+    """``func(*args, **kwargs)`` if the cache has it (never computed here), else None."""
+    start = time.perf_counter()
+    result, hit = get_cache().lookup(func, *args, **kwargs)
+    return Computed(result, time.perf_counter() - start, True) if hit else None
+
+
 def omega_grid() -> np.ndarray:
     """The frequency grid of the sweep and the linear views [rad/s]."""
     return analysis.frequency_grid(OMEGA_MIN, OMEGA_MAX, OMEGA_POINTS)
@@ -140,6 +155,36 @@ def separation_point(vehicle: VehicleParams, y01: float, y02: float,
     return _call(analysis.separation_point, vehicle, float(y01), float(y02), omega_grid())
 
 
+def cached_sweep(vehicle: VehicleParams, y01: float, y02: float,
+                 phase: float = 0.0) -> Computed[analysis.SweepResult] | None:
+    """:func:`sweep` if the cache has it (never computed here), else None."""
+    return _lookup(analysis.sweep, vehicle, float(y01), float(y02), omega_grid(), **_phase(phase))
+
+
+def cached_separation_point(vehicle: VehicleParams, y01: float, y02: float,
+                            phase: float = 0.0) -> Computed[float | None] | None:
+    """:func:`separation_point` where it needs no sweep, else None.
+
+    On the in-phase road it is the closed form (computed here if need be: a
+    few milliseconds); with a ``phase`` lag it is the window sweep's, given
+    only if the cache has that sweep.
+    """
+    if phase:
+        got = cached_sweep(vehicle, y01, y02, phase)
+        return None if got is None else Computed(got.result.separation_omega, got.seconds, True)
+    return separation_point(vehicle, y01, y02)
+
+
+def linear_road(vehicle: VehicleParams, y01: float, y02: float,
+                phase: float = 0.0) -> Computed[analysis.LinearResponse]:
+    """The linear steady state (wheels on the road) on this road, on the default grid.
+
+    Closed form (:func:`halfcar.analysis.linear_response`), the same curve as
+    the :func:`steady_sweep`'s ``linear`` (its amplitudes).
+    """
+    return _call(analysis.linear_response, vehicle, omega_grid(), float(y01), float(y02), float(phase))
+
+
 def linear(vehicle: VehicleParams) -> Computed[analysis.LinearResponse]:
     """Linear transfer functions per metre of equal road on the default grid."""
     return _call(analysis.linear_response, vehicle, omega_grid(), 1.0, 1.0)
@@ -170,6 +215,12 @@ def steady_sweep(vehicle: VehicleParams, y01: float, y02: float,
                  phase: float = 0.0) -> Computed[analysis.SteadySweep]:
     """The steady-state frequency response (orbits, stability, bifurcations) on the default grid."""
     return _call(analysis.steady_sweep, vehicle, float(y01), float(y02), omega_grid(), **_phase(phase))
+
+
+def cached_steady_sweep(vehicle: VehicleParams, y01: float, y02: float,
+                        phase: float = 0.0) -> Computed[analysis.SteadySweep] | None:
+    """:func:`steady_sweep` if the cache has it (never computed here), else None."""
+    return _lookup(analysis.steady_sweep, vehicle, float(y01), float(y02), omega_grid(), **_phase(phase))
 
 
 def ride_run(vehicle: VehicleParams, road: RideRoad) -> Computed[solver.TimeResponse]:

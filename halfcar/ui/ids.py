@@ -143,6 +143,11 @@ DOWNLOAD_TIME = "download-time"
 DOWNLOAD_SWEEP = "download-sweep"
 DOWNLOAD_WINDOW_BTN = "download-window-btn"  # the paper's window sweep (the steady one is DOWNLOAD_SWEEP)
 DOWNLOAD_WINDOW = "download-window"
+#: The frequency view's two steps (halfcar/ui/views/freq.py): the quick answer to a new car writes a request
+#: {"token", "window", "at"} here, and the second request (the steady sweep) answers into FREQ_FILLED, from
+#: where the page paints it only if it is still the figure it expects (assets/freqfill.js).
+FREQ_FILL = "freq-fill"
+FREQ_FILLED = "freq-filled"
 DOWNLOAD_BIF_BTN = "download-bif-btn"
 DOWNLOAD_BIF = "download-bif"
 DOWNLOAD_RIDE_BTN = "download-ride-btn"
