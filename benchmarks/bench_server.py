@@ -20,8 +20,9 @@ shared machine do not inflate), overall and by slider (a vehicle parameter or th
 changes more than omega does).  The frequency view answers a new car in two
 steps (halfcar/ui/views/freq.py): the change's answer (the state callback,
 the linear response and S) and the fill that follows it (the steady sweep,
-a request of its own that the page sends after the answer); the two are
-reported apart -- the answer is what the target is about, the fill is the
+a background job the page starts after the answer and polls); the answer,
+the fill's request (which starts the job) and the job's own wall time are
+reported apart -- the answer is what the target is about, the job is the
 time the steady state itself takes.  ``--profile`` adds the functions that took
 the time (cProfile, cumulative).
 
@@ -57,6 +58,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # as the server sets it (app.py), before numpy loads
 
 from halfcar.ui.protocol import DashSession, flask_transport, http_transport  # noqa: E402
 
@@ -118,19 +120,25 @@ def run_views(send, timed: Timed | None, views: list[str], changes: int, seed: i
         lo, hi = RANGES[control]
         value = float(f"{lo + (hi - lo) * rng.random():.6g}")  # 6 digits: a value nobody asked for
         before = len(timed.seconds) if timed else 0
-        n_calls = len(session.calls)
+        n_calls, jobs_before = len(session.calls), len(session.history)
         if profile is not None:
             profile.enable()
         results = session.set(control, "value", value)
         if profile is not None:
             profile.disable()
+        polls_from = len(timed.seconds) if timed else 0
+        session.wait(timeout=300, interval=0.01)  # the fill's job, in a process of its own
+        if timed:  # its polls are not the server's time for the change: drop them
+            del timed.seconds[polls_from:], timed.cpu[polls_from:]
+        del session.calls[n_calls + len(results):], session.posted[n_calls + len(results):]
+        jobs = [j.done - j.started for j in session.history[jobs_before:] if j.done is not None]
         bad = [r for r in results if r.status not in (200, 204)]
         if bad:
             raise SystemExit(f"{control}={value}: HTTP {[r.status for r in bad]}")
         server = timed.seconds[before:] if timed else [r.seconds for r in results]
         cpu = timed.cpu[before:] if timed else [float("nan")] * len(results)
         posted = session.posted[n_calls:]
-        rows.append({"control": control, "value": value, "cpu": sum(cpu),
+        rows.append({"control": control, "value": value, "cpu": sum(cpu), "jobs": jobs,
                      "calls": [(names.get(id(d), _name(d)), s, c)
                                for d, s, c in zip(posted, server, cpu, strict=True)]})
     return {"views": views, "rows": rows}
@@ -175,14 +183,20 @@ def report(result: dict) -> dict:
               f"p95 {1e3 * _p(ts, 0.95):7.1f} ms")
     cpu = [r["cpu"] for r in rows]
     print(_line("server time per change, the answer", answers, answers_cpu))
+    jobs = [t for r in rows for t in r["jobs"]]
     if fills:
-        print(_line(f"the fill that follows ({len(fills)} of the {len(rows)} changes)", fills, fills_cpu))
-        print(_line("answer and fill together, per change", totals, cpu))
+        print(_line(f"the fill's request that follows ({len(fills)} of the {len(rows)} changes: it starts "
+                    "the job)", fills, fills_cpu))
+        print(_line("answer and fill's request together, per change", totals, cpu))
+    if jobs:
+        print(f"  the fill's job (a process of its own, start to result as the page polls it): median "
+              f"{1e3 * statistics.median(jobs):.0f} ms, p95 {1e3 * _p(jobs, 0.95):.0f} ms ({len(jobs)} jobs)")
     print("  the answer by slider: " + "; ".join(f"{c} {1e3 * statistics.median(t):.1f} ms ({len(t)})"
                                                  for c, t in sorted(by_control.items())))
     return {"views": views, "changes": len(rows), "callbacks_per_change": counts,
             **_stats("answer_", answers, answers_cpu), "fills": len(fills),
             **_stats("fill_", fills, fills_cpu),
+            "fill_job_median_ms": 1e3 * statistics.median(jobs) if jobs else None,
             # answer and fill together (the server time of a change before the fill was split off)
             "median_ms": 1e3 * statistics.median(totals), "p95_ms": 1e3 * _p(totals, 0.95),
             "max_ms": 1e3 * max(totals), "cpu_median_ms": 1e3 * statistics.median(cpu),

@@ -21,7 +21,9 @@ from halfcar.figures import FREQ_OMEGA_SHAPES, PRESENTATION
 from halfcar.figures.frequency import steady_response_figure
 from halfcar.ui import baseline, compute, ids, state, views
 from halfcar.ui import callbacks as cb
+from halfcar.ui.protocol import DashSession, flask_transport
 from halfcar.ui.views.freq import fill_request, freq_fill, freq_view
+from halfcar.ui.views.jobs import JOB_NICE
 
 LINEAR = "linear (wheels on the road)"
 NOTE = "Steady state with lift-off: computing…"
@@ -260,3 +262,46 @@ def test_an_invalid_input_is_a_message_with_nothing_to_fill():
     fig = got["drawn"]["freq"]
     assert "Invalid input" in fig.layout.annotations[0].text and got["drawn"]["freq_fill"] is no_update
     assert fill_request(fig, False) is no_update and fill_request(no_update, False) is no_update
+
+
+# --- the fill as a background job, through Dash's own protocol -------------------------------------------
+
+
+def _page():
+    from app import server
+
+    page = DashSession(flask_transport(server.test_client()))
+    page.load()
+    page.set(ids.VISIBLE, "data", ON_SCREEN)
+    assert page.wait(timeout=120)
+    return page
+
+
+def _pid(job) -> int:
+    return int(job.job.split("~")[0])  # the handle is "pid~signature"
+
+
+def test_the_fill_is_a_low_priority_job_that_a_newer_change_ends():
+    import psutil
+
+    page = _page()
+    page.set(ids.Y0, "value", 0.0911)  # a new car: the quick answer now, a job for the steady state
+    first = page.jobs["freq-filled.data"]
+    proc = psutil.Process(_pid(first))
+    niceness = []
+    while not niceness or niceness[-1] < JOB_NICE:  # it lowers itself first thing
+        try:
+            niceness.append(proc.nice())
+        except psutil.NoSuchProcess:
+            break
+    assert niceness and niceness[-1] >= JOB_NICE, niceness
+    page.set(ids.Y0, "value", 0.0822)  # before the first fill is done: the page names it as replaced
+    second = page.jobs["freq-filled.data"]
+    assert first.replaced and second is not first
+    assert not proc.is_running() or proc.status() == psutil.STATUS_ZOMBIE  # the server ended it
+    assert page.wait(timeout=120)
+    filled = page.props[(ids.FREQ_FILLED, "data")]
+    shown = page.props[(ids.FIG_FREQ, "figure")]
+    assert filled["token"] == shown["layout"]["meta"]["token"]  # the fill is the second car's
+    assert "0.0822" in str(page.props[(ids.STORE_SWEEP, "data")])
+    assert all(r.status in (200, 204) for r in page.calls)

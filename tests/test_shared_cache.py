@@ -144,8 +144,16 @@ def two_hosts(redis_url, tmp_path_factory):
                                       cwd=ROOT, env=env, stdout=open(tmp / f"{name}.log", "w"),
                                       stderr=subprocess.STDOUT))
         bases.append(f"http://127.0.0.1:{port}")
+    # the dashboard's background jobs (the frequency view's fill among them) go to a Celery worker
+    log = tmp / "worker.log"
+    env = dict(os.environ, HALFCAR_REDIS_URL=redis_url, HALFCAR_CACHE_DIR=str(tmp / "cache-worker"))
+    procs.append(subprocess.Popen([str(Path(sys.executable).with_name("celery")), "-A", "app:celery_app",
+                                   "worker", "--concurrency", "1", "--loglevel", "INFO", "--without-gossip",
+                                   "--without-mingle"],
+                                  cwd=ROOT, env=env, stdout=open(log, "w"), stderr=subprocess.STDOUT))
     for base in bases:
         _wait(lambda b=base: urllib.request.urlopen(b + "/healthz", timeout=2).status == 200, 90, base)
+    _wait(lambda: "ready" in log.read_text(), 90, "the Celery worker")
     yield bases
     for proc in procs:
         proc.send_signal(signal.SIGTERM)
@@ -159,25 +167,31 @@ def two_hosts(redis_url, tmp_path_factory):
 def test_computed_through_one_host_is_a_hit_through_the_other(two_hosts, client):
     a, b = (DashSession(http_transport(base)) for base in two_hosts)
     a.load()
+    assert a.wait(timeout=120)  # the first page's fill, if the worker had not done it yet
     entries, writes = client.zcard("halfcar:cache:@lru"), _writes(client)
     assert entries > 0  # host A computed the first view and stored it
     b.load()
+    assert not b.jobs  # all in the cache: nothing to fill
     assert client.zcard("halfcar:cache:@lru") == entries and _writes(client) == writes  # B only read
-    first = a.set("y0", "value", 0.0734)  # a value nobody has asked for
+    n = len(a.calls)
+    a.set("y0", "value", 0.0734)  # a value nobody has asked for
+    assert a.wait(timeout=120)  # the fill's job, in the Celery worker
+    first = a.calls[n:]
     assert all(r.status in (200, 204) for r in first), [(r.status, str(r.body)[:200]) for r in first]
     entries, writes = client.zcard("halfcar:cache:@lru"), _writes(client)
     second = b.set("y0", "value", 0.0734)
+    assert not b.jobs
     assert all(r.status in (200, 204) for r in second)
     assert client.zcard("halfcar:cache:@lru") == entries and _writes(client) == writes
     # the same figures from the cache: what each page ends up showing.  Host A answered the frequency
-    # view quick and filled its steady state in a second request (views/freq.py); host B had it all in
-    # the cache, so its first answer is the full figure, the one A's fill painted.
+    # view quick and filled its steady state in a background job (views/freq.py) that a Celery worker
+    # ran; host B had it all in the cache, so its first answer is the full figure, the one A's fill painted.
     assert _filled(first) and not _filled(second)
     assert _shown(first) == _shown(second) and "fig-time" in _shown(first) and "fig-freq" in _shown(first)
 
 
 def _filled(results) -> list:
-    return [r for r in results if r.status == 200 and r.body["response"].get("freq-filled")]
+    return [r for r in results if r.status == 200 and r.body.get("response", {}).get("freq-filled")]
 
 
 def _shown(results) -> dict:
@@ -185,7 +199,7 @@ def _shown(results) -> dict:
     its quick answer (as assets/freqfill.js paints it: the fills here are for the figure on screen)."""
     out = {}
     for r in results:
-        if r.status != 200:
+        if r.status != 200 or "response" not in r.body:  # a job started, or still running
             continue
         response = r.body["response"]
         out.update({k: v["figure"] for k, v in response.items() if k.startswith("fig-")})

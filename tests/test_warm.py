@@ -4,8 +4,9 @@ import pytest
 
 from app import server
 from halfcar.cache import ResultCache
-from halfcar.ui import compute, ids
+from halfcar.ui import compute, ids, state
 from halfcar.ui.protocol import DashSession, flask_transport
+from halfcar.ui.views.base import restore_all
 from halfcar.ui.warm import WARM_VIEWS, warm_page
 
 
@@ -30,7 +31,10 @@ def counted_cache(tmp_path, monkeypatch):
 
 def test_after_the_warm_page_a_first_visitor_computes_nothing(counted_cache):
     warm_page(server)
-    assert "steady_sweep" in counted_cache  # it computed the default car's frequency response, and more
+    assert counted_cache  # it computed the default car's results, in the server ...
+    values, _ = state.parse_query("")
+    (sw,) = restore_all((state.split(state.assemble(values))["sweep"], "sweep"))
+    assert compute.cached_steady_sweep(sw.vehicle, sw.y01, sw.y02, sw.phase) is not None  # ... and in its job
     counted_cache.clear()
     visitor = DashSession(flask_transport(server.test_client()))
     visitor.load()

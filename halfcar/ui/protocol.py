@@ -4,10 +4,13 @@ It reads ``/_dash-layout`` and ``/_dash-dependencies``, keeps every
 component property, and when a property changes it posts each dependent
 callback to ``/_dash-update-component`` exactly as the renderer does (flat
 inputs and states with values, ``changedPropIds``), applies the outputs
-and follows the chain.  Used to warm a server's first page before it
-listens (:func:`halfcar.ui.warm.warm_page`), by the hostile-input tests
-(forged values) and by ``benchmarks/load.py`` (many users at once, no
-browser per user).  Standard library only.
+and follows the chain.  Background callbacks are followed as the renderer
+does: the answer that starts a job carries its handles, :meth:`DashSession.poll`
+asks for the result, and a new start of the same callback names the job it
+replaces (``oldJob``, which the server ends).  Used to warm a server's first
+page before it listens (:func:`halfcar.ui.warm.warm_page`), by the
+hostile-input tests (forged values) and by ``benchmarks/load.py`` (many users
+at once, no browser per user).  Standard library only.
 
 The transport is pluggable: a Flask test client or an HTTP base URL.
 """
@@ -15,8 +18,10 @@ The transport is pluggable: a Flask test client or an HTTP base URL.
 from __future__ import annotations
 
 import json
+import re
 import time
 import urllib.error
+import urllib.parse
 import urllib.request
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -96,6 +101,22 @@ class CallResult:
 
 
 @dataclass
+class Job:
+    """A background callback's job that the server runs for this tab, with the handles it signed."""
+
+    dep: dict
+    cache_key: str
+    job: str
+    started: float
+    #: When its answer came (``perf_counter``), and whether it was replaced by a newer start instead.
+    done: float | None = None
+    replaced: bool = False
+
+
+_CONFIG = re.compile(r'<script id="_dash-config" type="application/json">(.*?)</script>', re.S)
+
+
+@dataclass
 class DashSession:
     """One simulated browser tab."""
 
@@ -105,9 +126,18 @@ class DashSession:
     deps: list[dict] = field(default_factory=list)
     calls: list[CallResult] = field(default_factory=list)
     posted: list[dict] = field(default_factory=list)  # the callback of each call, in order
+    #: The running background jobs, by the output spec of their callback; and every job, in order.
+    jobs: dict[str, Job] = field(default_factory=dict)
+    history: list[Job] = field(default_factory=list)
+    #: The page's signed token, echoed on every callback request (background handles are bound to it).
+    end_id: str | None = None
 
     def load(self) -> None:
-        """Fetch layout and dependencies, then run the initial callbacks like a page load."""
+        """Fetch the page's config, layout and dependencies, then run the initial callbacks (a page load)."""
+        status, page = self.send("GET", "/", None)
+        found = _CONFIG.search(page) if status == 200 and isinstance(page, str) else None
+        if found:
+            self.end_id = json.loads(found.group(1)).get("end_id")
         status, layout = self.send("GET", "/_dash-layout", None)
         assert status == 200, status
         self._collect(layout)
@@ -154,8 +184,13 @@ class DashSession:
                 out.append(items[0])
         return out
 
-    def post(self, dep: dict, changed: list[str], overrides: dict | None = None) -> CallResult:
-        """Post one callback; ``overrides`` forges input values: {(id, prop): value}."""
+    def post(self, dep: dict, changed: list[str], overrides: dict | None = None,
+             handles: Job | None = None) -> CallResult:
+        """Post one callback; ``overrides`` forges input values: {(id, prop): value}.
+
+        A background callback's post starts a job (naming the one it replaces);
+        with ``handles`` it asks for that job's result instead.
+        """
         outputs_spec = _split_outputs(dep["output"])
         outputs = []
         for cid, prop in outputs_spec:
@@ -176,12 +211,63 @@ class DashSession:
             "state": state,
             "changedPropIds": changed,
         }
+        args = {"endId": self.end_id} if self.end_id else {}
+        old = self.jobs.get(dep["output"]) if dep.get("background") else None
+        if handles is not None:
+            args.update(cacheKey=handles.cache_key, job=handles.job)
+        elif old is not None:
+            args["oldJob"] = old.job
+        path = "/_dash-update-component" + (f"?{urllib.parse.urlencode(args)}" if args else "")
         start = time.perf_counter()
-        status, payload = self.send("POST", "/_dash-update-component", body)
+        status, payload = self.send("POST", path, body)
         result = CallResult(status, time.perf_counter() - start, payload)
         self.calls.append(result)
         self.posted.append(dep)
+        if handles is None and old is not None:
+            old.replaced = True
+            del self.jobs[dep["output"]]
+        if handles is None and status == 200 and isinstance(payload, dict) and "job" in payload:
+            job = Job(dep, payload["cacheKey"], payload["job"], start)
+            self.jobs[dep["output"]] = job
+            self.history.append(job)
         return result
+
+    def poll(self) -> list[CallResult]:
+        """Ask once for each running job's result; apply those that came, and run what follows them."""
+        results = []
+        for output, job in list(self.jobs.items()):
+            result = self.post(job.dep, [], handles=job)
+            results.append(result)
+            if result.status == 200 and isinstance(result.body, dict) and "response" not in result.body:
+                progress: dict[str, dict] = {}
+                for spec, value in (result.body.get("progress") or {}).items():
+                    cid, _, prop = spec.rpartition(".")
+                    progress.setdefault(cid, {})[prop] = value
+                self._apply({"response": progress})
+                continue  # still running
+            job.done = time.perf_counter()
+            if self.jobs.get(output) is job:
+                del self.jobs[output]
+            if result.status == 200:
+                self._follow(self._apply(result.body))
+        return results
+
+    def wait(self, timeout: float = 60.0, interval: float = 0.1) -> bool:
+        """Poll every ``interval`` s until no job runs (True) or ``timeout`` s have passed (False)."""
+        deadline = time.perf_counter() + timeout
+        while self.jobs:
+            self.poll()
+            if not self.jobs:
+                break
+            if time.perf_counter() >= deadline:
+                return False
+            time.sleep(interval)
+        return True
+
+    def _follow(self, changed: list[str]) -> None:
+        """Run the server callbacks that ``changed`` properties trigger, and their chain."""
+        if changed:
+            self._run(self._triggered_by(set(changed)), changed)
 
     def _apply(self, payload: Any) -> list[str]:
         changed = []

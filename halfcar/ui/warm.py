@@ -7,14 +7,17 @@ class's first visitor paid 4-5 s for that.  :func:`warm_page` opens the page
 through Dash's own protocol (:mod:`.protocol`, a Flask test client: no
 socket) with the views a browser shows without background jobs on screen,
 and follows every callback as the browser would, the frequency view's fill
-included.  Afterwards the default car's results are in the cache and every
-code path of a first page has run.
+(a background job) included: it waits for the job when jobs run in local
+processes (with Celery the job is left to the workers, which may not be up
+yet).  Afterwards the default car's results are in the cache and every code
+path of a first page has run.
 """
 
 from __future__ import annotations
 
 import time
 
+from ..cache import shared_url
 from . import ids
 from .protocol import DashSession, flask_transport
 
@@ -22,6 +25,8 @@ __all__ = ["WARM_VIEWS", "warm_page"]
 
 #: The views opened: every one that computes in its request (the background-job views compute on Compute).
 WARM_VIEWS = tuple(key for key in ids.VIEWS if key not in ("bifurcation", "periodicity"))
+#: The longest wait for the page's background jobs [s] (the default car's steady state: ~1 s).
+JOB_TIMEOUT = 120.0
 
 
 def warm_page(server, views: tuple[str, ...] = WARM_VIEWS) -> float:
@@ -34,6 +39,8 @@ def warm_page(server, views: tuple[str, ...] = WARM_VIEWS) -> float:
     session = DashSession(flask_transport(server.test_client()))
     session.load()
     session.set(ids.VISIBLE, "data", {"visible": list(views), "stale": []})
+    if shared_url() is None and not session.wait(timeout=JOB_TIMEOUT):
+        raise AssertionError(f"warming the page: a background job took longer than {JOB_TIMEOUT:g} s")
     failed = [r for r in session.calls if r.status not in (200, 204)]
     if failed:
         raise AssertionError(f"warming the page: {len(failed)} of {len(session.calls)} requests failed "

@@ -54,7 +54,17 @@ from .base import (
     theme_of,
     token_of,
 )
-from .jobs import POLL_MS, Reports, SetProgress, clicked, job_controls, job_outputs, job_settings, throttled
+from .jobs import (
+    POLL_MS,
+    Reports,
+    SetProgress,
+    clicked,
+    job_controls,
+    job_outputs,
+    job_settings,
+    lower_priority,
+    throttled,
+)
 
 __all__ = [
     "CAPTION",
@@ -332,6 +342,7 @@ def on_bif(coord, visible, sweep_sub, point, present, base=None):
 )
 def on_run_bifurcation(set_progress, n_clicks, request, sweep_sub, point, coord, present, base=None):
     """Background job: the diagram with progress reports (:func:`run_bifurcation`), and its last report."""
+    lower_priority()
     reports = Reports(set_progress)
     fig = run_bifurcation(reports, ctx.triggered_id, n_clicks, request, sweep_sub, point, coord, present,
                           base)

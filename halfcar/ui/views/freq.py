@@ -22,9 +22,11 @@ answer, so the view answers in two steps:
    in the figure and in the status line).  Such a figure carries the token
    of its inputs and ``layout.meta.filling``, and the answer writes a
    request (``ids.FREQ_FILL``: that token, the overlay);
-2. the request starts :func:`on_freq_fill` (:func:`freq_fill`), which
-   computes the full figure and status -- unless the stores it reads are no
-   longer the request's (a newer change: it answers nothing) -- into
+2. the request starts :func:`on_freq_fill` (:func:`freq_fill`), a Dash
+   background job in a process of its own at low priority (the workers go
+   on answering slider moves; a newer request ends it), which computes the
+   full figure and status -- unless the stores it reads are no longer the
+   request's (a newer change: it answers nothing) -- into
    ``ids.FREQ_FILLED``; the page paints it only if the figure it expects
    then is still that one (assets/freqfill.js compares the tokens: a fill
    for an older car is dropped; one that only the current point has moved
@@ -76,6 +78,7 @@ from .base import (
     theme_of,
     token_of,
 )
+from .jobs import lower_priority
 
 __all__ = ["CAPTION", "COMPUTING", "VIEW", "fill_request", "freq_fill", "freq_view", "on_download_sweep",
            "on_download_window", "on_freq", "on_freq_click", "on_freq_fill", "sweep_csv", "window_csv"]
@@ -98,6 +101,8 @@ SEPARATION_TEXT = "the separation point S"
 #: Said of whatever is still being computed.
 COMPUTING = "computing…"
 TITLE = "Frequency response"
+#: How often the page asks whether the fill is done [ms] (it takes ~0.2-2 s).
+FILL_POLL_MS = 150
 
 
 def freq_view(
@@ -415,10 +420,18 @@ def on_freq(window, visible, sweep_sub, point, present, base=None):
     State(ids.MODE, "data"),
     State(ids.BASELINE, "data"),
     State(ids.WINDOW, "value"),
+    background=True,
+    interval=FILL_POLL_MS,
     prevent_initial_call=True,
 )
 def on_freq_fill(request, sweep_sub, point, present, base, window):
-    """The steady state after the quick answer (see :func:`freq_fill`); the page paints it if still wanted."""
+    """The steady state after the quick answer (see :func:`freq_fill`); the page paints it if still wanted.
+
+    A background job at low priority: the server's workers go on answering
+    slider moves meanwhile, and a newer request ends it (the page names the
+    job it replaces).
+    """
+    lower_priority()
     return freq_fill(request, sweep_sub, point, present, window, base)
 
 

@@ -16,6 +16,7 @@ which the page applies after that default.
 
 from __future__ import annotations
 
+import os
 import threading
 import time
 from collections.abc import Callable
@@ -23,15 +24,34 @@ from typing import Any
 
 from dash import Input, Output, html
 
-__all__ = ["POLL_MS", "PROGRESS_EVERY", "Reports", "SetProgress", "clicked", "job_controls",
-           "job_outputs", "job_settings", "throttled"]
+__all__ = ["JOB_NICE", "POLL_MS", "PROGRESS_EVERY", "Reports", "SetProgress", "clicked", "job_controls",
+           "job_outputs", "job_settings", "lower_priority", "throttled"]
 
 #: How often the page asks for a job's progress [ms].
 POLL_MS = 100
 #: Least time between two progress reports of a job [s] (each is a write to the job store).
 PROGRESS_EVERY = 0.08
 
+#: The niceness of a job's process: the answers to slider moves come first on a busy server.
+JOB_NICE = 10
+
 SetProgress = Callable[[tuple[int, int, str]], None]
+
+
+def lower_priority() -> None:
+    """Run this process at :data:`JOB_NICE` at least: called first in every job, in its own process.
+
+    A job (the frequency view's fill, a diagram, a map) takes 0.2 s to minutes
+    of CPU; the request that a student's slider move sends takes milliseconds
+    and must not wait behind it.  Dash runs each job in a process of its own
+    (or a Celery worker), so only the job is lowered.
+    """
+    try:
+        now = os.getpriority(os.PRIO_PROCESS, 0)
+        if now < JOB_NICE:
+            os.setpriority(os.PRIO_PROCESS, 0, JOB_NICE)
+    except (AttributeError, OSError):  # no such call on this platform, or not allowed: run as is
+        pass
 
 
 def job_controls(run: str, cancel: str, bar: str, text: str, run_title: str, cancel_title: str) -> list:
