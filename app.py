@@ -13,6 +13,14 @@ for the workers::
 
 from __future__ import annotations
 
+import os
+
+# BLAS on one thread in the server, its workers and its jobs, set before numpy loads it: the dashboard's
+# matrices are 8 x 8, and the threads of a threaded OpenBLAS take CPU time that other requests need
+# (measured with benchmarks/bench_server.py: the frequency view's answer 27 -> 14 ms median, its CPU
+# time 48 -> 14 ms; limiting the threads after loading, with threadpoolctl, did not do it).
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
 import argparse
 
 import dash

@@ -7,6 +7,9 @@ Environment:
 
 import os
 
+# BLAS on one thread in every worker (read by numpy when a worker imports the app): see app.py.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
 bind = os.environ.get("HALFCAR_BIND", "127.0.0.1:8050")
 workers = int(os.environ.get("WEB_CONCURRENCY", "2"))
 # Sync workers: a request is a burst of compiled numerics; a sweep runs its
