@@ -17,7 +17,12 @@ exponentially distributed time (mean ``MEAN`` s) before each change, moves
 sliders of its own -- each change keeps the user's earlier ones, so the
 parameter sets accumulate and are mostly cache misses -- and has its own
 views on screen (the time response and phase portrait, the frequency
-response, the lift-off map and speeds, or several).  Offered load is
+response, the lift-off map and speeds, or several).  A change is timed to
+the last answer of its callback chain; the background jobs it starts (the
+frequency view's steady-state fill, the bifurcation diagram) are polled at
+their own interval while the user thinks and reported apart (start to
+result), and the user's next change ends those still running, as the page
+does.  Offered load is
 ``users / MEAN`` changes/s; the report adds the changes/s served and the p95
 per change, and the CPU time per change of the server and of the simulated
 clients (which share this machine's cores with the server; a lecture hall's
@@ -109,6 +114,10 @@ class Stats:
         self.invalid_unanswered = 0
         self.change_seconds: list[float] = []
         self.changes_done = 0
+        # background jobs (the frequency view's fill, the diagram): start to result, by callback output
+        self.job_seconds: dict[str, list[float]] = {}
+        self.jobs_replaced = 0  # ended by the user's next change before their result came
+        self.errors_jobs = 0
         self.client_cpu = 0.0  # CPU seconds of the simulated clients' changes (their own threads)
 
     def add(self, **kw) -> None:
@@ -117,6 +126,9 @@ class Stats:
                 if key == "change_seconds":
                     self.change_seconds.append(value)
                     self.changes_done += 1
+                elif key == "job":
+                    output, seconds = value
+                    self.job_seconds.setdefault(output, []).append(seconds)
                 else:
                     setattr(self, key, getattr(self, key) + value)
 
@@ -165,9 +177,39 @@ def user(base: str, changes: int, seed: int, stats: Stats, kill_at: threading.Ev
             kill_at.set()
 
 
+def think_and_poll(session: DashSession, seconds: float, stats: Stats, counted: list[int]) -> None:
+    """Think ``seconds``, meanwhile polling the page's background jobs at their own interval (as the page)."""
+    end = time.perf_counter() + seconds
+    while (left := end - time.perf_counter()) > 0:
+        if not session.jobs:
+            time.sleep(left)
+            break
+        interval = min(j.dep.get("background", {}).get("interval", 500) for j in session.jobs.values())
+        time.sleep(min(interval / 1e3, left))
+        try:
+            results = session.poll()
+        except (urllib.error.URLError, ConnectionError, OSError):
+            stats.add(lost_in_flight=1)
+            continue
+        stats.add(requests=len(results), errors_jobs=sum(r.status not in (200, 204) for r in results))
+    for job in session.history[counted[0]:]:  # the jobs that ended: with their result, or replaced
+        if job.done is None and not job.replaced:
+            break
+        counted[0] += 1
+        if job.done is not None:
+            stats.add(job=(job.dep["output"], job.done - job.started))
+        else:
+            stats.add(jobs_replaced=1)
+
+
 def thinking_user(base: str, changes: int, seed: int, stats: Stats, kill_at: threading.Event,
                   think: float, total: int, screens: tuple = SCREENS) -> None:
-    """A student: think (exponential, mean ``think`` s), move one slider of its own, look at its views."""
+    """A student: think (exponential, mean ``think`` s), move one slider of its own, look at its views.
+
+    A change is timed to the last answer of its callback chain; the background jobs it starts (the
+    frequency view's fill, the diagram) are polled while the student thinks, and the next change
+    ends those still running, as the page does.
+    """
     rng = random.Random(seed)
     session = DashSession(http_transport(base, timeout=60.0))
     time.sleep(rng.uniform(0.0, think))  # a class does not arrive in the same millisecond
@@ -184,8 +226,9 @@ def thinking_user(base: str, changes: int, seed: int, stats: Stats, kill_at: thr
     views = rng.choices(choices, weights)[0]
     session.props[("visible-views", "data")] = {"visible": list(views), "stale": []}
     stats.add(requests=len(session.calls))
+    counted = [0]
     for _ in range(changes):
-        time.sleep(rng.expovariate(1.0 / think))
+        think_and_poll(session, rng.expovariate(1.0 / think), stats, counted)
         control = rng.choice(list(RANGES))
         if rng.random() < 0.1:
             value = rng.choice(SHARED.get(control, [RANGES[control][0]]))
@@ -285,6 +328,13 @@ def think_main(args: argparse.Namespace) -> None:
                   f"{len(lat) / wall:.1f} changes/s; per change median {_p(lat, 0.5) * 1e3:.0f} ms, "
                   f"p95 {_p(lat, 0.95) * 1e3:.0f} ms, max {lat[-1] * 1e3:.0f} ms over {len(lat)} changes; "
                   f"errors {stats.errors_valid}; lost in flight {stats.lost_in_flight}", flush=True)
+            for output, seconds in sorted(stats.job_seconds.items()):
+                js = sorted(seconds)
+                output = output.strip(".").split("...")[0].split("@")[0]  # its first output
+                print(f"  background {output}: {len(js)} jobs with a result, start to result median "
+                      f"{_p(js, 0.5) * 1e3:.0f} ms, p95 {_p(js, 0.95) * 1e3:.0f} ms", flush=True)
+            print(f"  background jobs ended by the user's next change: {stats.jobs_replaced}; "
+                  f"job polls that failed: {stats.errors_jobs}", flush=True)
             if lat:
                 per = server_cpu / len(lat)
                 print(f"  CPU per change: server {per * 1e3:.0f} ms (its share of the page loads included), "
