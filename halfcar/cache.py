@@ -36,6 +36,7 @@ import numpy as np
 import platformdirs
 
 from . import __version__
+from .forksafe import ForkSafeCache
 
 __all__ = ["DEFAULT_SIZE_LIMIT", "RedisStore", "ResultCache", "cache_directory", "default_cache",
            "fingerprint", "shared_url"]
@@ -266,14 +267,14 @@ class ResultCache:
             return self._cache
         with self._lock:
             try:
-                self._cache = diskcache.Cache(str(self.directory), size_limit=self.size_limit,
-                                              eviction_policy="least-recently-used")
+                self._cache = ForkSafeCache(str(self.directory), size_limit=self.size_limit,
+                                            eviction_policy="least-recently-used")
             except (sqlite3.DatabaseError, OSError) as exc:
                 _log.warning("cache at %s unusable (%s); rebuilding it", self.directory, exc)
                 shutil.rmtree(self.directory, ignore_errors=True)
                 try:
-                    self._cache = diskcache.Cache(str(self.directory), size_limit=self.size_limit,
-                                                  eviction_policy="least-recently-used")
+                    self._cache = ForkSafeCache(str(self.directory), size_limit=self.size_limit,
+                                                eviction_policy="least-recently-used")
                 except (sqlite3.DatabaseError, OSError) as exc2:
                     _log.warning("cache disabled: %s", exc2)
                     self._cache = None

@@ -15,9 +15,9 @@ import os
 from pathlib import Path
 
 import dash
-import diskcache
 
 from ..cache import cache_directory
+from ..forksafe import ForkSafeCache
 
 __all__ = ["jobs_directory", "make_manager"]
 
@@ -48,5 +48,6 @@ def make_manager():
             broker_connection_retry_on_startup=True,
         )
         return dash.CeleryManager(celery_app), celery_app
-    jobs = diskcache.Cache(str(jobs_directory()), size_limit=256 * 2**20)
+    # the job store is read by the server's threads while a job forks: see halfcar.forksafe
+    jobs = ForkSafeCache(str(jobs_directory()), size_limit=256 * 2**20)
     return dash.DiskcacheManager(jobs), None
