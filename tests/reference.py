@@ -56,6 +56,12 @@ def rhs_factory(v, y01, y02, omega, airborne, road=None):
     return rhs, (W1 / kt, W2 / kt)
 
 
+def default_max_step(v, omega):
+    """The reference's default step cap [s]: ``MAX_STEP``, or 1/64 of the wheel-hop or road period."""
+    hop = np.sqrt((v.k + v.kt) / min(v.m1, v.m2))  # fastest rate, bounded from above
+    return min(MAX_STEP, 2 * np.pi / (64 * max(hop, omega)))
+
+
 def reference(v, y01, y02, omega, t_end, samples, y_init=None, method="DOP853",
               rtol=RTOL, atol=ATOL, max_step=None):
     """Reference time response at ``samples`` equally spaced times on [0, t_end].
@@ -67,8 +73,7 @@ def reference(v, y01, y02, omega, t_end, samples, y_init=None, method="DOP853",
     Default: ``MAX_STEP``, or 1/64 of the wheel-hop or road period if shorter.
     """
     if max_step is None:
-        hop = np.sqrt((v.k + v.kt) / min(v.m1, v.m2))  # fastest rate, bounded from above
-        max_step = min(MAX_STEP, 2 * np.pi / (64 * max(hop, omega)))
+        max_step = default_max_step(v, omega)
     t_eval = np.linspace(0.0, t_end, samples)
     state = np.zeros(8) if y_init is None else np.asarray(y_init, float)
     # A start on an orbit starts in the mode its gaps say (eqs. 7-10 at t = 0).

@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from halfcar import (
@@ -124,13 +124,23 @@ def test_mass_centre_sweep_that_once_chattered():
 
 @settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(vehicle=realistic, y01=_box("y01", 0.0, 0.15), y02=_box("y02", 0.0, 0.15), omega=st.floats(5.0, 120.0))
+@example(vehicle=VehicleParams(m=2317.9375, Ix=50.0, m1=10.0, m2=88.0, b1=0.4448803767742925,
+                               b2=1.1901976578366267, k=5000.0, c=100.0, kt=50000.0, kR=139210.0, g=9.81),
+         y01=0.0, y02=0.13517403994717103, omega=91.75)  # found by CI: the oracle's cap stepped over contacts
 def test_random_cars_match_the_reference(vehicle, y01, y02, omega):
     """Random cars and roads, lift-off or not: the exact solver equals the tight DOP853 oracle."""
-    from reference import reference
+    from reference import default_max_step, reference
 
     ours = simulate(vehicle, Road(y01, y02, omega), 2.0, 401)
     ref = reference(vehicle, y01, y02, omega, 2.0, 401)
-    assert [(e.wheel, e.kind) for e in ours.events] == [(w, k) for _, w, k in ref.events]
+    events = [(e.wheel, e.kind) for e in ours.events]
+    if events != [(w, k) for _, w, k in ref.events]:
+        # The oracle sees an event only as a sign change between its own steps, and its default cap
+        # can step over a contact shorter than that (found: a 2.3 t body on an 88 kg wheel at 91.75
+        # rad/s, 13 events against 36; with the cap / 10 it has the 36, to 2e-14): refine it before
+        # blaming the solver.
+        ref = reference(vehicle, y01, y02, omega, 2.0, 401, max_step=default_max_step(vehicle, omega) / 10)
+    assert events == [(w, k) for _, w, k in ref.events]
     assert np.abs(ours.q - ref.y[:, :4]).max() <= 1e-8
 
 
