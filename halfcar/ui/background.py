@@ -19,7 +19,7 @@ import dash
 from ..cache import cache_directory
 from ..forksafe import ForkSafeCache
 
-__all__ = ["jobs_directory", "make_manager"]
+__all__ = ["JobManager", "jobs_directory", "make_manager"]
 
 #: A job's wall-time limit [s]: the largest study is well under a minute.
 JOB_TIME_LIMIT = 600
@@ -50,4 +50,35 @@ def make_manager():
         return dash.CeleryManager(celery_app), celery_app
     # the job store is read by the server's threads while a job forks: see halfcar.forksafe
     jobs = ForkSafeCache(str(jobs_directory()), size_limit=256 * 2**20)
-    return dash.DiskcacheManager(jobs), None
+    return JobManager(jobs), None
+
+
+class JobManager(dash.DiskcacheManager):
+    """Dash's DiskcacheManager, ending a job with a kill that neither waits nor holds the job store.
+
+    Dash 4.5 ends a job (a Cancel, a newer request for the same output, a
+    result read) inside a write transaction of the job store, waiting up to
+    1 s for the process to go.  A job runs at idle priority (it exits when a
+    core is free), so on a busy server every ended job held the worker, and
+    the store for the other workers, for that second: in a lecture-hall load
+    test the slider answers took seconds.  It also listed the job's children
+    after checking that it exists, so a job exiting in between answered the
+    page's poll with HTTP 500.  Here the job and its children get SIGKILL and
+    the worker goes on; the exited job is reaped at the next job's start.
+    """
+
+    def terminate_job(self, job):
+        import psutil
+
+        if job is None:
+            return
+        try:
+            process = psutil.Process(int(job))
+            children = process.children(recursive=True)
+        except psutil.NoSuchProcess:
+            return
+        for proc in (*children, process):
+            try:
+                proc.kill()
+            except psutil.NoSuchProcess:
+                pass

@@ -101,8 +101,8 @@ SEPARATION_TEXT = "the separation point S"
 #: Said of whatever is still being computed.
 COMPUTING = "computing…"
 TITLE = "Frequency response"
-#: How often the page asks whether the fill is done [ms] (it takes ~0.2-2 s).
-FILL_POLL_MS = 150
+#: How often the page asks whether the fill is done [ms] (it takes ~0.2-2 s; each ask is a request).
+FILL_POLL_MS = 250
 
 
 def freq_view(

@@ -27,8 +27,8 @@ from dash import Input, Output, html
 __all__ = ["JOB_NICE", "POLL_MS", "PROGRESS_EVERY", "Reports", "SetProgress", "clicked", "job_controls",
            "job_outputs", "job_settings", "lower_priority", "throttled"]
 
-#: How often the page asks for a job's progress [ms].
-POLL_MS = 100
+#: How often the page asks for a job's progress [ms] (each ask is a request to a worker).
+POLL_MS = 250
 #: Least time between two progress reports of a job [s] (each is a write to the job store).
 PROGRESS_EVERY = 0.08
 
@@ -43,12 +43,14 @@ def lower_priority() -> None:
 
     A job (the frequency view's fill, a diagram, a map) takes 0.2 s to minutes
     of CPU; the request that a student's slider move sends takes milliseconds
-    and must not wait behind it.  Dash runs each job in a process of its own
-    (or a Celery worker), so only the job is lowered.
+    and should not wait behind it.  Dash runs each job in a process of its
+    own (or a Celery worker), so only the job is lowered.  Not the idle
+    scheduling class: a job holds the job store's SQLite write lock while it
+    reports, and a worker waiting for that lock then waited for a job that
+    never got a core (measured: workers timed out in a lecture-hall load test).
     """
     try:
-        now = os.getpriority(os.PRIO_PROCESS, 0)
-        if now < JOB_NICE:
+        if os.getpriority(os.PRIO_PROCESS, 0) < JOB_NICE:
             os.setpriority(os.PRIO_PROCESS, 0, JOB_NICE)
     except (AttributeError, OSError):  # no such call on this platform, or not allowed: run as is
         pass
