@@ -43,8 +43,11 @@ def server(tmp_path_factory):
     env = dict(os.environ, HALFCAR_BIND=f"127.0.0.1:{port}", WEB_CONCURRENCY="2",
                HALFCAR_CACHE_DIR=str(tmp_path_factory.mktemp("cache")))
     env.pop("HALFCAR_REDIS_URL", None)
+    # the log goes to a file: a pipe nobody reads fills up and blocks the master's next log line (the
+    # replacement of a killed worker among them), and every worker and job writes to it
+    log = tmp_path_factory.mktemp("log") / "gunicorn.log"
     proc = subprocess.Popen([str(GUNICORN), "app:server"], cwd=ROOT, env=env,
-                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+                            stdout=open(log, "w"), stderr=subprocess.STDOUT, text=True)
     base = f"http://127.0.0.1:{port}"
     try:
         _wait_up(base + "/healthz", time.monotonic() + 60)
