@@ -298,7 +298,8 @@ def test_the_fill_is_a_low_priority_job_that_a_newer_change_ends():
     page.set(ids.Y0, "value", 0.0822)  # before the first fill is done: the page names it as replaced
     second = page.jobs["freq-filled.data"]
     assert first.replaced and second is not first
-    assert not proc.is_running() or proc.status() == psutil.STATUS_ZOMBIE  # the server ended it
+    gone, _ = psutil.wait_procs([proc], timeout=20)  # the server killed it (and does not wait for it)
+    assert gone or proc.status() == psutil.STATUS_ZOMBIE
     assert page.wait(timeout=120)
     filled = page.props[(ids.FREQ_FILLED, "data")]
     shown = page.props[(ids.FIG_FREQ, "figure")]
