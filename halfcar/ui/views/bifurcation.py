@@ -54,17 +54,7 @@ from .base import (
     theme_of,
     token_of,
 )
-from .jobs import (
-    POLL_MS,
-    Reports,
-    SetProgress,
-    clicked,
-    job_controls,
-    job_outputs,
-    job_settings,
-    lower_priority,
-    throttled,
-)
+from .jobs import POLL_MS, SetProgress, clicked, job_controls, job_outputs, job_settings, run_job, throttled
 
 __all__ = [
     "CAPTION",
@@ -342,11 +332,8 @@ def on_bif(coord, visible, sweep_sub, point, present, base=None):
 )
 def on_run_bifurcation(set_progress, n_clicks, request, sweep_sub, point, coord, present, base=None):
     """Background job: the diagram with progress reports (:func:`run_bifurcation`), and its last report."""
-    lower_priority()
-    reports = Reports(set_progress)
-    fig = run_bifurcation(reports, ctx.triggered_id, n_clicks, request, sweep_sub, point, coord, present,
-                          base)
-    return fig, *reports.last()
+    return run_job(run_bifurcation, set_progress, ctx.triggered_id, n_clicks, request, sweep_sub, point,
+                   coord, present, base)
 
 
 @callback(

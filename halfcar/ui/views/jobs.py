@@ -25,7 +25,7 @@ from typing import Any
 from dash import Input, Output, html
 
 __all__ = ["JOB_NICE", "POLL_MS", "PROGRESS_EVERY", "Reports", "SetProgress", "clicked", "job_controls",
-           "job_outputs", "job_settings", "lower_priority", "throttled"]
+           "job_outputs", "job_settings", "lower_priority", "run_job", "throttled"]
 
 #: How often the page asks for a job's progress [ms] (each ask is a request to a worker).
 POLL_MS = 250
@@ -112,6 +112,13 @@ class Reports:
 
     def last(self) -> tuple[int, int, str]:
         return self._last
+
+
+def run_job(body: Callable[..., Any], set_progress: SetProgress, *args: Any) -> tuple:
+    """``body(reports, *args)`` at low priority: its figure, then its last report (:func:`job_outputs`)."""
+    lower_priority()
+    reports = Reports(set_progress)
+    return body(reports, *args), *reports.last()
 
 
 def clicked(n_clicks: Any) -> bool:

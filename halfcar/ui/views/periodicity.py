@@ -42,17 +42,7 @@ from ..export import columns_to_csv
 from ..state import DEFAULTS, HELP, PMAP_GRIDS, SLIDER_SPECS, StoreError, restore
 from ..state import visibility as visibility_of
 from .base import Change, View, draws, message_for, ms, omega_of_click, restore_all, tag, theme_of, token_of
-from .jobs import (
-    POLL_MS,
-    Reports,
-    SetProgress,
-    clicked,
-    job_controls,
-    job_outputs,
-    job_settings,
-    lower_priority,
-    throttled,
-)
+from .jobs import POLL_MS, SetProgress, clicked, job_controls, job_outputs, job_settings, run_job, throttled
 
 __all__ = [
     "CAPTION",
@@ -360,10 +350,7 @@ def on_pmap(grid, visible, sub, point, present):
 )
 def on_run_pmap(set_progress, n_clicks, request, sub, point, grid, present):
     """Background job: the map with progress reports (see :func:`run_pmap`), and its last report."""
-    lower_priority()
-    reports = Reports(set_progress)
-    fig = run_pmap(reports, ctx.triggered_id, n_clicks, request, sub, point, grid, present)
-    return fig, *reports.last()
+    return run_job(run_pmap, set_progress, ctx.triggered_id, n_clicks, request, sub, point, grid, present)
 
 
 @callback(
