@@ -266,7 +266,7 @@ def test_steady_response_draws_linear_solid_separation_dashed_and_the_unstable_b
     for n in (1, 2, 4):
         name = "steady state, period 1" if n == 1 else f"period {n}"
         (trace, *_others) = _named(fig, name)
-        assert trace.line.dash == "dash" and trace.line.color == figures.frequency.period_color(n)
+        assert trace.line.dash == "dash" and trace.line.color == figures.steady.period_color(n)
         x, _ = _xy(trace)
         on = np.isin(np.round(steady.omega, 6), np.round(x[~np.isnan(x)], 6))
         assert on.any() and np.all(steady.period[on] == n)
@@ -276,7 +276,7 @@ def test_steady_response_draws_linear_solid_separation_dashed_and_the_unstable_b
     # period n >= 2: the other n - 1 per-period peaks as thin lines of the same colour (sorted levels)
     for n in (2, 4):
         (levels,) = [tr for tr in _named(fig, f"period {n}: peak in each road period") if tr.xaxis == "x"]
-        assert levels.mode == "lines" and levels.line.color == figures.frequency.period_color(n)
+        assert levels.mode == "lines" and levels.line.color == figures.steady.period_color(n)
         x, y = _xy(levels)
         k = int(np.flatnonzero(steady.period == n)[0])
         at = np.flatnonzero(np.isclose(x, steady.omega[k], rtol=1e-9))

@@ -18,7 +18,7 @@ from dash._utils import to_json
 import halfcar
 from halfcar.cache import ResultCache
 from halfcar.figures import FREQ_OMEGA_SHAPES, PRESENTATION
-from halfcar.figures.frequency import steady_response_figure
+from halfcar.figures.steady import steady_response_figure
 from halfcar.ui import baseline, compute, ids, state, views
 from halfcar.ui import callbacks as cb
 from halfcar.ui.protocol import DashSession, flask_transport

@@ -21,9 +21,9 @@ import numpy as np
 import plotly.graph_objects as go
 
 from ..analysis import OnsetResult, PeriodicityMap, RestOnset
-from .frequency import PERIOD_COLORS
 from .grid import axis_key, axis_title, grid
 from .liftoff import REST_COLOR
+from .steady import PERIOD_COLORS
 from .theme import COLORS, NORMAL, Theme, figure, legend_below, wrap
 from .traces import line
 

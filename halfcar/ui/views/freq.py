@@ -1,6 +1,6 @@
 """The frequency-response view: the steady state with lift-off, its card, status line and CSV exports.
 
-The figure is :func:`~halfcar.figures.frequency.steady_response_figure`: the
+The figure is :func:`~halfcar.figures.steady.steady_response_figure`: the
 attractor of a slow upward sweep per frequency (:func:`halfcar.steady_sweep`),
 the unstable period-1 orbit, the non-periodic clouds and the bifurcations;
 the paper's window measurement (:func:`halfcar.sweep`) is an optional
@@ -54,7 +54,8 @@ from dash import (
     no_update,
 )
 
-from ...figures.frequency import FREQ_OMEGA_SHAPES, steady_response_figure
+from ...figures.frequency import FREQ_OMEGA_SHAPES
+from ...figures.steady import steady_response_figure
 from ...figures.theme import message_figure
 from .. import compute, ids
 from ..baseline import recall_cached
