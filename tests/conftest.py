@@ -18,6 +18,9 @@ ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:  # `pytest` as well as `python -m pytest` can import app.py and halfcar
     sys.path.insert(0, str(ROOT))
 
+# The test workers (pytest-xdist) share the job directory, so its job slots: enough for both to run jobs.
+os.environ.setdefault("HALFCAR_JOB_SLOTS", "4")
+
 if "SE_CHROMEDRIVER" not in os.environ and shutil.which("chromedriver"):
     os.environ["SE_CHROMEDRIVER"] = shutil.which("chromedriver")
 

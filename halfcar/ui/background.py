@@ -58,7 +58,7 @@ class JobManager(dash.DiskcacheManager):
 
     Dash 4.5 ends a job (a Cancel, a newer request for the same output, a
     result read) inside a write transaction of the job store, waiting up to
-    1 s for the process to go.  A job runs at idle priority (it exits when a
+    1 s for the process to go.  A job runs at low priority (it exits when a
     core is free), so on a busy server every ended job held the worker, and
     the store for the other workers, for that second: in a lecture-hall load
     test the slider answers took seconds.  It also listed the job's children

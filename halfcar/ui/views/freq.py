@@ -79,7 +79,7 @@ from .base import (
     theme_of,
     token_of,
 )
-from .jobs import lower_priority
+from .jobs import job_process
 
 __all__ = ["CAPTION", "COMPUTING", "VIEW", "fill_request", "freq_fill", "freq_view", "on_download_sweep",
            "on_download_window", "on_freq", "on_freq_click", "on_freq_fill", "sweep_csv", "window_csv"]
@@ -428,12 +428,12 @@ def on_freq(window, visible, sweep_sub, point, present, base=None):
 def on_freq_fill(request, sweep_sub, point, present, base, window):
     """The steady state after the quick answer (see :func:`freq_fill`); the page paints it if still wanted.
 
-    A background job at low priority: the server's workers go on answering
-    slider moves meanwhile, and a newer request ends it (the page names the
-    job it replaces).
+    A background job at low priority, in a job slot (:func:`~.jobs.job_process`):
+    the server's workers go on answering slider moves meanwhile, and a newer
+    request ends it (the page names the job it replaces).
     """
-    lower_priority()
-    return freq_fill(request, sweep_sub, point, present, window, base)
+    with job_process():
+        return freq_fill(request, sweep_sub, point, present, window, base)
 
 
 # the fill reaches the figure and the status line only if the page still expects it (assets/freqfill.js)

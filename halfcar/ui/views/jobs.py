@@ -19,21 +19,27 @@ from __future__ import annotations
 import os
 import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from typing import Any
 
 from dash import Input, Output, html
 
+from ..background import jobs_directory
+from ..slots import job_slot, slot_count
+
 __all__ = ["JOB_NICE", "POLL_MS", "PROGRESS_EVERY", "Reports", "SetProgress", "clicked", "job_controls",
-           "job_outputs", "job_settings", "lower_priority", "run_job", "throttled"]
+           "job_outputs", "job_process", "job_settings", "lower_priority", "run_job", "throttled"]
 
 #: How often the page asks for a job's progress [ms] (each ask is a request to a worker).
 POLL_MS = 250
 #: Least time between two progress reports of a job [s] (each is a write to the job store).
 PROGRESS_EVERY = 0.08
 
-#: The niceness of a job's process: the answers to slider moves come first on a busy server.
-JOB_NICE = 10
+#: The niceness of a job's process (the lowest priority): the answers to slider moves come first.
+JOB_NICE = 19
+#: What a job's progress line says while it waits for a slot.
+WAITING_TEXT = "waiting for a free core…"
 
 SetProgress = Callable[[tuple[int, int, str]], None]
 
@@ -44,8 +50,10 @@ def lower_priority() -> None:
     A job (the frequency view's fill, a diagram, a map) takes 0.2 s to minutes
     of CPU; the request that a student's slider move sends takes milliseconds
     and should not wait behind it.  Dash runs each job in a process of its
-    own (or a Celery worker), so only the job is lowered.  Not the idle
-    scheduling class: a job holds the job store's SQLite write lock while it
+    own (or a Celery worker), so only the job is lowered.  At most
+    :func:`~halfcar.ui.slots.slot_count` jobs compute at once
+    (:func:`job_process`), so the lowered jobs together stay a small share of
+    the cores.  Not the idle scheduling class: a job holds the job store's SQLite write lock while it
     reports, and a worker waiting for that lock then waited for a job that
     never got a core (measured: workers timed out in a lecture-hall load test).
     """
@@ -54,6 +62,18 @@ def lower_priority() -> None:
             os.setpriority(os.PRIO_PROCESS, 0, JOB_NICE)
     except (AttributeError, OSError):  # no such call on this platform, or not allowed: run as is
         pass
+
+
+@contextmanager
+def job_process(waiting: Callable[[], None] | None = None) -> Iterator[None]:
+    """The frame of every job's computation: at low priority (:func:`lower_priority`), in a job slot.
+
+    The block runs once one of the machine's job slots (:mod:`halfcar.ui.slots`)
+    is free; ``waiting`` is called once if it has to wait for one.
+    """
+    lower_priority()
+    with job_slot(jobs_directory() / "slots", slot_count(), waiting):
+        yield
 
 
 def job_controls(run: str, cancel: str, bar: str, text: str, run_title: str, cancel_title: str) -> list:
@@ -115,10 +135,13 @@ class Reports:
 
 
 def run_job(body: Callable[..., Any], set_progress: SetProgress, *args: Any) -> tuple:
-    """``body(reports, *args)`` at low priority: its figure, then its last report (:func:`job_outputs`)."""
-    lower_priority()
+    """``body(reports, *args)`` in :func:`job_process`: its figure, then its last report.
+
+    (The report goes to :func:`job_outputs`.)
+    """
     reports = Reports(set_progress)
-    return body(reports, *args), *reports.last()
+    with job_process(lambda: reports((0, 1, WAITING_TEXT))):
+        return body(reports, *args), *reports.last()
 
 
 def clicked(n_clicks: Any) -> bool:
