@@ -113,6 +113,7 @@ class Stats:
         self.invalid_answered = 0
         self.invalid_unanswered = 0
         self.change_seconds: list[float] = []
+        self.by_screen: dict[str, list[float]] = {}  # the same, by the views on the user's screen
         self.changes_done = 0
         # background jobs (the frequency view's fill, the diagram): start to result, by callback output
         self.job_seconds: dict[str, list[float]] = {}
@@ -124,7 +125,9 @@ class Stats:
         with self.lock:
             for key, value in kw.items():
                 if key == "change_seconds":
-                    self.change_seconds.append(value)
+                    screen, seconds = value
+                    self.change_seconds.append(seconds)
+                    self.by_screen.setdefault(screen, []).append(seconds)
                     self.changes_done += 1
                 elif key == "job":
                     output, seconds = value
@@ -169,7 +172,7 @@ def user(base: str, changes: int, seed: int, stats: Stats, kill_at: threading.Ev
             bad = [r for r in results if r.status not in (200, 204)]
             stats.add(requests=len(results), errors_valid=len(bad))
             if not bad:
-                stats.add(change_seconds=elapsed)
+                stats.add(change_seconds=("the default views", elapsed))
         except (urllib.error.URLError, ConnectionError, OSError):
             # the worker serving this request was killed: lost in flight
             stats.add(lost_in_flight=1)
@@ -245,7 +248,7 @@ def thinking_user(base: str, changes: int, seed: int, stats: Stats, kill_at: thr
         bad = [r for r in results if r.status not in (200, 204)]
         stats.add(requests=len(results), errors_valid=len(bad), client_cpu=time.thread_time() - cpu_start)
         if not bad:
-            stats.add(change_seconds=elapsed)
+            stats.add(change_seconds=("+".join(views), elapsed))
         if stats.changes_done >= total // 2:
             kill_at.set()
 
@@ -259,6 +262,7 @@ class CpuMeter:
     def __init__(self, master: psutil.Process) -> None:
         self.master = master
         self.seen: dict[int, float] = {}
+        self.jobs: set[int] = set()  # the workers' own children: background jobs
         self.stop = threading.Event()
         threading.Thread(target=self._sample, daemon=True).start()
 
@@ -268,9 +272,11 @@ class CpuMeter:
 
     def server(self) -> float:
         try:
+            workers = self.master.children()
             procs = [self.master, *self.master.children(recursive=True)]
         except psutil.Error:
-            procs = []
+            workers, procs = [], []
+        self.jobs.update(p.pid for p in procs if p != self.master and p not in workers)
         for proc in procs:
             try:
                 times = proc.cpu_times()
@@ -278,6 +284,11 @@ class CpuMeter:
             except psutil.Error:
                 pass
         return sum(self.seen.values())
+
+    def jobs_cpu(self) -> float:
+        """The part of :meth:`server` spent in background jobs (the workers' children) [s]."""
+        self.server()
+        return sum(t for pid, t in self.seen.items() if pid in self.jobs)
 
 
 def _p(lat: list[float], q: float) -> float:
@@ -318,9 +329,10 @@ def think_main(args: argparse.Namespace) -> None:
         for i, think in enumerate(thinks):
             phase_kill = kill_at if i == len(thinks) - 1 else threading.Event()
             screens = ((args.views.split(","), 1.0),) if args.views else SCREENS
-            server0 = cpu.server()
+            server0, jobs0 = cpu.server(), cpu.jobs_cpu()
             stats, wall = run_phase(base, args.users, args.changes, think, phase_kill, 1000 * i, screens)
             server_cpu = cpu.server() - server0
+            jobs_cpu = cpu.jobs_cpu() - jobs0
             lat = sorted(stats.change_seconds)
             rows.append((think, args.users / think, len(lat) / wall, _p(lat, 0.5), _p(lat, 0.95),
                          lat[-1] if lat else float("nan"), stats))
@@ -328,6 +340,10 @@ def think_main(args: argparse.Namespace) -> None:
                   f"{len(lat) / wall:.1f} changes/s; per change median {_p(lat, 0.5) * 1e3:.0f} ms, "
                   f"p95 {_p(lat, 0.95) * 1e3:.0f} ms, max {lat[-1] * 1e3:.0f} ms over {len(lat)} changes; "
                   f"errors {stats.errors_valid}; lost in flight {stats.lost_in_flight}", flush=True)
+            for screen, seconds in sorted(stats.by_screen.items()):
+                ls = sorted(seconds)
+                print(f"  views {screen}: {len(ls)} changes, median {_p(ls, 0.5) * 1e3:.0f} ms, "
+                      f"p95 {_p(ls, 0.95) * 1e3:.0f} ms", flush=True)
             for output, seconds in sorted(stats.job_seconds.items()):
                 js = sorted(seconds)
                 output = output.strip(".").split("...")[0].split("@")[0]  # its first output
@@ -337,7 +353,8 @@ def think_main(args: argparse.Namespace) -> None:
                   f"job polls that failed: {stats.errors_jobs}", flush=True)
             if lat:
                 per = server_cpu / len(lat)
-                print(f"  CPU per change: server {per * 1e3:.0f} ms (its share of the page loads included), "
+                print(f"  CPU per change: server {per * 1e3:.0f} ms (its share of the page loads included; "
+                      f"{jobs_cpu / len(lat) * 1e3:.0f} ms of it in background jobs), "
                       f"these simulated clients {stats.client_cpu / len(lat) * 1e3:.0f} ms; "
                       f"with the clients on other machines the "
                       f"{os.cpu_count()} cores here would serve at most {os.cpu_count() / per:.0f} changes/s",
