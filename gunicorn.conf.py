@@ -24,8 +24,12 @@ keepalive = 5
 # worker opens its own result-cache connections (SQLite, Redis), which must
 # not be shared across a fork.
 preload_app = False
-max_requests = 2000
-max_requests_jitter = 200
+# A worker is replaced after this many requests (a guard against slow leaks).
+# Every poll of a background job is a request: a lecture hall makes about 100
+# a second, and at 2000 both workers were replaced every half minute, at
+# nearly the same time.  The jitter staggers the two.
+max_requests = 20000
+max_requests_jitter = 10000
 accesslog = "-"
 errorlog = "-"
 loglevel = "info"
@@ -50,3 +54,26 @@ def post_worker_init(worker):
         worker.log.warning("halfcar: warming the first page failed (%s); serving anyway", exc)
     gc.collect()
     gc.freeze()
+
+
+def on_starting(server):
+    """Name the server to the jobs its workers will start: they end when it ends (see worker_exit)."""
+    from halfcar.ui.background import SERVER_ENV
+
+    os.environ[SERVER_ENV] = str(os.getpid())
+
+
+def worker_exit(server, worker):
+    """A worker that goes (replaced after max_requests, or stopped) does not wait for its jobs.
+
+    Its jobs' results go to the job store that every worker reads, so they
+    finish on their own; a job whose server has stopped ends itself
+    (:func:`halfcar.ui.background.end_with_server`).  Waiting for them held
+    an exiting worker for up to a job's length: in a lecture-hall load test
+    both workers were gone for 12 s.
+    """
+    from halfcar.ui.background import leave_running_jobs
+
+    left = leave_running_jobs()
+    if left:
+        worker.log.info("halfcar: %d background job(s) left to finish on their own", left)

@@ -12,6 +12,8 @@ callbacks.  By default they run in local processes through Dash's
 from __future__ import annotations
 
 import os
+import threading
+import time
 from pathlib import Path
 
 import dash
@@ -19,7 +21,13 @@ import dash
 from ..cache import cache_directory
 from ..forksafe import ForkSafeCache
 
-__all__ = ["JobManager", "jobs_directory", "make_manager"]
+__all__ = ["SERVER_ENV", "JobManager", "end_with_server", "jobs_directory", "leave_running_jobs",
+           "make_manager"]
+
+#: Set by the gunicorn master (gunicorn.conf.py) to its pid, inherited by workers and jobs.
+SERVER_ENV = "HALFCAR_SERVER_PID"
+#: How often a job checks that its server is still there [s].
+SERVER_CHECK_S = 1.0
 
 #: A job's wall-time limit [s]: the largest study is well under a minute.
 JOB_TIME_LIMIT = 600
@@ -82,3 +90,45 @@ class JobManager(dash.DiskcacheManager):
                 proc.kill()
             except psutil.NoSuchProcess:
                 pass
+
+
+def leave_running_jobs() -> int:
+    """Let this process exit without waiting for the jobs it started; how many it leaves.
+
+    Dash starts a local job as a ``multiprocess.Process``, and at exit that
+    library joins every child it started.  Forgetting them (the library
+    keeps them in a module-level set) lets a worker go at once; the jobs
+    finish on their own and store their results where every worker reads
+    them.
+    """
+    try:
+        from multiprocess import process
+    except ImportError:
+        return 0
+    children = getattr(process, "_children", None)
+    if not isinstance(children, set):
+        return 0
+    left = len(children)
+    children.clear()
+    return left
+
+
+def end_with_server() -> None:
+    """In a job: end this process once the server (``$HALFCAR_SERVER_PID``) has stopped.
+
+    A thread checks every :data:`SERVER_CHECK_S` s.  Without that variable
+    (the development server, a Celery worker) nothing is watched.
+    """
+    text = os.environ.get(SERVER_ENV, "")
+    if not text.isdigit():
+        return
+    import psutil
+
+    server = int(text)
+
+    def watch() -> None:
+        while psutil.pid_exists(server):
+            time.sleep(SERVER_CHECK_S)
+        os._exit(0)  # nobody is left to read the result
+
+    threading.Thread(target=watch, name="halfcar-server-watch", daemon=True).start()

@@ -25,7 +25,7 @@ from typing import Any
 
 from dash import Input, Output, html
 
-from ..background import jobs_directory
+from ..background import end_with_server, jobs_directory
 from ..slots import job_slot, slot_count
 
 __all__ = ["JOB_NICE", "POLL_MS", "PROGRESS_EVERY", "Reports", "SetProgress", "clicked", "job_controls",
@@ -68,10 +68,13 @@ def lower_priority() -> None:
 def job_process(waiting: Callable[[], None] | None = None) -> Iterator[None]:
     """The frame of every job's computation: at low priority (:func:`lower_priority`), in a job slot.
 
+    The job also ends when its server stops (:func:`~halfcar.ui.background.end_with_server`).
+
     The block runs once one of the machine's job slots (:mod:`halfcar.ui.slots`)
     is free; ``waiting`` is called once if it has to wait for one.
     """
     lower_priority()
+    end_with_server()
     with job_slot(jobs_directory() / "slots", slot_count(), waiting):
         yield
 
