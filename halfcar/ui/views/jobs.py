@@ -36,8 +36,8 @@ POLL_MS = 250
 #: Least time between two progress reports of a job [s] (each is a write to the job store).
 PROGRESS_EVERY = 0.08
 
-#: The niceness of a job's process (the lowest priority): the answers to slider moves come first.
-JOB_NICE = 19
+#: The niceness of a job's process: the answers to slider moves come first on a busy server.
+JOB_NICE = 10
 #: What a job's progress line says while it waits for a slot.
 WAITING_TEXT = "waiting for a free core…"
 
