@@ -65,8 +65,9 @@ app: warmup
 serve: warmup
 	HALFCAR_BIND=$(HOST):$(PORT) $(VENV)/bin/gunicorn app:server
 
+# Two test processes, whole files each (a module's server fixture starts once); the slowest tests listed.
 test: install system-deps
-	SE_CHROMEDRIVER=/usr/bin/chromedriver $(PY) -m pytest -q
+	SE_CHROMEDRIVER=/usr/bin/chromedriver $(PY) -m pytest -q -n 2 --dist loadfile --durations 15
 
 # compose.yaml is validated by Docker Compose itself (`config` needs no Docker engine); the
 # compose-go package ships the binary, its own wrapper would hide the exit status.
