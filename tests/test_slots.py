@@ -95,3 +95,11 @@ def test_a_forked_child_does_not_inherit_its_parents_slot(tmp_path):
     assert told and start >= released_at - 0.1
     assert log.get(timeout=30) == ("job exit code", 0)
     parent.join(timeout=30)
+
+
+def test_without_a_writable_directory_the_job_computes_and_says_so(tmp_path, caplog):
+    blocked = tmp_path / "a-file"
+    blocked.write_text("not a directory")
+    with caplog.at_level("WARNING"), job_slot(blocked / "slots", 2) as slot:
+        assert slot is None
+    assert "no job slots" in caplog.text

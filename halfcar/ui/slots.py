@@ -19,6 +19,7 @@ has cost anything.
 
 from __future__ import annotations
 
+import logging
 import os
 import time
 from collections.abc import Callable, Iterator
@@ -34,6 +35,8 @@ __all__ = ["SLOTS_ENV", "job_slot", "slot_count"]
 
 #: The environment variable that sets the number of slots (default: the machine's cores).
 SLOTS_ENV = "HALFCAR_JOB_SLOTS"
+log = logging.getLogger(__name__)
+
 #: How often a waiting job tries the slots again [s].
 RETRY_S = 0.02
 
@@ -78,12 +81,20 @@ def job_slot(directory: Path, slots: int, waiting: Callable[[], None] | None = N
     Yields
     ------
     int or None
-        the slot held, or None where there are no slots (not POSIX).
+        the slot held, or None where there are no slots (not POSIX, or the
+        directory cannot be written: said in a warning, and the block runs).
     """
-    if fcntl is None:
+    try:
+        if fcntl is None:
+            raise OSError("no POSIX record locks here")
+        directory.mkdir(parents=True, exist_ok=True)
+        fds = [os.open(directory / f"slot-{slot}", os.O_RDWR | os.O_CREAT, 0o600) for slot in range(slots)]
+    except OSError as exc:  # no slots to be had (read-only, not POSIX): compute rather than fail the job
+        log.warning("halfcar: no job slots in %s (%s); computing without one", directory, exc)
         yield None
         return
-    directory.mkdir(parents=True, exist_ok=True)
+    for fd in fds:
+        os.close(fd)
     told = False
     while True:
         for slot in range(slots):
