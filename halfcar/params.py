@@ -18,6 +18,7 @@ from numbers import Integral, Real
 
 __all__ = [
     "FIELD_LIMITS",
+    "MIN_AMPLITUDE",
     "TABLE1",
     "TRACK_WIDTH",
     "Road",
@@ -53,6 +54,12 @@ FIELD_LIMITS: dict[str, tuple[float, bool, float, bool, str]] = {
     "p": (0.0, False, 1.0, False, "-"),
     "b": (0.0, False, 20.0, True, "m"),
 }
+
+
+#: The smallest road amplitude other than 0 [m].  Below it the responses (a fraction of the
+#: amplitude) run into the subnormal floats, where ratios such as x/y0 lose their digits.
+MIN_AMPLITUDE = 1e-9
+_AMPLITUDES = ("y0", "y01", "y02")
 
 
 def check_real(name: str, value: object, limits: tuple[float, bool, float, bool, str] | None = None) -> float:
@@ -92,6 +99,9 @@ def check_real(name: str, value: object, limits: tuple[float, bool, float, bool,
         raise ValueError(f"`{name}` must be <= {hi:g} [{unit}], got {v!r}")
     if not hi_inclusive and v >= hi:
         raise ValueError(f"`{name}` must be < {hi:g} [{unit}], got {v!r}")
+    if name in _AMPLITUDES and 0.0 < v < MIN_AMPLITUDE:
+        raise ValueError(f"`{name}` must be 0 or at least {MIN_AMPLITUDE:g} [m] (a smaller amplitude "
+                         f"loses the arithmetic's digits), got {v!r}")
     return v
 
 

@@ -5,7 +5,7 @@ import math
 import pytest
 
 from halfcar import TABLE1, Road, SolverOptions, VehicleParams
-from halfcar.params import FIELD_LIMITS
+from halfcar.params import FIELD_LIMITS, MIN_AMPLITUDE
 
 
 def test_defaults_are_table_1():
@@ -87,3 +87,14 @@ def test_every_field_has_a_box_and_unit():
 def test_frozen():
     with pytest.raises(AttributeError):
         TABLE1.m = 1.0  # type: ignore[misc]
+
+
+@pytest.mark.parametrize("field", ["y01", "y02"])
+def test_a_road_amplitude_is_0_or_at_least_the_smallest_resolvable(field):
+    for ok in (0.0, MIN_AMPLITUDE, 0.1):
+        assert getattr(Road(**{field: ok}), field) == ok
+    for tiny in (5e-324, 1e-300, 0.5 * MIN_AMPLITUDE):  # subnormal responses: ratios without digits
+        with pytest.raises(ValueError, match=f"`{field}` must be 0 or at least"):
+            Road(**{field: tiny})
+    with pytest.raises(ValueError, match="`y0` must be 0 or at least"):
+        Road.equal(1e-12, 8.0)

@@ -25,13 +25,15 @@ from halfcar import (
     steady_sweep,
     sweep,
 )
-from halfcar.params import FIELD_LIMITS
+from halfcar.params import FIELD_LIMITS, MIN_AMPLITUDE
 
 
 def _box(name, lo=None, hi=None):
     low, low_incl, high, _, _ = FIELD_LIMITS[name]
     low = low if lo is None else lo
     high = high if hi is None else hi
+    if name in ("y0", "y01", "y02") and low == 0.0:  # 0, or an amplitude of at least MIN_AMPLITUDE
+        return st.just(0.0) | st.floats(min_value=MIN_AMPLITUDE, max_value=high, allow_nan=False)
     return st.floats(min_value=low, max_value=high, exclude_min=not low_incl and lo is None,
                      allow_nan=False, allow_infinity=False)
 
