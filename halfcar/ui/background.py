@@ -82,7 +82,7 @@ class JobManager(dash.DiskcacheManager):
             return
         try:
             process = psutil.Process(int(job))
-            children = process.children(recursive=True)
+            children = _children(process)
         except psutil.NoSuchProcess:
             return
         for proc in (*children, process):
@@ -90,6 +90,37 @@ class JobManager(dash.DiskcacheManager):
                 proc.kill()
             except psutil.NoSuchProcess:
                 pass
+
+
+def _children(process) -> list:
+    """The descendants of ``process`` (a psutil.Process), from the kernel's own lists where it has them.
+
+    psutil finds children by reading the status of every process on the
+    machine; on a busy server that was a few per cent of a worker's time,
+    spent at every slider move that ends a job.  Linux lists a task's
+    children in ``/proc/<pid>/task/<tid>/children``.
+    """
+    import psutil
+
+    found: list[int] = []
+    todo = [process.pid]
+    try:
+        while todo:
+            pid = todo.pop()
+            for tid in os.listdir(f"/proc/{pid}/task"):
+                with open(f"/proc/{pid}/task/{tid}/children") as listing:
+                    kids = [int(k) for k in listing.read().split()]
+                found += kids
+                todo += kids
+    except OSError:  # not Linux, no such list, or a task gone meanwhile: psutil's way
+        return process.children(recursive=True)
+    out = []
+    for pid in found:
+        try:
+            out.append(psutil.Process(pid))
+        except psutil.NoSuchProcess:
+            pass
+    return out
 
 
 def leave_running_jobs() -> int:
