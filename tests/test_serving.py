@@ -85,7 +85,9 @@ def test_page_served_without_debug_tools(server):
 
 def test_two_workers_and_a_killed_worker_is_replaced(server):
     base, proc = server
-    workers = _workers(proc.pid)
+    deadline = time.monotonic() + 60  # the master forks its workers one after the other
+    while len(workers := _workers(proc.pid)) < 2 and time.monotonic() < deadline:
+        time.sleep(0.2)
     assert len(workers) == 2
     os.kill(workers[0], signal.SIGKILL)
     # the master keeps serving on the other worker and forks a replacement.  (The other worker may
