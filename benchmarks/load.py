@@ -33,6 +33,7 @@ Usage::
 
     python benchmarks/load.py [--users 50] [--changes 40] [--workers 2] [--no-kill]
     python benchmarks/load.py --think 2 --users 60 --changes 40          # the class of 60
+    python benchmarks/load.py --think 2 --users 60 --changes 40 --watch-stalls   # py-spy dumps of a stall
     python benchmarks/load.py --ramp 8 4 3 2.5 2 --users 60 --changes 20 --no-kill
     python benchmarks/load.py --ramp 20 10 5 --users 20 --changes 6 --views time,phase --no-kill
 """
@@ -291,6 +292,49 @@ class CpuMeter:
         return sum(t for pid, t in self.seen.items() if pid in self.jobs)
 
 
+def watch_stalls(master: psutil.Process, out: Path, stop: threading.Event, quiet_s: float = 8.0) -> None:
+    """Dump the stacks (py-spy) of a worker whose CPU time stands still for ``quiet_s`` s, and of its jobs.
+
+    Under a class's load a worker is never idle that long: it is stuck (a lock, a wait), and the
+    dump in ``out`` says where.  Needs ``py-spy`` next to this Python and the right to trace.
+    """
+    spy = Path(sys.executable).with_name("py-spy")
+    if not spy.exists():
+        print(f"  --watch-stalls: no {spy} (pip install -r requirements-dev.txt); not watching", flush=True)
+        return
+    last: dict[int, tuple[float, float]] = {}
+    dumped: set[int] = set()
+    while not stop.wait(1.0):
+        try:
+            workers = master.children()
+        except psutil.Error:
+            continue
+        for w in workers:
+            try:
+                cpu = sum(w.cpu_times()[:2])
+            except psutil.Error:
+                continue
+            now = time.monotonic()
+            seen = last.get(w.pid)
+            if seen is None or cpu != seen[0]:
+                last[w.pid] = (cpu, now)
+                continue
+            if now - seen[1] < quiet_s or w.pid in dumped:
+                continue
+            dumped.add(w.pid)
+            try:
+                jobs = [(j.pid, j.status(), j.nice()) for j in w.children(recursive=True)]
+            except psutil.Error:
+                jobs = []
+            with out.open("a") as f:
+                f.write(f"=== {time.ctime()}: worker {w.pid} without CPU for {now - seen[1]:.0f} s; "
+                        f"its jobs (pid, status, niceness): {jobs}\n")
+                for pid in [w.pid, *(j[0] for j in jobs[:4])]:
+                    f.write(subprocess.run([str(spy), "dump", "--pid", str(pid)], capture_output=True,
+                                           text=True).stdout + "\n")
+            print(f"  a worker stalled: stacks in {out}", flush=True)
+
+
 def _p(lat: list[float], q: float) -> float:
     return lat[min(len(lat) - 1, int(q * (len(lat) - 1) + 0.5))] if lat else float("nan")
 
@@ -321,6 +365,9 @@ def think_main(args: argparse.Namespace) -> None:
                 return
 
     threading.Thread(target=killer, daemon=True).start()
+    if args.watch_stalls:
+        threading.Thread(target=watch_stalls, args=(master, log.with_name("stalls.txt"), stop),
+                         daemon=True).start()
     cpu = CpuMeter(master)
     thinks = args.ramp or [args.think]
     rows = []
@@ -383,6 +430,8 @@ def main() -> None:
     parser.add_argument("--changes", type=int, default=40)
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--no-kill", action="store_true")
+    parser.add_argument("--watch-stalls", action="store_true",
+                        help="think mode: dump the stacks (py-spy) of a worker that gets no CPU for 8 s")
     parser.add_argument("--think", type=float, help="mean think time before each change [s] (lecture hall)")
     parser.add_argument("--ramp", type=float, nargs="+", metavar="THINK",
                         help="several think times in a row on one server (the last one with the kill)")
