@@ -10,13 +10,13 @@ cache holds.
 
 from __future__ import annotations
 
-import multiprocessing
 import time
 
 import numpy as np
 import pytest
 from dash import html, no_update
 from dash._utils import to_json
+from slotholders import holding_slots, job_pid
 
 import halfcar
 from halfcar.cache import ResultCache
@@ -26,7 +26,7 @@ from halfcar.ui import baseline, compute, ids, state, views
 from halfcar.ui import callbacks as cb
 from halfcar.ui.background import jobs_directory
 from halfcar.ui.protocol import DashSession, flask_transport
-from halfcar.ui.slots import job_slot, slot_count
+from halfcar.ui.slots import slot_count
 from halfcar.ui.views.freq import fill_request, freq_fill, freq_view
 from halfcar.ui.views.jobs import JOB_NICE
 
@@ -282,17 +282,13 @@ def _page():
     return page
 
 
-def _pid(job) -> int:
-    return int(job.job.split("~")[0])  # the handle is "pid~signature"
-
-
 def test_the_fill_is_a_low_priority_job_that_a_newer_change_ends():
     import psutil
 
     page = _page()
     page.set(ids.Y0, "value", 0.0911)  # a new car: the quick answer now, a job for the steady state
     first = page.jobs["freq-filled.data"]
-    proc = psutil.Process(_pid(first))
+    proc = psutil.Process(job_pid(first))
     niceness = []
     while not niceness or niceness[-1] < JOB_NICE:  # it lowers itself first thing
         try:
@@ -313,35 +309,18 @@ def test_the_fill_is_a_low_priority_job_that_a_newer_change_ends():
     assert all(r.status in (200, 204) for r in page.calls)
 
 
-def _hold_a_slot(held, release):
-    with job_slot(jobs_directory() / "slots", slot_count()):
-        held.set()
-        release.wait(120)
-
-
 def test_the_fill_computes_only_in_a_free_job_slot():
     import psutil
 
     page = _page()
-    ctx = multiprocessing.get_context("fork")
-    release = ctx.Event()
-    held = [ctx.Event() for _ in range(slot_count())]
-    holders = [ctx.Process(target=_hold_a_slot, args=(h, release)) for h in held]  # every slot taken
-    for p in holders:
-        p.start()
-    try:
-        assert all(h.wait(30) for h in held)
+    with holding_slots(jobs_directory() / "slots", slot_count()):  # every slot taken
         page.set(ids.Y0, "value", 0.0733)
         job = page.jobs["freq-filled.data"]
-        proc = psutil.Process(_pid(job))
+        proc = psutil.Process(job_pid(job))
         time.sleep(1.5)
         page.poll()
         assert job.done is None and proc.is_running()  # it waits, asleep
         assert proc.cpu_times().user + proc.cpu_times().system < 1.0
-    finally:
-        release.set()
-        for p in holders:
-            p.join(timeout=30)
     assert page.wait(timeout=120)  # a slot is free: it computes
     assert job.done is not None
     assert "0.0733" in str(page.props[(ids.STORE_SWEEP, "data")])

@@ -61,8 +61,10 @@ def server(tmp_path_factory):
 
 
 def _workers(master_pid):
-    out = subprocess.run(["ps", "-o", "pid=", "--ppid", str(master_pid)], capture_output=True, text=True)
-    return [int(p) for p in out.stdout.split()]
+    """The master's live children (a killed worker stays listed, as a zombie, until the master reaps it)."""
+    ps = ["ps", "-o", "pid=,stat=", "--ppid", str(master_pid)]
+    out = subprocess.run(ps, capture_output=True, text=True)
+    return [int(pid) for pid, stat in (line.split() for line in out.stdout.splitlines()) if "Z" not in stat]
 
 
 def test_health_route(server):
@@ -95,24 +97,15 @@ def test_two_workers_and_a_killed_worker_is_replaced(server):
     for _ in range(10):
         assert _get(base + "/healthz", timeout=60.0)[0] == 200
     deadline = time.monotonic() + 90
-    while time.monotonic() < deadline and len(_workers(proc.pid)) < 2:
+    while time.monotonic() < deadline and (len(now := _workers(proc.pid)) < 2 or workers[0] in now):
         time.sleep(0.2)
     assert len(_workers(proc.pid)) == 2 and workers[0] not in _workers(proc.pid)
 
 
-def _hold_slot(slots_dir, held, release):
-    from halfcar.ui.slots import job_slot
-
-    with job_slot(slots_dir, 1):
-        held.set()
-        release.wait(120)
-
-
 def test_a_replaced_worker_leaves_its_jobs_running_and_they_end_with_the_server(tmp_path):
     """A worker replaced after max_requests goes at once; its job still delivers; a stop ends the job."""
-    import multiprocessing
-
     import psutil
+    from slotholders import holding_slots, job_pid
 
     from halfcar.ui import ids
     from halfcar.ui.protocol import DashSession, http_transport
@@ -126,49 +119,38 @@ def test_a_replaced_worker_leaves_its_jobs_running_and_they_end_with_the_server(
     args = [str(GUNICORN), "app:server", "--max-requests", "60", "--max-requests-jitter", "0"]
     proc = subprocess.Popen(args, cwd=ROOT, env=env, stdout=open(log, "w"), stderr=subprocess.STDOUT)
     base = f"http://127.0.0.1:{port}"
-    ctx = multiprocessing.get_context("fork")
-    held, release = ctx.Event(), ctx.Event()
-    holder = ctx.Process(target=_hold_slot, args=(tmp_path / "jobs" / "slots", held, release))
+    slots = tmp_path / "jobs" / "slots"
     try:
         _wait_up(base + "/healthz", time.monotonic() + 90)
-        holder.start()  # the server's one job slot is taken: its jobs wait, asleep
-        assert held.wait(30)
         page = DashSession(http_transport(base, timeout=60.0))
         page.load()
         page.props[(ids.VISIBLE, "data")] = {"visible": ["freq"], "stale": []}
-        page.set(ids.Y0, "value", 0.0655)
-        job = page.jobs["freq-filled.data"]
-        job_proc = psutil.Process(int(job.job.split("~")[0]))
-        original = set(_workers(proc.pid))
-        deadline = time.monotonic() + 60
-        while original & set(_workers(proc.pid)) and time.monotonic() < deadline:
-            _get(base + "/healthz", timeout=30.0)  # requests until both workers are replaced
-        assert not original & set(_workers(proc.pid)), log.read_text()[-3000:]  # none waited for the job
-        assert job_proc.is_running() and job.done is None
-        release.set()  # a slot: the job computes, and its result reaches the page through the new workers
+        with holding_slots(slots, 1):  # the server's one job slot is taken: its jobs wait, asleep
+            page.set(ids.Y0, "value", 0.0655)
+            job = page.jobs["freq-filled.data"]
+            job_proc = psutil.Process(job_pid(job))
+            original = set(_workers(proc.pid))
+            deadline = time.monotonic() + 60
+            while original & set(_workers(proc.pid)) and time.monotonic() < deadline:
+                _get(base + "/healthz", timeout=30.0)  # requests until both workers are replaced
+            assert not original & set(_workers(proc.pid)), log.read_text()[-3000:]  # none waited for the job
+            assert job_proc.is_running() and job.done is None
+        # a slot: the job computes, and its result reaches the page through the new workers
         assert page.wait(timeout=120)
         assert "0.0655" in str(page.props[(ids.STORE_SWEEP, "data")])
         assert "background job(s) left to finish on their own" in log.read_text()
 
-        release.clear()  # again, and this time the server stops while the job waits
-        held.clear()
-        holder.join(timeout=30)
-        holder = ctx.Process(target=_hold_slot, args=(tmp_path / "jobs" / "slots", held, release))
-        holder.start()
-        assert held.wait(30)
-        page.set(ids.Y0, "value", 0.0644)
-        job_proc = psutil.Process(int(page.jobs["freq-filled.data"].job.split("~")[0]))
-        proc.send_signal(signal.SIGTERM)
-        proc.wait(timeout=30)
-        gone, _ = psutil.wait_procs([job_proc], timeout=15)
-        assert gone  # it ended with its server
+        with holding_slots(slots, 1):  # again, and this time the server stops while the job waits
+            page.set(ids.Y0, "value", 0.0644)
+            job_proc = psutil.Process(job_pid(page.jobs["freq-filled.data"]))
+            proc.send_signal(signal.SIGTERM)
+            proc.wait(timeout=30)
+            gone, _ = psutil.wait_procs([job_proc], timeout=15)
+            assert gone  # it ended with its server
     finally:
-        release.set()
         if proc.poll() is None:
             proc.send_signal(signal.SIGTERM)
             try:
                 proc.wait(timeout=30)
             except subprocess.TimeoutExpired:
                 proc.kill()
-        if holder.pid is not None:
-            holder.join(timeout=30)

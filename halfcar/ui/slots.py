@@ -93,22 +93,28 @@ def job_slot(directory: Path, slots: int, waiting: Callable[[], None] | None = N
         log.warning("halfcar: no job slots in %s (%s); computing without one", directory, exc)
         yield None
         return
-    for fd in fds:
-        os.close(fd)
+    try:
+        held = _lock_one(fds, waiting)
+        for slot, fd in enumerate(fds):  # the others' files: closing them touches no lock of ours
+            if slot != held:
+                os.close(fd)
+        fds = [fds[held]]
+        yield held
+    finally:
+        for fd in fds:
+            os.close(fd)  # the held one's close releases its lock
+
+
+def _lock_one(fds: list[int], waiting: Callable[[], None] | None) -> int:
+    """Lock one of the slot files ``fds`` (a slot's index), trying them all every :data:`RETRY_S` s."""
     told = False
     while True:
-        for slot in range(slots):
-            fd = os.open(directory / f"slot-{slot}", os.O_RDWR | os.O_CREAT, 0o600)
+        for slot, fd in enumerate(fds):
             try:
                 fcntl.lockf(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                return slot
             except OSError:  # held by another process (EACCES or EAGAIN)
-                os.close(fd)
                 continue
-            try:
-                yield slot
-            finally:
-                os.close(fd)  # closing it releases the lock
-            return
         if waiting is not None and not told:
             told = True
             waiting()

@@ -68,10 +68,9 @@ def lower_priority() -> None:
 def job_process(waiting: Callable[[], None] | None = None) -> Iterator[None]:
     """The frame of every job's computation: at low priority (:func:`lower_priority`), in a job slot.
 
-    The job also ends when its server stops (:func:`~halfcar.ui.background.end_with_server`).
-
     The block runs once one of the machine's job slots (:mod:`halfcar.ui.slots`)
-    is free; ``waiting`` is called once if it has to wait for one.
+    is free; ``waiting`` is called once if it has to wait for one.  The job
+    also ends when its server stops (:func:`~halfcar.ui.background.end_with_server`).
     """
     lower_priority()
     end_with_server()
