@@ -7,6 +7,7 @@ import time
 from pathlib import Path
 
 import pytest
+from selenium.common.exceptions import TimeoutException
 from selenium.webdriver.common.by import By
 from selenium.webdriver.common.keys import Keys
 from selenium.webdriver.support.ui import WebDriverWait
@@ -589,6 +590,14 @@ def _tokens_drawn(dash_duo) -> dict:
         " out[gd.parentElement.id || gd.id] = [gd.layout.meta.token, gd.layout.font.size]; } }); return out;")
 
 
+def _eventually(driver, condition, seconds: float = 10.0) -> None:
+    """Wait up to ``seconds`` for ``condition(driver)``; the assertion after it says what is wrong if not."""
+    try:
+        WebDriverWait(driver, seconds).until(condition)
+    except TimeoutException:
+        pass
+
+
 def test_presentation_mode_is_one_mode_for_every_view_presets_and_links(dash_duo):
     dash_duo.start_server(app)
     driver = dash_duo.driver
@@ -609,6 +618,8 @@ def test_presentation_mode_is_one_mode_for_every_view_presets_and_links(dash_duo
             lambda _d: all(tok.endswith("|p") for tok, _ in _tokens_drawn(dash_duo).values()))
         drawn = _tokens_drawn(dash_duo)
         assert all(size == figures.PRESENTATION.font for _tok, size in drawn.values()), drawn
+        # a card just shown is first drawn at its old width, then resized: judge the settled layout
+        _eventually(driver, lambda d: d.execute_script(_OVERLAPS_JS) == [])
         assert driver.execute_script(_OVERLAPS_JS) == [], key
         assert driver.execute_script("return window.scrollY") < 5  # shown at the top
     # a preset keeps presentation mode and shows its view
