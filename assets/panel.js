@@ -40,7 +40,34 @@
     var card = graph ? graph.closest('.card') : null;
     if (!card) { return; }
     // after this answer's redraws, so that nothing moves the page under it
-    setTimeout(function () { card.scrollIntoView({block: 'start', behavior: 'smooth'}); }, 60);
+    setTimeout(function () {
+      card.scrollIntoView({block: 'start', behavior: 'smooth'});
+      keepInSight(card);
+    }, 60);
+  }
+
+  // Views are drawn as they come into view, and a card drawn on the way (a table filled in) can push
+  // the card sought down after the scroll has ended: follow it for a few seconds, unless the user
+  // scrolls, clicks or types meanwhile.
+  function keepInSight(card) {
+    var until = performance.now() + 4000, last = null, stopped = false;
+    var USER = ['wheel', 'touchstart', 'keydown', 'mousedown'];
+    function stop() { stopped = true; }
+    USER.forEach(function (e) { window.addEventListener(e, stop, {passive: true}); });
+    (function check() {
+      if (stopped || performance.now() > until || !card.isConnected) {
+        USER.forEach(function (e) { window.removeEventListener(e, stop); });
+        return;
+      }
+      var top = card.getBoundingClientRect().top;
+      var margin = parseFloat(getComputedStyle(card).scrollMarginTop) || 0;
+      var atEnd = window.innerHeight + window.scrollY >= document.documentElement.scrollHeight - 2;
+      if (last !== null && Math.abs(top - last) < 1 && Math.abs(top - margin) > 8 && !atEnd) {
+        card.scrollIntoView({block: 'start', behavior: 'smooth'});  // the scroll has settled off its mark
+      }
+      last = top;
+      setTimeout(check, 200);
+    })();
   }
 
   window.halfcarFocusControl = function (id) {

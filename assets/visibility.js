@@ -2,7 +2,8 @@
    presentation mode) is not recomputed or redrawn until it comes into view.  Publishes
    {"visible": [...], "stale": [...]} to the store #visible-views (dash_clientside.set_props);
    "stale" are the visible views whose figure does not carry the token the page expects
-   (#view-tokens), i.e. the ones to draw now.  A token names the parameters and the display mode
+   (#view-tokens), i.e. the ones to draw now.  Until it first publishes, the server draws only the
+   views of the first screen (#first-drawn).  A token names the parameters and the display mode
    (presentation mode, a narrow screen), so a view drawn in another mode is stale too.  A view that
    is not a plotly graph (the moving car) carries its token as data-token.  The views and their graphs are the registered
    ones, read from #view-figures ({view: graph id}, written by the layout). */
@@ -11,6 +12,7 @@
   var VIEWS = [];
   var onScreen = {};
   var last = null;
+  var lastStale = [];
   var t0 = performance.now();
 
   function drawnToken(view) {
@@ -25,14 +27,35 @@
     try { return el && el.textContent ? JSON.parse(el.textContent) : {}; } catch (e) { return {}; }
   }
 
-  function publish() {
-    var exp = expected();
-    var visible = VIEWS.filter(function (v) { return onScreen[v]; });
-    var stale = visible.filter(function (v) { return !exp[v] || drawnToken(v) !== exp[v]; });
+  function send(visible, stale) {
     var text = visible.join(',') + '|' + stale.join(',');
     if (text === last) { return; }
     last = text;
+    lastStale = stale;
     window.dash_clientside.set_props('visible-views', {data: {visible: visible, stale: stale}});
+  }
+
+  function publish() {
+    var exp = expected();
+    var visible = VIEWS.filter(function (v) { return onScreen[v]; });
+    send(visible, visible.filter(function (v) { return !exp[v] || drawnToken(v) !== exp[v]; }));
+  }
+
+  // Once every view reported stale is drawn, say so: the server then treats it as up to date (a new
+  // current point is a patch of it, not a redraw).  Only those: a view whose answer is on its way
+  // after a slider change is not stale, and is not reported.
+  function settle() {
+    if (!lastStale.length) { return; }
+    var exp = expected();
+    if (lastStale.every(function (v) { return exp[v] && drawnToken(v) === exp[v]; })) {
+      send(VIEWS.filter(function (v) { return onScreen[v]; }), []);
+    }
+  }
+
+  function listed(id) {
+    var el = document.getElementById(id);
+    try { var got = el && el.textContent ? JSON.parse(el.textContent) : null; } catch (e) { return null; }
+    return Array.isArray(got) ? got : null;
   }
 
   function registered() {
@@ -45,16 +68,34 @@
     if (!FIGS) { setTimeout(start, 50); return; }
     VIEWS = Object.keys(FIGS);
     var els = VIEWS.map(function (v) { return document.getElementById(FIGS[v]); });
-    // Start once the page load has drawn every view (the store is unset until then: all are drawn).
+    // Start once the page load has drawn its views: those of the first screen, as the server lists
+    // them in #first-drawn (the others wait until they come into view), else every view.
+    var first = listed('first-drawn');
+    var waitFor = first ? first.filter(function (v) { return FIGS[v]; }) : VIEWS;
     var ready = window.dash_clientside && window.dash_clientside.set_props &&
         els.every(function (el) { return el; }) &&
-        (VIEWS.every(function (v) { return drawnToken(v); }) || performance.now() - t0 > 20000);
+        (waitFor.every(function (v) { return drawnToken(v); }) || performance.now() - t0 > 20000);
     if (!ready) { setTimeout(start, 50); return; }
     var io = new IntersectionObserver(function (entries) {
-      entries.forEach(function (e) { onScreen[e.target.getAttribute('data-view')] = e.isIntersecting; });
+      entries.forEach(function (e) {
+        if (e.target.isConnected) { onScreen[e.target.getAttribute('data-view')] = e.isIntersecting; }
+      });
       publish();
     }, {rootMargin: '150px 0px'});
-    VIEWS.forEach(function (v, i) { els[i].setAttribute('data-view', v); io.observe(els[i]); });
+    function observe() {
+      // A graph not yet drawn can be replaced by its component once that has loaded: follow the node.
+      VIEWS.forEach(function (v, i) {
+        var el = document.getElementById(FIGS[v]);
+        if (!el || el === els[i]) { return; }
+        if (els[i]) { io.unobserve(els[i]); }
+        els[i] = el;
+        el.setAttribute('data-view', v);
+        io.observe(el);
+      });
+    }
+    els = els.map(function () { return null; });
+    observe();
+    setInterval(function () { observe(); settle(); }, 400);
   }
 
   if (document.readyState === 'loading') {

@@ -60,11 +60,17 @@ def view_state(dash_duo) -> dict:
 
 
 def show(dash_duo, figure_id: str) -> str:
-    """Scroll a view into sight and wait until it (and every view on screen) is up to date."""
-    dash_duo.driver.execute_script(
-        "document.getElementById(arguments[0]).scrollIntoView({block: 'center'});", figure_id
-    )
-    return wait_views(dash_duo)
+    """Scroll a view into sight and wait until it (and every view on screen) is up to date.
+
+    Twice: a view is drawn as it comes into view, and a graph not drawn yet can be laid out
+    otherwise than once drawn, so the second scroll puts the drawn view where it is asked for.
+    """
+    for _ in range(2):
+        dash_duo.driver.execute_script(
+            "document.getElementById(arguments[0]).scrollIntoView({block: 'center'});", figure_id
+        )
+        token = wait_views(dash_duo)
+    return token
 
 
 def wait_views(dash_duo, other_than: str | None = None) -> str:
@@ -120,6 +126,8 @@ def test_page_loads_with_every_view_drawn_and_no_console_errors(dash_duo, tmp_pa
     dash_duo.start_server(app)
     token = wait_views(dash_duo)
     assert token
+    shown = dict(zip(ids.FIGURES, view_state(dash_duo)["shown"], strict=True))
+    assert shown[ids.FIG_TIME] and not shown[ids.FIG_FREQ]  # the first screen first; the rest when seen
     for graph in ids.FIGURES:  # each view is drawn once it comes into view
         show(dash_duo, graph)
         if graph == ids.CAR_ANIMATION:
@@ -671,12 +679,33 @@ return {layout: gd.layout.scene.camera || null, view: Array.from(sc.glplot.camer
 """
 
 
+def _box_settled(driver, js: str) -> dict:
+    """``js``'s answer once its ``box`` has its middle well inside the viewport and has stopped moving."""
+    seen: list[dict] = []
+
+    def still(_d):
+        got = driver.execute_script(js)
+        left, top, width, height = got["box"]
+        inner = driver.execute_script("return [window.innerWidth, window.innerHeight]")
+        inside = width > 0 and height > 0 and 0 < left + width / 2 < inner[0] - 150 and \
+            0 < top + height / 2 < inner[1] - 80
+        ok = inside and bool(seen) and seen[-1]["box"] == got["box"]
+        seen.append(got)
+        return got if ok else False
+
+    try:
+        return WebDriverWait(driver, TIMEOUT, poll_frequency=0.25).until(still)
+    except TimeoutException:
+        boxes = [g["box"] for g in seen[-3:]]
+        raise AssertionError(f"the box did not settle in the viewport: {boxes}") from None
+
+
 def test_the_3d_camera_and_the_2d_zoom_survive_a_slider_change(dash_duo):
     dash_duo.start_server(app)
     driver = dash_duo.driver
     open_page(dash_duo, "?y0=0.1&omega=20")
     show(dash_duo, ids.FIG_PHASE)
-    before = driver.execute_script(_CAMERA_JS)
+    before = _box_settled(driver, _CAMERA_JS)  # a view drawn as it comes into view: its 3-D scene in place
     left, top, width, height = before["box"]
     _drag(driver, left + width / 2, top + height / 2, 100, 40)
     time.sleep(1.0)  # a redraw after the drag used to snap it back here

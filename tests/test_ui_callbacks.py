@@ -16,6 +16,7 @@ from halfcar import figures
 from halfcar.cache import ResultCache
 from halfcar.ui import callbacks as cb
 from halfcar.ui import compute, ids, presets, state, views
+from halfcar.ui.protocol import DashSession, flask_transport
 from halfcar.ui.views.freq import freq_view, sweep_csv, window_csv
 from halfcar.ui.views.liftoff import liftoff_view
 from halfcar.ui.views.phase import phase_view
@@ -318,7 +319,8 @@ def test_presentation_mode_enlarges_figures_and_is_kept_by_presets_and_reset():
     widgets = dict(first["controls"])
     for trigger in ({"type": ids.PRESET, "index": "fig9"}, ids.RESET):
         out = cb.sync_state(trigger, first["search"], widgets, first["store"], None, first["mode"])
-        assert out["controls"][ids.PRESENT] == ["on"], trigger  # a preset does not leave the mode
+        # a preset does not leave the mode: the checkbox is not set again, it stays ticked
+        assert out["controls"][ids.PRESENT] is no_update, trigger
         assert "present=1" in out["search"] and out["mode"] is no_update
     preset = cb.sync_state({"type": ids.PRESET, "index": "fig9"}, "", widgets, None)
     assert preset["controls"][ids.VIEW] == "freq"
@@ -575,3 +577,54 @@ def test_a_broken_continuation_is_a_message_not_a_500(monkeypatch):
     assert "Steady-state response not computed" in fig.layout.annotations[0].text
     assert "continuation failed" in _text(status)
     assert sweep_csv(store) is None
+
+
+# --- a page load: the first screen first -------------------------------------------------------
+
+
+def _loaded(query: str = "", visible: dict | None = None) -> DashSession:
+    """A page opened at ``?query`` through Dash's protocol; ``visible``: what it reports on screen first."""
+    from app import server
+
+    page = DashSession(flask_transport(server.test_client()))
+    page.props[(ids.URL, "search")] = query  # neither is in the layout: load() keeps them
+    if visible is not None:
+        page.props[(ids.VISIBLE, "data")] = visible
+    page.load()
+    return page
+
+
+def _drawn(page: DashSession) -> set[str]:
+    """The plotly views whose figure carries the token the page expects."""
+    tokens = json.loads(page.props[(ids.VIEW_TOKENS, "children")])
+    out = set()
+    for view, graph in zip(ids.VIEWS, ids.FIGURES, strict=True):
+        fig = page.props.get((graph, "figure"))
+        if isinstance(fig, dict) and (fig.get("layout") or {}).get("meta", {}).get("token") == tokens[view]:
+            out.add(view)
+    return out
+
+
+def test_a_page_load_draws_the_first_screen_only_and_the_rest_when_it_comes_into_view(tmp_path):
+    compute.set_cache(ResultCache(tmp_path / "cache"))
+    try:
+        page = _loaded()
+        assert json.loads(page.props[(ids.FIRST_DRAWN, "children")]) == ["car", "time"]
+        assert _drawn(page) == {"time"}  # of the plotly views; the moving car is the other one
+        state_answer = next(c.body["response"] for c in page.calls
+                            if isinstance(c.body, dict) and ids.STORE in c.body.get("response", {}))
+        assert ids.FIG_FREQ not in state_answer and ids.FIG_PHASE not in state_answer
+        # the controls already show the URL's (default) values: none is set again, so none fires its callbacks
+        assert not [k for k in cb.CONTROL_IDS if "value" in state_answer.get(k, {})]
+        # the page reports the frequency response on screen, not yet drawn: it is drawn now
+        page.set(ids.VISIBLE, "data", {"visible": ["freq"], "stale": ["freq"]})
+        assert "freq" in _drawn(page) and "phase" not in _drawn(page)
+        # a presentation-mode link to one view opens on that view alone
+        shown = _loaded("?present=1&view=freq")
+        assert json.loads(shown.props[(ids.FIRST_DRAWN, "children")]) == ["freq"]
+        assert _drawn(shown) == {"freq"}
+        # a page that reports what it shows before the state answers is drawn for that
+        seen = _loaded(visible={"visible": ["liftoff"], "stale": ["liftoff"]})
+        assert _drawn(seen) == {"liftoff"} and seen.props.get((ids.FIRST_DRAWN, "children")) is None
+    finally:
+        compute.set_cache(None)

@@ -38,7 +38,7 @@ def test_after_the_warm_page_a_first_visitor_computes_nothing(counted_cache):
     counted_cache.clear()
     visitor = DashSession(flask_transport(server.test_client()))
     visitor.load()
-    visitor.set(ids.VISIBLE, "data", {"visible": list(WARM_VIEWS), "stale": []})
+    visitor.set(ids.VISIBLE, "data", {"visible": list(WARM_VIEWS), "stale": list(WARM_VIEWS)})
     assert all(call.status in (200, 204) for call in visitor.calls)
     assert counted_cache == []
     fig = visitor.props[(ids.FIG_FREQ, "figure")]

@@ -52,6 +52,7 @@ from .roads import ROAD_SLIDERS
 from .state import (
     DEFAULTS,
     SLIDER_SPECS,
+    Visibility,
     apply_drive,
     assemble,
     checked,
@@ -63,7 +64,7 @@ from .state import (
     split,
     visibility,
 )
-from .views import STATE_OUTPUTS, VIEWS, Change, view_tokens
+from .views import STATE_OUTPUTS, VIEWS, Change, first_screen, view_tokens
 
 __all__ = [
     "CONTROL_IDS",
@@ -192,6 +193,9 @@ def sync_state(
             warnings.append(note)
         if values.get(ids.OMEGA) != before:
             out_controls[ids.OMEGA] = values[ids.OMEGA]
+    if widgets:  # a control the page already shows is not set again: its callbacks would fire for nothing
+        out_controls = {k: no_update if k in widgets and widgets[k] == v else v
+                        for k, v in out_controls.items()}
     if trigger is not None and trigger != ids.URL:
         base, note = _pinned(trigger, values, base)
         if note:
@@ -266,12 +270,16 @@ _SUB_IDS = {
 def state_views(
     values: dict[str, Any], subs: dict[str, dict], old: dict[str, dict], visible: Any,
     mode: dict[str, Any] | None = None, mode_changed: bool = False, base: Any = None,
-    base_changed: bool = False,
+    base_changed: bool = False, first: frozenset[str] | None = None,
 ) -> dict[str, Any]:
     """The views whose inputs changed with the state, drawn in the same answer (one round trip).
 
     A view off screen (``visible``, from assets/visibility.js) is left as it is
     and drawn when it comes into view; the status lines are always current.
+    Before the page has measured what it shows (``visible`` unset), every view
+    is drawn, except at a page load given ``first``: then only those views
+    (:func:`.views.first_screen`), so that the browser paints the first one
+    without drawing every figure of the page before it.
     When only the current point moved, the frequency response and the lift-off
     map on screen (and up to date) get a :class:`dash.Patch` moving their markers.
     Every sub-store is validated again by the views (:func:`.state.restore`);
@@ -288,6 +296,8 @@ def state_views(
     if not changed:
         return out
     vis = visibility(visible)
+    if first is not None and vis.visible is None:
+        vis = Visibility(first, frozenset())
     draw = {v: vis.draws(v, False) for v in ids.VIEWS}
     fresh = {v: draw[v] and v not in vis.stale for v in ids.VIEWS}  # drawn at the previous step
     on_screen = {v: vis.visible is not None and v in vis.visible for v in ids.VIEWS}
@@ -310,6 +320,7 @@ def state_views(
         "message": Output(ids.STATUS_PARAMS, "children"),
         "baseline": Output(ids.BASELINE, "data"),
         "views": {k: Output(i, p, allow_duplicate=True) for k, (i, p) in STATE_OUTPUTS.items()},
+        "first": Output(ids.FIRST_DRAWN, "children"),
     },
     inputs={
         "search": Input(ids.URL, "search"),
@@ -331,8 +342,11 @@ def on_state(search, widgets, presets, reset, screen, pin, unpin, current, base,
     out = sync_state(ctx.triggered_id, search, widgets, current, screen, old_mode, base)
     values, subs, old = out.pop("_values"), out.pop("_subs"), out.pop("_old")
     mode, mode_changed = out.pop("_mode"), out.pop("_mode_changed")
+    load = visibility(visible).visible is None and ctx.triggered_id in (None, ids.URL)
+    first = first_screen(values.get(ids.VIEW), mode["present"]) if load else None
     out["views"] = state_views(values, subs, old, visible, mode, mode_changed, out.pop("_base"),
-                               out.pop("_base_changed"))
+                               out.pop("_base_changed"), first)
+    out["first"] = json.dumps(sorted(first)) if first is not None else no_update
     return out
 
 

@@ -71,6 +71,7 @@ STORE_RIDE = "store-ride"
 VIEW_TOKENS = "view-tokens"  # hidden: JSON of the token each view will carry once up to date
 #: Written by assets/visibility.js: {"visible": [views on screen], "stale": [of those, not up to date]}.
 VISIBLE = "visible-views"
+FIRST_DRAWN = "first-drawn"  # hidden: JSON list of the views the page load drew (the first screen)
 PRESET = "preset"  # pattern-matching id type: {"type": PRESET, "index": name}
 PRESET_VIEWS = "preset-views"  # hidden: JSON {preset: view} of the view each preset brings into sight
 PRESET_SCROLL = "preset-scroll"  # store written by the client-side scroll to a preset's view (unused data)

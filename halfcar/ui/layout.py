@@ -354,6 +354,7 @@ def build_layout() -> html.Div:
             dcc.Store(id=ids.MODE),
             dcc.Store(id=ids.PANEL),
             html.Div(id=ids.VIEW_TOKENS, hidden=True),
+            html.Div(id=ids.FIRST_DRAWN, hidden=True),
             html.Div(json.dumps(figure_ids()), id=ids.VIEW_FIGURES, hidden=True),
             html.Div(json.dumps({name: preset_view(name) for name in PRESETS}), id=ids.PRESET_VIEWS,
                      hidden=True),

@@ -20,7 +20,7 @@ from typing import Any
 from .. import ids
 from .base import Change, View
 
-__all__ = ["STATE_OUTPUTS", "VIEWS", "Change", "View", "figure_ids", "view_tokens"]
+__all__ = ["STATE_OUTPUTS", "VIEWS", "Change", "View", "figure_ids", "first_screen", "view_tokens"]
 
 
 def _load(key: str) -> View:
@@ -35,6 +35,23 @@ def _load(key: str) -> View:
 VIEWS: tuple[View, ...] = tuple(_load(key) for key in ids.VIEWS)
 #: Every output the views write in the state callback's answer: name -> (component id, property).
 STATE_OUTPUTS: dict[str, tuple[str, str]] = {name: out for v in VIEWS for name, out in v.outputs.items()}
+
+
+def first_screen(chosen: Any = None, present: bool = False) -> frozenset[str]:
+    """The views a page shows before it has measured what is on its screen.
+
+    The view ``chosen`` for presentation mode or named by a ``view=`` link,
+    with its companion (the page opens on it), and, unless in presentation
+    mode (``present``: one view at a time), the first row of cards (the first
+    view and its companion).  Drawing only these at a page load lets the
+    browser paint the first view without first drawing every figure of the
+    page; the others are drawn as they come into view.
+    """
+    by_key = {v.key: v for v in VIEWS}
+    keys = set() if present and chosen in by_key else {VIEWS[0].key, VIEWS[0].companion}
+    if chosen in by_key:
+        keys |= {chosen, by_key[chosen].companion}
+    return frozenset(k for k in keys if k in by_key)
 
 
 def view_tokens(subs: dict[str, dict[str, Any]], theme: str = "n", base: str | None = None) -> dict[str, str]:
