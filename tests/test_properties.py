@@ -134,13 +134,18 @@ def test_random_cars_match_the_reference(vehicle, y01, y02, omega):
     from reference import default_max_step, reference
 
     ours = simulate(vehicle, Road(y01, y02, omega), 2.0, 401)
-    ref = reference(vehicle, y01, y02, omega, 2.0, 401)
     events = [(e.wheel, e.kind) for e in ours.events]
-    if events != [(w, k) for _, w, k in ref.events]:
+
+    def agrees(ref) -> bool:
+        return events == [(w, k) for _, w, k in ref.events] and np.abs(ours.q - ref.y[:, :4]).max() <= 1e-8
+
+    ref = reference(vehicle, y01, y02, omega, 2.0, 401)
+    if not agrees(ref):
         # The oracle sees an event only as a sign change between its own steps, and its default cap
         # can step over a contact shorter than that (found: a 2.3 t body on an 88 kg wheel at 91.75
-        # rad/s, 13 events against 36; with the cap / 10 it has the 36, to 2e-14): refine it before
-        # blaming the solver.
+        # rad/s, 13 events against 36 on one machine; on another the same 36 events, but located only
+        # to 1e-7 s, so that the paths differed by 1.7e-6 m).  With the cap / 10 it has the 36, to
+        # 1e-14 s and 2e-14 m: refine it before blaming the solver, and judge against the refined one.
         ref = reference(vehicle, y01, y02, omega, 2.0, 401, max_step=default_max_step(vehicle, omega) / 10)
     assert events == [(w, k) for _, w, k in ref.events]
     assert np.abs(ours.q - ref.y[:, :4]).max() <= 1e-8
