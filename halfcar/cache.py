@@ -43,6 +43,8 @@ __all__ = ["DEFAULT_SIZE_LIMIT", "RedisStore", "ResultCache", "cache_directory",
 
 #: Size limit of the cache directory [bytes]; least recently used entries are evicted.
 DEFAULT_SIZE_LIMIT = 512 * 2**20
+#: The longest wait for the on-disk store's lock [s] before a call computes without it.
+DISK_TIMEOUT = 10.0
 
 #: Sources of every number the cache can hold (files, or folders of modules), relative to the package.
 _NUMERIC_SOURCES = ("params.py", "roads.py", "model.py", "flow.py", "solver.py", "drive.py", "_kernels",
@@ -238,12 +240,17 @@ class ResultCache:
         keep the entries in this Redis instead of on disk.  Default: ``$HALFCAR_REDIS_URL`` when
         ``directory`` is the default location (so ``ResultCache(default_cache().directory)``, as a
         worker process makes its own, shares the same Redis); an explicit other directory stays on disk.
+    timeout : float
+        the longest wait for the on-disk store's lock [s].  A store that stays locked longer (another
+        process stuck in a write, a store removed under this one) is passed by: the call computes,
+        and says so in the log, rather than waiting for ever.
     """
 
     def __init__(self, directory: str | os.PathLike | None = None, size_limit: int = DEFAULT_SIZE_LIMIT,
-                 redis_url: str | None = None):
+                 redis_url: str | None = None, timeout: float = DISK_TIMEOUT):
         self.directory = Path(directory) if directory is not None else cache_directory()
         self.size_limit = size_limit
+        self.timeout = timeout
         self._fingerprint = fingerprint()
         self._lock = threading.Lock()
         self._cache: diskcache.Cache | None = None
@@ -268,13 +275,13 @@ class ResultCache:
         with self._lock:
             try:
                 self._cache = ForkSafeCache(str(self.directory), size_limit=self.size_limit,
-                                            eviction_policy="least-recently-used")
+                                            eviction_policy="least-recently-used", timeout=self.timeout)
             except (sqlite3.DatabaseError, OSError) as exc:
                 _log.warning("cache at %s unusable (%s); rebuilding it", self.directory, exc)
                 shutil.rmtree(self.directory, ignore_errors=True)
                 try:
                     self._cache = ForkSafeCache(str(self.directory), size_limit=self.size_limit,
-                                                eviction_policy="least-recently-used")
+                                                eviction_policy="least-recently-used", timeout=self.timeout)
                 except (sqlite3.DatabaseError, OSError) as exc2:
                     _log.warning("cache disabled: %s", exc2)
                     self._cache = None
@@ -298,8 +305,8 @@ class ResultCache:
         if cache is None:
             return None, False
         try:
-            found = cache.get(self.key(func, args, kwargs), default=None, retry=True)
-        except Exception as exc:  # a corrupt entry is as good as none
+            found = cache.get(self.key(func, args, kwargs), default=None)
+        except Exception as exc:  # a corrupt entry, or a store locked too long, is as good as none
             _log.warning("cache read failed (%s)", exc)
             return None, False
         return found, found is not None
@@ -324,7 +331,11 @@ class ResultCache:
         cache = self._open()
         if cache is not None:
             try:
-                found = cache.get(key, default=None, retry=True)
+                found = cache.get(key, default=None)
+            except diskcache.Timeout:  # locked longer than `timeout`: compute, and leave the store be
+                _log.warning("cache at %s locked for over %g s; computing without it", self.directory,
+                             self.timeout)
+                found = None
             except Exception as exc:  # corrupt entry or database: recompute and rebuild
                 _log.warning("cache read failed (%s); rebuilding", exc)
                 self.clear(rebuild=True)
@@ -335,7 +346,7 @@ class ResultCache:
         cache = self._open()
         if cache is not None:
             try:
-                cache.set(key, result, retry=True)
+                cache.set(key, result)
             except Exception as exc:
                 _log.warning("cache write failed (%s)", exc)
         return result, False

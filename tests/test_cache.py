@@ -73,3 +73,43 @@ def test_size_limit_evicts(tmp_path):
         cache.call(simulate, TABLE1, Road.equal(0.01, 5.0 + i), 1.0, 2001)
     volume = cache._open().volume()
     assert volume < 2 * 200_000 + 150_000  # diskcache culls in batches; bounded, not unbounded
+
+
+def _hold_the_write_lock(directory: str, ready, release) -> None:
+    """In another process: take the store's write lock (an open write transaction) until told."""
+    import sqlite3
+
+    con = sqlite3.connect(f"{directory}/cache.db", isolation_level=None)
+    con.execute("BEGIN IMMEDIATE")
+    ready.set()
+    release.wait(60)
+    con.rollback()
+
+
+def test_a_store_locked_too_long_is_passed_by_not_waited_for(tmp_path, caplog):
+    """A store another process keeps locked (stuck in a write) costs a call at most its timeout:
+    the call computes the right result and says so, instead of retrying for ever."""
+    import multiprocessing
+    import time
+
+    cache = ResultCache(tmp_path / "c", timeout=0.5)
+    road = Road(0.1, 0.1, 20.0)
+    first, _ = cache.call(simulate, TABLE1, road, 1.0, 101)  # the store exists, with an entry
+    ctx = multiprocessing.get_context("spawn")
+    ready, release = ctx.Event(), ctx.Event()
+    holder = ctx.Process(target=_hold_the_write_lock, args=(str(tmp_path / "c"), ready, release))
+    holder.start()
+    try:
+        assert ready.wait(30)
+        start = time.monotonic()
+        other, hit = cache.call(simulate, TABLE1, Road(0.05, 0.05, 20.0), 1.0, 101)
+        took = time.monotonic() - start
+        assert not hit and took < 5.0, took  # two waits of 0.5 s (read, then write), not for ever
+        assert other.q == pytest.approx(simulate(TABLE1, Road(0.05, 0.05, 20.0), 1.0, 101).q, abs=0)
+        assert "locked" in caplog.text
+        assert (tmp_path / "c" / "cache.db").exists()  # the store was left alone, not rebuilt
+    finally:
+        release.set()
+        holder.join(30)
+    again, hit = cache.call(simulate, TABLE1, road, 1.0, 101)
+    assert hit and (again.q == first.q).all()
