@@ -1,13 +1,17 @@
-"""Ending a local job: the job and everything it started get SIGKILL, found without a scan of the machine."""
+"""Ending a local job: the job and everything it started get SIGKILL, found without a scan of the machine;
+and a job whose server has stopped ends by itself."""
 
 from __future__ import annotations
 
 import multiprocessing
+import os
+import signal
 import time
 
 import psutil
 
-from halfcar.ui.background import JobManager, _children
+from halfcar.ui import background
+from halfcar.ui.background import SERVER_ENV, JobManager, _children, end_with_server
 
 CTX = multiprocessing.get_context("fork")
 
@@ -48,3 +52,42 @@ def test_a_job_that_is_gone_is_no_error():
     job.join(timeout=10)
     JobManager.terminate_job(None, str(job.pid))  # reaped already: nothing to do, nothing raised
     JobManager.terminate_job(None, None)
+
+
+def _server_with_a_job(pids):
+    """A development server: it forks a job (as Dash's job manager does) and goes on serving."""
+    job = os.fork()
+    if job == 0:
+        end_with_server()
+        time.sleep(120)  # a long computation
+        os._exit(1)
+    pids.put(job)
+    time.sleep(120)
+
+
+def _gone(pid: int) -> bool:
+    try:
+        return psutil.Process(pid).status() == psutil.STATUS_ZOMBIE
+    except psutil.NoSuchProcess:
+        return True
+
+
+def test_a_job_of_a_stopped_development_server_ends_by_itself(monkeypatch):
+    monkeypatch.delenv(SERVER_ENV, raising=False)  # no gunicorn master to watch: the job's parent is
+    monkeypatch.setattr(background, "SERVER_CHECK_S", 0.1)
+    pids = CTX.Queue()
+    server = CTX.Process(target=_server_with_a_job, args=(pids,))
+    server.start()
+    job = pids.get(timeout=30)
+    try:
+        time.sleep(0.5)
+        assert not _gone(job)  # it computes while its server runs
+        os.kill(server.pid, signal.SIGKILL)  # the server stops (Ctrl-C, a crash)
+        deadline = time.monotonic() + 10
+        while not _gone(job) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert _gone(job), "the job went on computing after its server had stopped"
+    finally:
+        server.join(10)
+        if not _gone(job):
+            os.kill(job, signal.SIGKILL)

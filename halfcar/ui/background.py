@@ -145,20 +145,32 @@ def leave_running_jobs() -> int:
 
 
 def end_with_server() -> None:
-    """In a job: end this process once the server (``$HALFCAR_SERVER_PID``) has stopped.
+    """In a job: end this process once the server that started it has stopped.
 
-    A thread checks every :data:`SERVER_CHECK_S` s.  Without that variable
-    (the development server, a Celery worker) nothing is watched.
+    The server is ``$HALFCAR_SERVER_PID`` (gunicorn's master: a worker that is
+    replaced leaves its jobs to finish) or, without that variable, the job's
+    parent process (the development server, a Celery worker's pool): when it
+    is gone the job is re-parented and ends.  A thread checks every
+    :data:`SERVER_CHECK_S` s.  Without this, the jobs of a stopped development
+    server went on computing (and holding their job slots) for as long as
+    their work took.
     """
     text = os.environ.get(SERVER_ENV, "")
-    if not text.isdigit():
-        return
-    import psutil
+    if text.isdigit():
+        import psutil
 
-    server = int(text)
+        server = int(text)
+
+        def alive() -> bool:
+            return psutil.pid_exists(server)
+    else:
+        parent = os.getppid()
+
+        def alive() -> bool:
+            return os.getppid() == parent
 
     def watch() -> None:
-        while psutil.pid_exists(server):
+        while alive():
             time.sleep(SERVER_CHECK_S)
         os._exit(0)  # nobody is left to read the result
 
