@@ -41,10 +41,14 @@ from .forksafe import ForkSafeCache
 __all__ = ["DEFAULT_SIZE_LIMIT", "RedisStore", "ResultCache", "cache_directory", "default_cache",
            "fingerprint", "shared_url"]
 
-#: Size limit of the cache directory [bytes]; least recently used entries are evicted.
+#: Size limit of the cache directory [bytes]; the oldest entries are evicted beyond it.
 DEFAULT_SIZE_LIMIT = 512 * 2**20
 #: The longest wait for the on-disk store's lock [s] before a call computes without it.
 DISK_TIMEOUT = 10.0
+#: The on-disk store evicts the oldest stored entries first.  Not the least recently used: diskcache
+#: keeps that order by writing each read's time, so every read would take the store's write lock
+#: (82 against 20 us a read, measured) and wait behind any writer, a job at low priority included.
+EVICTION = "least-recently-stored"
 
 #: Sources of every number the cache can hold (files, or folders of modules), relative to the package.
 _NUMERIC_SOURCES = ("params.py", "roads.py", "model.py", "flow.py", "solver.py", "drive.py", "_kernels",
@@ -235,7 +239,8 @@ class ResultCache:
     directory : path-like, optional
         where the cache lives; default :func:`cache_directory`.
     size_limit : int
-        size bound [bytes]; least-recently-used entries are evicted beyond it.
+        size bound [bytes]; the oldest stored entries are evicted beyond it (on disk; in Redis the
+        least recently used).
     redis_url : str, optional
         keep the entries in this Redis instead of on disk.  Default: ``$HALFCAR_REDIS_URL`` when
         ``directory`` is the default location (so ``ResultCache(default_cache().directory)``, as a
@@ -275,13 +280,13 @@ class ResultCache:
         with self._lock:
             try:
                 self._cache = ForkSafeCache(str(self.directory), size_limit=self.size_limit,
-                                            eviction_policy="least-recently-used", timeout=self.timeout)
+                                            eviction_policy=EVICTION, timeout=self.timeout)
             except (sqlite3.DatabaseError, OSError) as exc:
                 _log.warning("cache at %s unusable (%s); rebuilding it", self.directory, exc)
                 shutil.rmtree(self.directory, ignore_errors=True)
                 try:
                     self._cache = ForkSafeCache(str(self.directory), size_limit=self.size_limit,
-                                                eviction_policy="least-recently-used", timeout=self.timeout)
+                                                eviction_policy=EVICTION, timeout=self.timeout)
                 except (sqlite3.DatabaseError, OSError) as exc2:
                     _log.warning("cache disabled: %s", exc2)
                     self._cache = None
@@ -347,6 +352,9 @@ class ResultCache:
         if cache is not None:
             try:
                 cache.set(key, result)
+            except diskcache.Timeout:
+                _log.warning("cache at %s locked for over %g s; result not stored", self.directory,
+                             self.timeout)
             except Exception as exc:
                 _log.warning("cache write failed (%s)", exc)
         return result, False
