@@ -54,8 +54,13 @@ def test_a_job_that_is_gone_is_no_error():
     JobManager.terminate_job(None, None)
 
 
-def _server_with_a_job(pids):
-    """A development server: it forks a job (as Dash's job manager does) and goes on serving."""
+def _server_with_a_job(pids, manager=True):
+    """A development server: it forks a job (as Dash's job manager does) and goes on serving.
+
+    ``manager=False``: a process that is not a job (a Celery pool's task) under a parent that goes.
+    """
+    if manager:
+        background._FORKED_BY = os.getpid()  # as JobManager.call_job_fn does before its fork
     job = os.fork()
     if job == 0:
         end_with_server()
@@ -91,3 +96,20 @@ def test_a_job_of_a_stopped_development_server_ends_by_itself(monkeypatch):
         server.join(10)
         if not _gone(job):
             os.kill(job, signal.SIGKILL)
+
+
+def test_a_process_not_forked_as_a_job_is_not_ended_with_its_parent(monkeypatch):
+    monkeypatch.delenv(SERVER_ENV, raising=False)
+    monkeypatch.setattr(background, "SERVER_CHECK_S", 0.1)
+    monkeypatch.setattr(background, "_FORKED_BY", None)
+    pids = CTX.Queue()
+    parent = CTX.Process(target=_server_with_a_job, args=(pids, False))
+    parent.start()
+    other = pids.get(timeout=30)
+    try:
+        os.kill(parent.pid, signal.SIGKILL)
+        time.sleep(1.0)
+        assert not _gone(other)  # e.g. a Celery worker whose shell went: it is not ours to end
+    finally:
+        parent.join(10)
+        os.kill(other, signal.SIGKILL)

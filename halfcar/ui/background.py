@@ -28,6 +28,10 @@ __all__ = ["SERVER_ENV", "JobManager", "end_with_server", "jobs_directory", "lea
 SERVER_ENV = "HALFCAR_SERVER_PID"
 #: How often a job checks that its server is still there [s].
 SERVER_CHECK_S = 1.0
+#: In a job forked by :class:`JobManager`: the pid of the server process that forked it.
+_FORKED_BY: int | None = None
+#: The process whose watch has started (:func:`end_with_server`).
+_WATCHED: int | None = None
 
 #: A job's wall-time limit [s]: the largest study is well under a minute.
 JOB_TIME_LIMIT = 600
@@ -74,6 +78,11 @@ class JobManager(dash.DiskcacheManager):
     page's poll with HTTP 500.  Here the job and its children get SIGKILL and
     the worker goes on; the exited job is reaped at the next job's start.
     """
+
+    def call_job_fn(self, *args, **kwargs):
+        global _FORKED_BY
+        _FORKED_BY = os.getpid()  # the job, a fork of this process, finds its server here
+        return super().call_job_fn(*args, **kwargs)
 
     def terminate_job(self, job):
         import psutil
@@ -148,13 +157,17 @@ def end_with_server() -> None:
     """In a job: end this process once the server that started it has stopped.
 
     The server is ``$HALFCAR_SERVER_PID`` (gunicorn's master: a worker that is
-    replaced leaves its jobs to finish) or, without that variable, the job's
-    parent process (the development server, a Celery worker's pool): when it
-    is gone the job is re-parented and ends.  A thread checks every
-    :data:`SERVER_CHECK_S` s.  Without this, the jobs of a stopped development
-    server went on computing (and holding their job slots) for as long as
-    their work took.
+    replaced leaves its jobs to finish) or, without that variable, the process
+    that forked the job (:class:`JobManager`: the development server).  A
+    thread checks every :data:`SERVER_CHECK_S` s.  Without the second, the
+    jobs of a stopped development server went on computing (and holding their
+    job slots) for as long as their work took.  Anywhere else (a Celery
+    worker, a job run in the calling process) nothing is watched, and a
+    process watches once.
     """
+    global _WATCHED
+    if _WATCHED == os.getpid():
+        return
     text = os.environ.get(SERVER_ENV, "")
     if text.isdigit():
         import psutil
@@ -163,11 +176,14 @@ def end_with_server() -> None:
 
         def alive() -> bool:
             return psutil.pid_exists(server)
-    else:
-        parent = os.getppid()
+    elif _FORKED_BY is not None and _FORKED_BY != os.getpid():
+        forked_by = _FORKED_BY
 
         def alive() -> bool:
-            return os.getppid() == parent
+            return os.getppid() == forked_by
+    else:
+        return
+    _WATCHED = os.getpid()
 
     def watch() -> None:
         while alive():
