@@ -231,6 +231,18 @@ class RedisStore:
             self._failed("clear", exc)
 
 
+def _locked(exc: BaseException) -> bool:
+    """Whether a store call failed because another process holds the store (busy), not because it is broken.
+
+    diskcache raises :class:`diskcache.Timeout` where it begins a transaction; a plain read or the
+    opening of the store raises SQLite's own "database is locked" (or "busy").
+    """
+    if isinstance(exc, diskcache.Timeout):
+        return True
+    text = str(exc).lower()
+    return isinstance(exc, sqlite3.OperationalError) and ("locked" in text or "busy" in text)
+
+
 class ResultCache:
     """Memoise pure functions of validated parameters on disk, or in a shared Redis.
 
@@ -282,6 +294,9 @@ class ResultCache:
                 self._cache = ForkSafeCache(str(self.directory), size_limit=self.size_limit,
                                             eviction_policy=EVICTION, timeout=self.timeout)
             except (sqlite3.DatabaseError, OSError) as exc:
+                if _locked(exc):  # busy, not broken: leave it to the process holding it, try next call
+                    _log.warning("cache at %s locked (%s); computing without it", self.directory, exc)
+                    return None
                 _log.warning("cache at %s unusable (%s); rebuilding it", self.directory, exc)
                 shutil.rmtree(self.directory, ignore_errors=True)
                 try:
@@ -337,13 +352,13 @@ class ResultCache:
         if cache is not None:
             try:
                 found = cache.get(key, default=None)
-            except diskcache.Timeout:  # locked longer than `timeout`: compute, and leave the store be
-                _log.warning("cache at %s locked for over %g s; computing without it", self.directory,
-                             self.timeout)
-                found = None
-            except Exception as exc:  # corrupt entry or database: recompute and rebuild
-                _log.warning("cache read failed (%s); rebuilding", exc)
-                self.clear(rebuild=True)
+            except Exception as exc:
+                if _locked(exc):  # locked longer than `timeout`: compute, and leave the store be
+                    _log.warning("cache at %s locked for over %g s; computing without it", self.directory,
+                                 self.timeout)
+                else:  # corrupt entry or database: recompute and rebuild
+                    _log.warning("cache read failed (%s); rebuilding", exc)
+                    self.clear(rebuild=True)
                 found = None
             if found is not None:
                 return found, True
@@ -352,11 +367,12 @@ class ResultCache:
         if cache is not None:
             try:
                 cache.set(key, result)
-            except diskcache.Timeout:
-                _log.warning("cache at %s locked for over %g s; result not stored", self.directory,
-                             self.timeout)
             except Exception as exc:
-                _log.warning("cache write failed (%s)", exc)
+                if _locked(exc):
+                    _log.warning("cache at %s locked for over %g s; result not stored", self.directory,
+                                 self.timeout)
+                else:
+                    _log.warning("cache write failed (%s)", exc)
         return result, False
 
     def clear(self, rebuild: bool = False) -> None:

@@ -104,7 +104,7 @@ def test_a_store_locked_too_long_is_passed_by_not_waited_for(tmp_path, caplog):
         start = time.monotonic()
         other, hit = cache.call(simulate, TABLE1, Road(0.05, 0.05, 20.0), 1.0, 101)
         took = time.monotonic() - start
-        assert not hit and took < 5.0, took  # two waits of 0.5 s (read, then write), not for ever
+        assert not hit and took < 5.0, took  # the write waits 0.5 s (a read takes no lock), not for ever
         assert other.q == pytest.approx(simulate(TABLE1, Road(0.05, 0.05, 20.0), 1.0, 101).q, abs=0)
         assert "locked" in caplog.text
         assert (tmp_path / "c" / "cache.db").exists()  # the store was left alone, not rebuilt
@@ -113,3 +113,33 @@ def test_a_store_locked_too_long_is_passed_by_not_waited_for(tmp_path, caplog):
         holder.join(30)
     again, hit = cache.call(simulate, TABLE1, road, 1.0, 101)
     assert hit and (again.q == first.q).all()
+
+
+def test_a_busy_store_is_never_taken_for_a_broken_one(tmp_path, monkeypatch, caplog):
+    """SQLite's own "database is locked" (a plain read, or opening the store, while another process
+    holds it) leaves the store as it is: only a broken store is rebuilt."""
+    import sqlite3
+
+    import halfcar.cache as cache_module
+
+    cache = ResultCache(tmp_path / "c", timeout=0.5)
+    road = Road(0.1, 0.1, 20.0)
+    kept, _ = cache.call(simulate, TABLE1, road, 1.0, 101)
+    marker = tmp_path / "c" / "kept"
+    marker.write_text("the store's directory")
+    store = cache._open()
+
+    def busy(*_args, **_kwargs):
+        raise sqlite3.OperationalError("database is locked")
+
+    monkeypatch.setattr(store, "get", busy)
+    got, hit = cache.call(simulate, TABLE1, road, 1.0, 101)
+    assert not hit and (got.q == kept.q).all() and marker.exists()  # computed; nothing removed
+    assert "locked" in caplog.text
+    monkeypatch.undo()
+    fresh = ResultCache(tmp_path / "c", timeout=0.5)
+    monkeypatch.setattr(cache_module, "ForkSafeCache", busy)  # the store cannot even be opened now
+    got, hit = fresh.call(simulate, TABLE1, road, 1.0, 101)
+    assert not hit and (got.q == kept.q).all() and marker.exists()
+    monkeypatch.undo()
+    assert fresh.call(simulate, TABLE1, road, 1.0, 101)[1]  # and once free, it is found again
