@@ -49,13 +49,15 @@
   // Views are drawn as they come into view, and a card drawn on the way (a table filled in) can push
   // the card sought down after the scroll has ended: follow it for a few seconds, unless the user
   // scrolls, clicks or types meanwhile.
+  var keeping = 0;  // the newest scroll's number: an older one's loop stops
   function keepInSight(card) {
+    var mine = ++keeping;
     var until = performance.now() + 4000, last = null, stopped = false;
     var USER = ['wheel', 'touchstart', 'keydown', 'mousedown'];
     function stop() { stopped = true; }
     USER.forEach(function (e) { window.addEventListener(e, stop, {passive: true}); });
     (function check() {
-      if (stopped || performance.now() > until || !card.isConnected) {
+      if (stopped || mine !== keeping || performance.now() > until || !card.isConnected) {
         USER.forEach(function (e) { window.removeEventListener(e, stop); });
         return;
       }
@@ -130,7 +132,7 @@
             (small ? ' narrow' : '');
         return [root, cards];
       },
-      scrollToView: function (view, presets) {
+      scrollToView: function (view, presets, reset) {
         var trig = window.dash_clientside.callback_context.triggered_id;
         var target = view;
         if (trig && typeof trig === 'object' && trig.type === 'preset') {

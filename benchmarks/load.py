@@ -228,6 +228,9 @@ def thinking_user(base: str, changes: int, seed: int, stats: Stats, kill_at: thr
         return
     choices, weights = zip(*screens, strict=True)
     views = rng.choices(choices, weights)[0]
+    # as the page does: it reports its views on screen (a load draws only its first screen), they are
+    # drawn, and once drawn it reports them up to date (assets/visibility.js)
+    session.set("visible-views", "data", {"visible": list(views), "stale": list(views)})
     session.props[("visible-views", "data")] = {"visible": list(views), "stale": []}
     stats.add(requests=len(session.calls))
     counted = [0]

@@ -619,6 +619,7 @@ def test_a_page_load_draws_the_first_screen_only_and_the_rest_when_it_comes_into
         # the page reports the frequency response on screen, not yet drawn: it is drawn now
         page.set(ids.VISIBLE, "data", {"visible": ["freq"], "stale": ["freq"]})
         assert "freq" in _drawn(page) and "phase" not in _drawn(page)
+        assert page.wait(timeout=120)  # its steady-state fill, a background job, done before the cache goes
         # a presentation-mode link to one view opens on that view alone
         shown = _loaded("?present=1&view=freq")
         assert json.loads(shown.props[(ids.FIRST_DRAWN, "children")]) == ["freq"]

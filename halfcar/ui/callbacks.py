@@ -346,8 +346,14 @@ def on_state(search, widgets, presets, reset, screen, pin, unpin, current, base,
     first = first_screen(values.get(ids.VIEW), mode["present"]) if load else None
     out["views"] = state_views(values, subs, old, visible, mode, mode_changed, out.pop("_base"),
                                out.pop("_base_changed"), first)
-    out["first"] = json.dumps(sorted(first)) if first is not None else no_update
+    out["first"] = json.dumps(_drawn(first, out["views"])) if first is not None else no_update
     return out
+
+
+def _drawn(first: frozenset[str], views: dict[str, Any]) -> list[str]:
+    """The views of ``first`` that the answer ``views`` draws (a status line alone is not a drawing)."""
+    return sorted(v.key for v in VIEWS if v.key in first and any(
+        views.get(name) is not no_update for name, (cid, _prop) in v.outputs.items() if cid != v.status))
 
 
 # --- the page: panel, cards in presentation mode, scrolling to a view (client side, assets/panel.js) ----
@@ -431,5 +437,6 @@ clientside_callback(
     Output(ids.PRESET_SCROLL, "data"),
     Input(ids.VIEW, "value"),
     Input({"type": ids.PRESET, "index": ALL}, "n_clicks"),
+    Input(ids.RESET, "n_clicks"),  # Reset brings the chosen view (Table 1's: the time response) back
     prevent_initial_call=True,
 )
