@@ -210,7 +210,14 @@ class _ContactMotion:
         a level <= 0), shape (len(js), 2)."""
         mag = np.abs(self.alpha[js])  # (m, 2, 8)
         sigma = self.lam.real
-        env = lambda t: np.einsum("mik,mik->mi", mag, np.exp(t[..., None] * sigma))  # noqa: E731
+
+        def env(t: NDArray[np.float64]) -> NDArray[np.float64]:
+            # A mode that does not decay (an undamped car: Re lam = 0 to rounding, either sign) keeps
+            # the bound up while the bracket doubles towards 2^64 quarter-seconds ("never"); its
+            # exponential may overflow to inf on the way, which compares as "above", as it should.
+            with np.errstate(over="ignore"):
+                return np.einsum("mik,mik->mi", mag, np.exp(t[..., None] * sigma))
+
         ok = (level > 0) & (env(np.zeros(level.shape)) > level)
         lo = np.zeros(level.shape)
         hi = np.where(ok, 0.25, 0.0)
