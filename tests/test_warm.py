@@ -38,6 +38,9 @@ def test_after_the_warm_page_a_first_visitor_computes_nothing(counted_cache):
     counted_cache.clear()
     visitor = DashSession(flask_transport(server.test_client()))
     visitor.load()
+    # the frequency view is off the first screen, but the status line has its steady onset, from the cache
+    status = str(visitor.props[(ids.STATUS_SWEEP, "children")])
+    assert "steady onset: ω = " in status and "separation point S" in status
     visitor.set(ids.VISIBLE, "data", {"visible": list(WARM_VIEWS), "stale": list(WARM_VIEWS)})
     assert all(call.status in (200, 204) for call in visitor.calls)
     assert counted_cache == []

@@ -159,8 +159,13 @@ def freq_view(
     s_time = ms(got.seconds) if got is not None else COMPUTING
     head = f"Sweep ({compute.OMEGA_POINTS} frequencies): S {s_time}"
     s_part = _separation_item(S) if got is not None else _pending_item(SEPARATION_TEXT)
-    if not draw:
-        return no_update, [html.Span(f"{head}, {cache_text(got.hit)}", className="item dev"), s_part]
+    if not draw:  # off screen: S, and the steady onset if the cache has the steady state (nothing computed)
+        try:
+            st = compute.cached_steady_sweep(*road)
+        except (ValueError, RuntimeError):
+            st = None
+        onset = [_onset_item(st.result.steady_onset)] if st is not None else []
+        return no_update, [html.Span(f"{head}, {cache_text(got.hit)}", className="item dev"), s_part, *onset]
     overlay = checked(show_window)
     try:
         if quick:
