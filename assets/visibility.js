@@ -13,6 +13,7 @@
   var onScreen = {};
   var last = null;
   var lastStale = [];
+  var seq = 0;
   var t0 = performance.now();
 
   function drawnToken(view) {
@@ -32,7 +33,8 @@
     if (text === last) { return; }
     last = text;
     lastStale = stale;
-    window.dash_clientside.set_props('visible-views', {data: {visible: visible, stale: stale}});
+    seq += 1;
+    window.dash_clientside.set_props('visible-views', {data: {visible: visible, stale: stale, n: seq}});
   }
 
   function publish() {
@@ -41,14 +43,16 @@
     send(visible, visible.filter(function (v) { return !exp[v] || drawnToken(v) !== exp[v]; }));
   }
 
-  // Once every view reported stale is drawn, say so: the server then treats it as up to date (a new
-  // current point is a patch of it, not a redraw).  Only those: a view whose answer is on its way
-  // after a slider change is not stale, and is not reported.
+  // Once every view the last report named stale is drawn, say so in #settled-views, which only the
+  // state callback reads: it then treats them as up to date (a new current point is a patch of a
+  // view, not a redraw), and no view callback fires for it.  Only those: a view whose answer is on
+  // its way after a slider change is not stale, and is not reported.
   function settle() {
     if (!lastStale.length) { return; }
     var exp = expected();
     if (lastStale.every(function (v) { return exp[v] && drawnToken(v) === exp[v]; })) {
-      send(VIEWS.filter(function (v) { return onScreen[v]; }), []);
+      lastStale = [];
+      window.dash_clientside.set_props('settled-views', {data: {n: seq}});
     }
   }
 

@@ -629,3 +629,28 @@ def test_a_page_load_draws_the_first_screen_only_and_the_rest_when_it_comes_into
         assert _drawn(seen) == {"liftoff"} and seen.props.get((ids.FIRST_DRAWN, "children")) is None
     finally:
         compute.set_cache(None)
+
+
+def test_a_view_the_page_reports_drawn_gets_a_patch_for_a_new_point(tmp_path):
+    """A view drawn on scroll-in was reported stale; once the page says it is drawn (the settled
+    store, numbered like the report), a new current point moves its markers instead of redrawing it."""
+    from dash import Patch
+
+    compute.set_cache(ResultCache(tmp_path / "cache"))
+    try:
+        first = cb.sync_state(None, "?y0=0.1&omega=20", {}, None)
+        widgets = dict(first["controls"])
+        widgets[ids.OMEGA] = 30.0
+        out = cb.sync_state(ids.OMEGA, first["search"], widgets, first["store"])
+        reported = {"visible": ["freq"], "stale": ["freq"], "n": 4}
+        args = (out["_values"], out["_subs"], out["_old"])
+        full = cb.state_views(*args, reported)
+        assert full["freq_fill"] is not no_update and not isinstance(full["freq"], Patch)
+        patched = cb.state_views(*args, state.settled(reported, {"n": 4}))
+        assert isinstance(patched["freq"], Patch) and patched["freq_fill"] is no_update
+        # a settled report of another number, or a forged one, changes nothing
+        for other in ({"n": 3}, {"n": True}, {"n": "4"}, None, [], "x"):
+            assert state.settled(reported, other) == reported
+        assert state.settled({"visible": ["freq"], "stale": ["freq"], "n": True}, {"n": True})["stale"]
+    finally:
+        compute.set_cache(None)

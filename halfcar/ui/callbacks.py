@@ -61,6 +61,7 @@ from .state import (
     parse_query,
     previous_subs,
     ride_error_of,
+    settled,
     split,
     visibility,
 )
@@ -334,11 +335,14 @@ def state_views(
         "base": State(ids.BASELINE, "data"),
         "visible": State(ids.VISIBLE, "data"),
         "old_mode": State(ids.MODE, "data"),
+        "drawn": State(ids.SETTLED, "data"),
     },
     prevent_initial_call="initial_duplicate",
 )
-def on_state(search, widgets, presets, reset, screen, pin, unpin, current, base, visible, old_mode):
+def on_state(search, widgets, presets, reset, screen, pin, unpin, current, base, visible, old_mode,
+             drawn=None):
     """The state and, in the same answer, the views on screen whose inputs (or display mode) changed."""
+    visible = settled(visible, drawn)
     out = sync_state(ctx.triggered_id, search, widgets, current, screen, old_mode, base)
     values, subs, old = out.pop("_values"), out.pop("_subs"), out.pop("_old")
     mode, mode_changed = out.pop("_mode"), out.pop("_mode_changed")

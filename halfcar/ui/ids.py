@@ -72,6 +72,8 @@ VIEW_TOKENS = "view-tokens"  # hidden: JSON of the token each view will carry on
 #: Written by assets/visibility.js: {"visible": [views on screen], "stale": [of those, not up to date]}.
 VISIBLE = "visible-views"
 FIRST_DRAWN = "first-drawn"  # hidden: JSON list of the views the page load drew (the first screen)
+#: Written by assets/visibility.js: {"n": report} once every view that report named stale is drawn.
+SETTLED = "settled-views"
 PRESET = "preset"  # pattern-matching id type: {"type": PRESET, "index": name}
 PRESET_VIEWS = "preset-views"  # hidden: JSON {preset: view} of the view each preset brings into sight
 PRESET_SCROLL = "preset-scroll"  # store written by the client-side scroll to a preset's view (unused data)

@@ -362,6 +362,7 @@ def build_layout() -> html.Div:
                      hidden=True),
             dcc.Store(id=ids.PRESET_SCROLL),
             dcc.Store(id=ids.VISIBLE),
+            dcc.Store(id=ids.SETTLED),
             header,
             html.Div(className="body", children=[
                 controls_panel(),

@@ -701,3 +701,18 @@ def visibility(value: Any) -> Visibility:
         return frozenset(v for v in got[: len(ids.VIEWS) * 4] if isinstance(v, str) and v in ids.VIEWS)
 
     return Visibility(views("visible"), views("stale") or frozenset())
+
+
+def settled(visible: Any, settled_report: Any) -> Any:
+    """The visibility store's value with no stale view once the page has reported them all drawn.
+
+    assets/visibility.js numbers each report (``n``); once every view a report named stale is
+    drawn, it writes that number to the settled store (``ids.SETTLED``) rather than a new report,
+    which would fire every view's callback for nothing.  Both come from the browser: anything but
+    a matching whole number leaves ``visible`` as it is.
+    """
+    n = visible.get("n") if isinstance(visible, dict) else None
+    if (isinstance(n, int) and not isinstance(n, bool) and isinstance(settled_report, dict)
+            and settled_report.get("n") == n):
+        return {**visible, "stale": []}
+    return visible
