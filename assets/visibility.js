@@ -23,10 +23,12 @@
     return gd && gd.layout && gd.layout.meta ? gd.layout.meta.token : null;
   }
 
-  function expected() {
-    var el = document.getElementById('view-tokens');
-    try { return el && el.textContent ? JSON.parse(el.textContent) : {}; } catch (e) { return {}; }
+  function parsed(id) {  // the JSON text of a hidden element of the layout, or null
+    var el = document.getElementById(id);
+    try { return el && el.textContent ? JSON.parse(el.textContent) : null; } catch (e) { return null; }
   }
+
+  function expected() { return parsed('view-tokens') || {}; }
 
   function send(visible, stale) {
     var text = visible.join(',') + '|' + stale.join(',');
@@ -56,28 +58,16 @@
     }
   }
 
-  function listed(id) {
-    var el = document.getElementById(id);
-    try { var got = el && el.textContent ? JSON.parse(el.textContent) : null; } catch (e) { return null; }
-    return Array.isArray(got) ? got : null;
-  }
-
-  function registered() {
-    var el = document.getElementById('view-figures');
-    try { return el && el.textContent ? JSON.parse(el.textContent) : null; } catch (e) { return null; }
-  }
-
   function start() {
-    FIGS = FIGS || registered();
+    FIGS = FIGS || parsed('view-figures');
     if (!FIGS) { setTimeout(start, 50); return; }
     VIEWS = Object.keys(FIGS);
-    var els = VIEWS.map(function (v) { return document.getElementById(FIGS[v]); });
     // Start once the page load has drawn its views: those of the first screen, as the server lists
     // them in #first-drawn (the others wait until they come into view), else every view.
-    var first = listed('first-drawn');
-    var waitFor = first ? first.filter(function (v) { return FIGS[v]; }) : VIEWS;
+    var first = parsed('first-drawn');
+    var waitFor = Array.isArray(first) ? first.filter(function (v) { return FIGS[v]; }) : VIEWS;
     var ready = window.dash_clientside && window.dash_clientside.set_props &&
-        els.every(function (el) { return el; }) &&
+        VIEWS.every(function (v) { return document.getElementById(FIGS[v]); }) &&
         (waitFor.every(function (v) { return drawnToken(v); }) || performance.now() - t0 > 20000);
     if (!ready) { setTimeout(start, 50); return; }
     var io = new IntersectionObserver(function (entries) {
@@ -86,6 +76,7 @@
       });
       publish();
     }, {rootMargin: '150px 0px'});
+    var els = VIEWS.map(function () { return null; });  // the nodes observed
     function observe() {
       // A graph not yet drawn can be replaced by its component once that has loaded: follow the node.
       VIEWS.forEach(function (v, i) {
@@ -97,7 +88,6 @@
         io.observe(el);
       });
     }
-    els = els.map(function () { return null; });
     observe();
     setInterval(function () { observe(); settle(); }, 400);
   }

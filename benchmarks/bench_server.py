@@ -112,10 +112,7 @@ def run_views(send, timed: Timed | None, views: list[str], changes: int, seed: i
     rng = random.Random(seed)
     session = DashSession(send)
     session.load()
-    # as the page does: it reports its views on screen (a load draws only its first screen), they are
-    # drawn, and once drawn it reports them up to date (assets/visibility.js)
-    session.set("visible-views", "data", {"visible": list(views), "stale": list(views)})
-    session.props[("visible-views", "data")] = {"visible": list(views), "stale": []}
+    session.show(views)
     names = {id(d): _name(d) for d in session.deps}
     rows = []
     for _ in range(changes):

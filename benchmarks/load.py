@@ -228,10 +228,7 @@ def thinking_user(base: str, changes: int, seed: int, stats: Stats, kill_at: thr
         return
     choices, weights = zip(*screens, strict=True)
     views = rng.choices(choices, weights)[0]
-    # as the page does: it reports its views on screen (a load draws only its first screen), they are
-    # drawn, and once drawn it reports them up to date (assets/visibility.js)
-    session.set("visible-views", "data", {"visible": list(views), "stale": list(views)})
-    session.props[("visible-views", "data")] = {"visible": list(views), "stale": []}
+    session.show(views)
     stats.add(requests=len(session.calls))
     counted = [0]
     for _ in range(changes):

@@ -27,6 +27,8 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
+from . import ids
+
 Transport = Callable[[str, str, Any], tuple[int, Any]]
 
 
@@ -131,6 +133,8 @@ class DashSession:
     history: list[Job] = field(default_factory=list)
     #: The page's signed token, echoed on every callback request (background handles are bound to it).
     end_id: str | None = None
+    #: How many reports of the views on screen the page has made (:meth:`show`).
+    reports: int = 0
 
     def load(self) -> None:
         """Fetch the page's config, layout and dependencies, then run the initial callbacks (a page load)."""
@@ -322,6 +326,15 @@ class DashSession:
                 and any(i["id"] == component_id and i["property"] == prop for i in d["inputs"])]
         self._run(wave, changed)
         return self.calls[before:]
+
+    def show(self, views: list[str] | tuple[str, ...]) -> list[CallResult]:
+        """Put ``views`` on screen as assets/visibility.js reports them: stale, so drawn now (a page
+        load draws only its first screen), then, once drawn, settled (up to date)."""
+        self.reports += 1
+        report = {"visible": list(views), "stale": list(views), "n": self.reports}
+        calls = self.set(ids.VISIBLE, "data", report)
+        self.props[(ids.SETTLED, "data")] = {"n": self.reports}
+        return calls
 
     def forge(self, component_id: str, prop: str, value: Any) -> list[CallResult]:
         """Post the callbacks of ``component_id.prop`` with a forged value, bypassing any widget limits."""

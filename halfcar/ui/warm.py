@@ -38,8 +38,7 @@ def warm_page(server, views: tuple[str, ...] = WARM_VIEWS) -> float:
     start = time.perf_counter()
     session = DashSession(flask_transport(server.test_client()))
     session.load()
-    # as a page that has scrolled over every view: those not drawn with the first screen are drawn now
-    session.set(ids.VISIBLE, "data", {"visible": list(views), "stale": list(views)})
+    session.show(views)  # as a page scrolled over every view: those not in the first screen are drawn now
     if shared_url() is None and not session.wait(timeout=JOB_TIMEOUT):
         raise AssertionError(f"warming the page: a background job took longer than {JOB_TIMEOUT:g} s")
     failed = [r for r in session.calls if r.status not in (200, 204)]
