@@ -30,6 +30,7 @@ from .solver import (
     Event,
     SolverOptions,
     TimeResponse,
+    check_inputs,
 )
 
 __all__ = ["MIN_SAMPLE_RATE", "drive", "static_state"]
@@ -131,6 +132,9 @@ def drive(
         bad arguments; :class:`~halfcar.solver.BudgetError` over the step or
         event budget.
     """
+    check_inputs(vehicle, options)
+    if not isinstance(profile, RoadProfile):
+        raise ValueError(f"`profile` must be a RoadProfile, got {type(profile).__name__}")
     speed = check_real("speed", speed, SPEED_BOX)
     driven = DrivenProfile(profile=profile, speed=speed)
     if t_end is not None:
@@ -144,7 +148,8 @@ def drive(
     flow, h, sample_rate = _ramp_flow(vehicle, driven, options, sample_rate)
     samples = math.floor(t_end * sample_rate + 1e-6) + 1
     if samples > MAX_SAMPLES:
-        raise ValueError(f"`sample_rate` x `t_end` gives {samples} samples, over the limit of {MAX_SAMPLES}")
+        raise ValueError(f"the drive needs {samples} output samples ({t_end:.4g} s at `sample_rate` = "
+                         f"{sample_rate:g} Hz), over the limit of {MAX_SAMPLES}")
     n_steps = t_end / h + profile.distance.size
     if n_steps > options.max_steps:
         raise BudgetError(

@@ -78,6 +78,8 @@ def check_state(value: object, name: str = "initial") -> NDArray[np.float64]:
         ``STATE_LIMITS``.
     """
     try:
+        if np.iscomplexobj(value):  # numpy would drop the imaginary part with only a warning
+            raise TypeError
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
         raise ValueError(f"`{name}` must be 8 real numbers {STATE_NAMES}, got {value!r}") from None

@@ -27,7 +27,7 @@ import numpy as np
 import scipy.linalg
 from numpy.typing import NDArray
 
-from .params import VehicleParams
+from .params import VehicleParams, check_vehicle
 
 __all__ = [
     "COORDINATES",
@@ -90,7 +90,7 @@ class Matrices:
 
 def matrices(vehicle: VehicleParams) -> Matrices:
     """Mass, damping and stiffness matrices of ``vehicle`` (eqs. 1-4)."""
-    v = vehicle
+    v = check_vehicle(vehicle)  # every computation starts here: one clear message for all
     J = np.array([[1.0, v.b1, -1.0, 0.0], [1.0, -v.b2, 0.0, -1.0]])
     JtJ = J.T @ J
     K_s = v.k * JtJ

@@ -227,6 +227,13 @@ class VehicleParams:
         return self.static_compressions[1]
 
 
+def check_vehicle(vehicle: object) -> VehicleParams:
+    """``vehicle`` if it is a :class:`VehicleParams`, else a ValueError naming it."""
+    if not isinstance(vehicle, VehicleParams):
+        raise ValueError(f"`vehicle` must be a VehicleParams, got {type(vehicle).__name__}")
+    return vehicle
+
+
 @dataclass(frozen=True)
 class Road:
     """Harmonic road under each wheel: ``x_r1 = y01 sin(omega t)``, ``x_r2 = y02 sin(omega t - phase)``.

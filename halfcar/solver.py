@@ -17,6 +17,7 @@ import os
 from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
+from numbers import Integral
 
 import numba
 import numpy as np
@@ -25,7 +26,7 @@ from numpy.typing import ArrayLike, NDArray
 from . import _kernels
 from .flow import ExactFlow, build_flow, check_state, dyadic_levels, single_threaded_blas
 from .model import ModeSystems, fastest_rate, mode_systems
-from .params import Road, VehicleParams, check_int, check_real
+from .params import Road, VehicleParams, check_int, check_real, check_vehicle
 from .roads import RoadProfile
 
 __all__ = [
@@ -145,13 +146,24 @@ class SolverOptions:
     def __post_init__(self) -> None:
         for name in ("steps_per_period", "max_steps", "max_sweep_steps", "max_events"):
             value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+            if isinstance(value, (bool, np.bool_)) or not isinstance(value, Integral) or value < 1:
                 raise ValueError(f"`{name}` must be a positive integer, got {value!r}")
+            object.__setattr__(self, name, int(value))
         if self.steps_per_period < 6:
             raise ValueError(f"`steps_per_period` must be >= 6, got {self.steps_per_period!r}")
 
 
 DEFAULT_OPTIONS = SolverOptions()
+
+
+def check_inputs(vehicle: object, options: object, *roads: object) -> None:
+    """A ValueError unless ``vehicle``, ``options`` and every road given are what the solver takes."""
+    check_vehicle(vehicle)
+    for road in roads:
+        if not isinstance(road, Road):
+            raise ValueError(f"`road` must be a Road, got {type(road).__name__}")
+    if not isinstance(options, SolverOptions):
+        raise ValueError(f"`options` must be a SolverOptions, got {type(options).__name__}")
 
 
 @dataclass(frozen=True)
@@ -231,14 +243,19 @@ class TimeResponse:
 
     def lift_offs(self, wheel: int) -> int:
         """Number of lift-offs of ``wheel`` (1 = left, 2 = right)."""
+        wheel = check_int("wheel", wheel, 1, 2)
         return sum(1 for ev in self.events if ev.wheel == wheel and ev.kind == "lift-off")
 
     def airborne_intervals(self, wheel: int) -> list[tuple[float, float]]:
         """``[(lift-off, touch-down), ...]`` of ``wheel`` (1 or 2) from the located events [s].
 
-        An interval still open at the end closes at ``t_end``.
+        A wheel in the air at t = 0 (a run started on an orbit, or from a
+        given state) is airborne from 0 to its first touch-down; an interval
+        still open at the end closes at ``t_end``.
         """
-        intervals, since = [], None
+        wheel = check_int("wheel", wheel, 1, 2)
+        intervals: list[tuple[float, float]] = []
+        since = 0.0 if self.airborne[0, wheel - 1] else None
         for ev in self.events:
             if ev.wheel != wheel:
                 continue
@@ -384,6 +401,7 @@ def simulate(
     BudgetError
         the run would exceed ``options.max_steps`` or ``options.max_events``.
     """
+    check_inputs(vehicle, options, road)
     t_end = check_real("t_end", t_end, (0.0, False, MAX_T_END, True, "s"))
     samples = check_int("samples", samples, 2, MAX_SAMPLES)
     road_phase = check_real("road_phase", road_phase, (-1e6, True, 1e6, True, "rad"))

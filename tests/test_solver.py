@@ -177,3 +177,104 @@ def test_steady_start_at_undamped_resonance_is_refused():
     w = float(natural_frequencies(v)[0])
     with pytest.raises(ValueError, match="undamped"):
         simulate(v, Road.equal(0.001, w), 1.0, 11, initial="steady")
+
+
+# --- a run that starts with a wheel in the air -----------------------------------------------------------
+
+
+def test_a_wheel_in_the_air_at_t0_is_airborne_until_its_first_touch_down():
+    """The airborne intervals start at t = 0 when the run does: events, samples and ride metrics agree."""
+    from halfcar import ride_metrics
+
+    resp = simulate(TABLE1, Road.equal(0.0, 10.0), 1.0, 1001, initial=[0, 0, 0.05, 0, 0, 0, 0, 0])
+    assert resp.airborne[0].tolist() == [True, False]
+    first = resp.events[0]
+    assert (first.wheel, first.kind) == (1, "touch-down")
+    intervals = resp.airborne_intervals(1)
+    assert intervals[0] == (0.0, first.t)
+    on_samples = float(np.mean(resp.airborne[:, 0]))
+    assert abs(resp.airborne_fraction(1) - on_samples) < 2.0 / len(resp.t)
+    metrics = ride_metrics(resp)
+    assert metrics.airborne_fraction[0] == pytest.approx(resp.airborne_fraction(1), abs=1e-15)
+    assert metrics.longest_airborne[0] >= first.t
+
+
+def test_one_period_from_a_periodic_orbit_has_the_orbits_airborne_fractions():
+    """From an orbit's state (a wheel in the air at t = 0), the events give the orbit's own airborne time."""
+    from halfcar import periodic_orbit
+
+    vehicle = VehicleParams(kR=3000.0).with_ratio(0.4)
+    road = Road(0.08, 0.1, 30.0, 0.7)
+    orbit = periodic_orbit(vehicle, road, road_phase=1.3)
+    assert orbit.period is not None
+    resp = simulate(vehicle, road, orbit.period * 2 * math.pi / road.omega, 4001, initial=orbit.state,
+                    road_phase=1.3)
+    assert resp.airborne[0].any()  # the case: a flight under way at t = 0
+    for wheel in (1, 2):
+        assert resp.airborne_fraction(wheel) == pytest.approx(orbit.airborne[wheel - 1], abs=1e-9)
+
+
+@pytest.mark.parametrize("wheel", [0, 3, 1.5, "1"])
+def test_wheel_numbers_are_checked(wheel):
+    resp = simulate(TABLE1, Road.equal(0.1, 20.0), 0.5, 11)
+    for method in (resp.lift_offs, resp.airborne_intervals, resp.airborne_fraction):
+        with pytest.raises(ValueError, match="wheel"):
+            method(wheel)
+
+
+def _bad_calls():
+    from halfcar import steady_sweep, sweep
+    from halfcar.analysis.speeds import resonances, speed_bands
+
+    road = Road.equal(0.1, 20.0)
+    return {
+        "no vehicle": lambda: simulate(None, road),
+        "no road": lambda: simulate(TABLE1, None),
+        "no options": lambda: simulate(TABLE1, road, options=None),
+        "complex initial state": lambda: simulate(TABLE1, road, initial=np.zeros(8) + 1j),
+        "steady sweep, repeated frequency": lambda: steady_sweep(TABLE1, 0.1, omega=[20.0, 20.0, 20.0]),
+        "steady sweep, bad initial": lambda: sweep(TABLE1, 0.1, response="steady", initial="bogus"),
+        "steady sweep, NaN t_min": lambda: sweep(TABLE1, 0.1, response="steady", t_min=float("nan")),
+        "negative wavelength": lambda: speed_bands([1.0, 2.0, 3.0], [1.0, 3.0, 1.0], 1.5, wavelengths=[-8.0]),
+        "NaN wavelength": lambda: speed_bands([1.0, 2.0, 3.0], [1.0, 3.0, 1.0], 1.5, wavelengths=[np.nan]),
+        "2-D wavelengths": lambda: resonances(TABLE1, wavelengths=[[1.0, 2.0], [3.0, 4.0]]),
+    }
+
+
+@pytest.mark.parametrize("case", sorted(_bad_calls()))
+def test_bad_inputs_are_refused_with_a_message(case):
+    with pytest.raises(ValueError, match="`"):  # the message names the argument
+        _bad_calls()[case]()
+
+
+def test_solver_options_take_numpy_integers():
+    assert SolverOptions(steps_per_period=np.int64(8)).steps_per_period == 8
+    assert type(SolverOptions(max_events=np.int32(100)).max_events) is int
+
+
+def _takes_a_vehicle():
+    import inspect
+
+    import halfcar
+
+    names = []
+    for name in halfcar.__all__:
+        obj = getattr(halfcar, name)
+        if inspect.isfunction(obj) and next(iter(inspect.signature(obj).parameters), None) == "vehicle":
+            names.append(name)
+    return names
+
+
+@pytest.mark.parametrize("name", _takes_a_vehicle())
+def test_every_public_function_refuses_a_non_vehicle_by_name(name):
+    import inspect
+
+    import halfcar
+
+    func = getattr(halfcar, name)
+    given = {"road": Road.equal(0.1, 20.0), "profile": halfcar.bump_profile(0.5, 0.05), "speed": 30.0,
+             "omega": [20.0], "y01": 0.1, "y02": 0.1}
+    required = [p.name for p in list(inspect.signature(func).parameters.values())[1:]
+                if p.default is inspect.Parameter.empty and p.kind is p.POSITIONAL_OR_KEYWORD]
+    with pytest.raises(ValueError, match="`vehicle` must be a VehicleParams"):
+        func(None, *(given.get(p, 0.1) for p in required))

@@ -24,6 +24,19 @@ __all__ = ["WAVELENGTHS", "Resonances", "SpeedBands", "exceedance_bands", "reson
 WAVELENGTHS = (1.0, 2.0, 4.0, 6.0, 8.0, 16.0, 20.0)
 
 
+def as_wavelengths(wavelengths: ArrayLike) -> NDArray[np.float64]:
+    """``wavelengths`` as a 1-D array of finite lengths > 0 [m], or a ValueError saying what is wrong."""
+    try:
+        T = np.atleast_1d(np.asarray(wavelengths, dtype=float))
+    except (TypeError, ValueError):
+        raise ValueError(f"`wavelengths` must be road wavelengths in m, got {wavelengths!r}") from None
+    if T.ndim != 1 or T.size == 0:
+        raise ValueError(f"`wavelengths` must be a number or a 1-D list of them [m], got shape {T.shape}")
+    if not (np.all(np.isfinite(T)) and np.all(T > 0)):
+        raise ValueError(f"`wavelengths` must be finite and > 0 [m], got {T.tolist()}")
+    return T
+
+
 def vehicle_speed(omega: ArrayLike, wavelength: ArrayLike) -> NDArray[np.float64]:
     """Eq. 13: speed ``v = 3.6 T omega / (2 pi)`` [km/h] at which wavelength ``T`` [m] excites ``omega``.
 
@@ -74,6 +87,7 @@ def resonances(
     scalar maximisation of the exact ``|x/y0|``.
     """
     omega_max = check_real("omega_max", omega_max, OMEGA_BOX)
+    T = as_wavelengths(wavelengths)
     grid = np.geomspace(0.05, omega_max, 4000)
     body = linear_response(vehicle, grid).amplitude[:, 0]
     idx = np.flatnonzero((body[1:-1] > body[:-2]) & (body[1:-1] >= body[2:])) + 1
@@ -85,7 +99,6 @@ def resonances(
         )
         peaks.append(res.x)
         ratios.append(-res.fun)
-    T = np.atleast_1d(np.asarray(wavelengths, dtype=float))
     body_peaks = np.array(peaks)
     speeds = vehicle_speed(body_peaks[:, None], T[None, :]) if body_peaks.size else np.zeros((0, T.size))
     return Resonances(natural=natural_frequencies(vehicle), body_peaks=body_peaks,
@@ -173,6 +186,6 @@ def speed_bands(
         raise ValueError("`omega` must be strictly increasing")
     threshold = check_real("threshold", threshold, (0.0, False, 1e6, True, "-"))
     band_arr = exceedance_bands(w, r, threshold)
-    T = np.atleast_1d(np.asarray(wavelengths, dtype=float))
+    T = as_wavelengths(wavelengths)
     speeds = 3.6 * T[:, None, None] * band_arr[None] / (2.0 * math.pi)
     return SpeedBands(threshold=threshold, omega=band_arr, wavelengths=T, speeds=speeds)

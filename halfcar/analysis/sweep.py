@@ -16,7 +16,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..params import VehicleParams, check_real
-from ..solver import DEFAULT_OPTIONS, MAX_T_END, SolverOptions, steady_peaks
+from ..solver import DEFAULT_OPTIONS, MAX_T_END, SolverOptions, check_inputs, steady_peaks
 from .linear import as_omegas, frequency_grid, linear_response
 from .steady import SteadySweep, steady_sweep
 
@@ -144,14 +144,17 @@ def sweep(
     """
     if response not in ("window", "steady"):
         raise ValueError(f"`response` must be 'window' or 'steady', got {response!r}")
+    if initial not in ("rest", "steady"):
+        raise ValueError(f"`initial` must be 'rest' or 'steady', got {initial!r}")
+    check_inputs(vehicle, options)
     phase = check_real("phase", phase)
-    if response == "steady":
-        return steady_sweep(vehicle, y01, y02, omega, phase=phase, options=options)
     y01 = check_real("y01", y01)
     y02 = y01 if y02 is None else check_real("y02", y02)
-    omegas = frequency_grid() if omega is None else as_omegas(omega)
     t_min = check_real("t_min", t_min, (0.0, False, MAX_T_END, True, "s"))
     periods = check_real("periods", periods, (0.0, False, 1e6, True, "-"))
+    if response == "steady":  # (t_min, periods and initial, checked above, are the window's)
+        return steady_sweep(vehicle, y01, y02, omega, phase=phase, options=options)
+    omegas = frequency_grid() if omega is None else as_omegas(omega)
     start = time.perf_counter()
     t_end = np.maximum(t_min, periods * 2.0 * np.pi / omegas)
     if t_end.max() > MAX_T_END:
