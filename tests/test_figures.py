@@ -468,3 +468,12 @@ def test_presentation_theme_enlarges_text_and_lines(lifting):
 def test_figures_serialise_to_json(lifting):
     for fig in (figures.time_response_figure(lifting), figures.phase_portrait_figure(lifting, "body")):
         assert json.loads(fig.to_json())["data"]
+
+
+def test_a_grazing_markers_hover_names_the_wheel():
+    from halfcar.analysis.continuation import Bifurcation
+    from halfcar.figures.steady import _bifurcation_text
+
+    left = _bifurcation_text(Bifurcation("grazing", 17.6005, 1, complex(np.nan, np.nan), wheel=1))
+    right = _bifurcation_text(Bifurcation("grazing", 16.63, 1, complex(np.nan, np.nan), gain=True, wheel=2))
+    assert "starts to lift the left wheel" in left and "stops lifting the right wheel" in right

@@ -178,3 +178,28 @@ def test_window_and_steady_responses_from_one_entry_point():
     assert set(steady_res.columns()) - set(window.columns()) == {"period", "stable"}
     with pytest.raises(ValueError, match="`response`"):
         sweep(TABLE1, 0.01, omega=grid, response="peak")
+
+
+@pytest.mark.parametrize("y01, y02", [(0.1, 0.1), (0.05, 0.12)])
+def test_every_grazing_is_where_the_period_1_orbit_starts_to_lift_that_wheel(y01, y02):
+    """On the oracle: just below each reported grazing the orbit keeps that tyre down, just above it lifts.
+
+    The second wheel's grazing comes after the first wheel is already in the air, so it is a
+    grazing of the nonlinear orbit, not a root of the linear response (which was off by 5e-3 rad/s
+    at Table 1 and by ~1 rad/s on the unequal road).
+    """
+    from reference import reference
+
+    from halfcar import Road, periodic_orbit
+
+    st = steady_sweep(TABLE1, y01, y02, omega=np.linspace(10.0, 40.0, 61))
+    grazings = [b for b in st.bifurcations if b.kind == "grazing"]
+    assert {b.wheel for b in grazings} == {1, 2}
+    for b in grazings:
+        for delta, lifts in ((-2e-3, b.gain), (2e-3, not b.gain)):
+            omega = b.omega + delta
+            orbit = periodic_orbit(TABLE1, Road(y01, y02, omega), period=1)
+            ref = reference(TABLE1, y01, y02, omega, 2 * np.pi / omega, 3, y_init=orbit.state, max_step=2e-4)
+            assert np.abs(ref.y[-1] - orbit.state).max() < 1e-9  # the oracle agrees it is the period-1 orbit
+            lifted = any(wheel == b.wheel and kind == "lift-off" for _, wheel, kind in ref.events)
+            assert lifted == lifts, (b, omega)

@@ -17,6 +17,7 @@ changes along the branch are located to ``OMEGA_TOL`` by Brent's method on
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -46,8 +47,8 @@ class Bifurcation:
     Attributes
     ----------
     kind : str
-        ``"grazing"`` (the period-1 orbit starts to lift a wheel: the steady
-        onset), ``"period doubling"``, ``"fold"`` or ``"torus"``.
+        ``"grazing"`` (the orbit starts or stops lifting a wheel; the first
+        is the steady onset), ``"period doubling"``, ``"fold"`` or ``"torus"``.
     omega : float
         where it happens [rad/s].
     period : int
@@ -57,7 +58,8 @@ class Bifurcation:
         as a turning point of the branch).
     gain : bool
         True where the orbit gains stability as the branch is followed
-        (e.g. a reverse period doubling), False where it loses it.
+        (e.g. a reverse period doubling), False where it loses it; for a
+        grazing, True where the wheel stops lifting as omega rises.
     wheel : int or None
         for a grazing: the wheel (1 left, 2 right) whose tyre reaches the road there.
     """
@@ -329,15 +331,20 @@ class BranchTracer:
         return Bifurcation(kind="fold", omega=float(best.road.omega), period=self.n, multiplier=complex(mu),
                            gain=bool(after.stable and not stable_before))
 
-    # --- stability changes ---------------------------------------------------------------------
+    # --- located changes along the branch ---------------------------------------------------------
 
-    def locate(self, a: PeriodicOrbit, b: PeriodicOrbit) -> Bifurcation | None:
-        """The stability change between two orbits of the branch, located by Brent's method in omega.
+    def _root_along(self, a: PeriodicOrbit, b: PeriodicOrbit, measure: Callable[[PeriodicOrbit], float]
+                    ) -> tuple[float, dict[float, NDArray[np.float64]]] | None:
+        """The root of ``measure(orbit)`` between two orbits of the branch, by Brent's method in omega.
 
-        Only between orbits whose frequencies are close enough for Newton to
-        connect them (natural continuation between neighbours).
+        Each evaluation is a Newton solve from the nearest orbit found so far.
+        Returns ``(root, states)`` -- ``states`` the orbits' states by omega, for
+        a solve near the root -- or None if ``a`` and ``b`` do not bracket a root
+        or the branch is lost on the way.
         """
         wa, wb = a.road.omega, b.road.omega
+        if not measure(a) * measure(b) < 0:
+            return None
         states = {wa: a.state, wb: b.state}
 
         def g(w: float) -> float:
@@ -346,17 +353,57 @@ class BranchTracer:
             if orbit is None:
                 raise ValueError("branch lost")
             states[w] = orbit.state
-            return float(np.abs(orbit.multipliers).max()) - 1.0
+            return measure(orbit)
 
-        ga = float(np.abs(a.multipliers).max()) - 1.0
-        gb = float(np.abs(b.multipliers).max()) - 1.0
-        if not ga * gb < 0:
-            return None
         try:
             root = scipy.optimize.brentq(g, min(wa, wb), max(wa, wb), xtol=OMEGA_TOL, rtol=1e-14)
         except ValueError:
             return None
-        unstable_side = wb if gb > 0 else wa
+        return root, states
+
+    def locate_grazing(self, a: PeriodicOrbit, b: PeriodicOrbit, wheel: int) -> Bifurcation | None:
+        """Where tyre ``wheel`` (0 or 1) starts or stops lifting between two orbits of the branch.
+
+        The root of ``extension_i(omega) - x_Ti`` along the branch (the orbit's
+        largest tyre extension against the static compression).  This is the
+        grazing of the orbit as it is -- with the other wheel already in the
+        air where it is -- not of the linear steady state.  None if the two
+        orbits do not bracket it or the branch is lost on the way.
+        """
+        x_T = float(self.flow.x_T[wheel])
+
+        def excess(orbit: PeriodicOrbit) -> float:
+            return float(orbit.extension[wheel]) - x_T
+
+        # The solves must not change the chord Jacobian the branch continues with: the
+        # branch's orbits, and the attractor started from them, stay what they are without this search.
+        chord = self._monodromy
+        try:
+            found = self._root_along(a, b, excess)
+        finally:
+            self._monodromy = chord
+        if found is None:
+            return None
+        lifting_above = (excess(b) > 0) == (b.road.omega > a.road.omega)
+        return Bifurcation(kind="grazing", omega=float(found[0]), period=self.n,
+                           multiplier=complex(math.nan, math.nan), gain=not lifting_above, wheel=wheel + 1)
+
+    # --- stability changes ---------------------------------------------------------------------
+
+    def locate(self, a: PeriodicOrbit, b: PeriodicOrbit) -> Bifurcation | None:
+        """The stability change between two orbits of the branch, located by Brent's method in omega.
+
+        Only between orbits whose frequencies are close enough for Newton to
+        connect them (natural continuation between neighbours).
+        """
+        def excess(orbit: PeriodicOrbit) -> float:
+            return float(np.abs(orbit.multipliers).max()) - 1.0
+
+        found = self._root_along(a, b, excess)
+        if found is None:
+            return None
+        root, states = found
+        unstable_side = b.road.omega if excess(b) > 0 else a.road.omega
         side = root + math.copysign(10 * OMEGA_TOL, unstable_side - root)
         near = min(states, key=lambda x: abs(x - side))
         orbit = self.solve(side, states[near])
@@ -365,5 +412,5 @@ class BranchTracer:
         kind = classify_multipliers(orbit.multipliers)
         return Bifurcation(kind=BIFURCATION_KINDS.get(kind or "", "unknown"), omega=float(root),
                            period=self.n,
-                           multiplier=complex(orbit.multipliers[0]), gain=bool(ga > 0))
+                           multiplier=complex(orbit.multipliers[0]), gain=bool(excess(a) > 0))
 

@@ -26,7 +26,7 @@ from numpy.typing import ArrayLike, NDArray
 from .. import _kernels
 from ..flow import ExactFlow, RunResult, build_flow, check_state, single_threaded_blas
 from ..params import Road, VehicleParams, check_int, check_real
-from ..solver import DEFAULT_OPTIONS, BudgetError, SolverOptions, linear_steady_state
+from ..solver import DEFAULT_OPTIONS, BudgetError, SolverOptions, check_inputs, linear_steady_state
 
 __all__ = [
     "MAX_PERIOD",
@@ -115,6 +115,9 @@ class PeriodicOrbit:
         the same peaks within each of the orbit's road periods.
     airborne : ndarray, shape (2,)
         fraction of the orbit each wheel spends in the air [-].
+    extension : ndarray, shape (2,)
+        largest tyre extension ``x_i - x_ri`` over the orbit [m]: tyre i
+        stays on the road while it is below the static compression ``x_Ti``.
     n_events : int
         lift-offs and touch-downs per orbit.
     residual : float
@@ -142,6 +145,7 @@ class PeriodicOrbit:
     amplitude: NDArray[np.float64]
     period_peaks: NDArray[np.float64]
     airborne: NDArray[np.float64]
+    extension: NDArray[np.float64]
     n_events: int
     residual: float
     iterations: int
@@ -293,7 +297,7 @@ class Shooter:
             state=result.z.copy(),
             points=points, multipliers=mu, stable=stable, instability=classify_multipliers(mu),
             amplitude=out.peaks.copy(), period_peaks=out.stop_peaks[:least].copy(),
-            airborne=out.airborne / (least * self.period),
+            airborne=out.airborne / (least * self.period), extension=out.extension.copy(),
             n_events=out.n_events, residual=result.residual, iterations=result.iterations,
             monodromy=out.tangent.copy(), message=message or result.message,
         )
@@ -352,7 +356,8 @@ def contact_orbit(shooter: Shooter, modes: ContactModes | None = None) -> Period
         vehicle=shooter.vehicle, road=shooter.road, road_phase=shooter.road_phase, period=1, state=state,
         points=state[None].copy(), multipliers=mu, stable=bool(np.abs(mu).max() < 1.0 - UNIT_TOL),
         instability=classify_multipliers(mu), amplitude=amplitude, period_peaks=amplitude[None].copy(),
-        airborne=np.zeros(2), n_events=0, residual=0.0, iterations=0, monodromy=monodromy,
+        airborne=np.zeros(2), extension=np.abs(X[2:4] - road), n_events=0, residual=0.0, iterations=0,
+        monodromy=monodromy,
         message="closed form: the linear steady state (both tyres stay compressed)",
     )
 
@@ -391,7 +396,8 @@ def not_found(shooter: Shooter, z: NDArray[np.float64], residual: float, iterati
         vehicle=shooter.vehicle, road=shooter.road, road_phase=shooter.road_phase, period=None,
         state=np.asarray(z, float).copy(),
         points=np.empty((0, 8)), multipliers=np.full(8, np.nan + 0j), stable=False, instability=None,
-        amplitude=nan4, period_peaks=np.empty((0, 4)), airborne=np.full(2, np.nan), n_events=0,
+        amplitude=nan4, period_peaks=np.empty((0, 4)), airborne=np.full(2, np.nan),
+        extension=np.full(2, np.nan), n_events=0,
         residual=float(residual),
         iterations=iterations, monodromy=np.full((8, 8), np.nan), message=message,
         settled_periods=settled_periods,
@@ -450,6 +456,7 @@ def periodic_orbit(
         bad arguments; :class:`~halfcar.solver.BudgetError` when a run
         exceeds the event budget.
     """
+    check_inputs(vehicle, options, road)
     max_period = check_int("max_period", max_period, 1, 64)
     if period is not None:
         period = check_int("period", period, 1, 64)

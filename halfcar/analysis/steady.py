@@ -14,8 +14,11 @@ computed as orbits rather than read off a short window:
   stability the motion settles onto the next attractor, which is classified
   (period n, or non-periodic with its Lyapunov exponent) as in
   :mod:`.bifurcation`;
-* the **steady onset** -- where the period-1 orbit grazes the road -- is the
-  root of ``y0 |H_i(omega) - 1| = x_Ti`` on the exact linear response.
+* the **steady onset** -- where the period-1 orbit first grazes the road --
+  is the root of ``y0 |H_i(omega) - 1| = x_Ti`` on the exact linear response,
+  which is the orbit there; a grazing after a wheel is already in the air is
+  located on the continued orbits (their largest tyre extension against
+  ``x_Ti``), not on the linear response.
 """
 
 from __future__ import annotations
@@ -32,7 +35,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..flow import single_threaded_blas
 from ..params import VehicleParams, check_int, check_real
-from ..solver import DEFAULT_OPTIONS, SolverOptions, linear_steady_state, sweep_flow
+from ..solver import DEFAULT_OPTIONS, SolverOptions, check_inputs, linear_steady_state, sweep_flow
 from .bifurcation import classify_attractor
 from .continuation import OMEGA_TOL, Bifurcation, BranchTracer
 from .linear import as_omegas, frequency_grid, linear_response
@@ -165,26 +168,34 @@ class SteadySweep:
 
 def grazing_omegas(vehicle: VehicleParams, y01: float, y02: float, omegas: NDArray[np.float64],
                    phase: float = 0.0) -> list[tuple[float, int, bool]]:
-    """Frequencies in the grid's range where a tyre deflection of the linear steady state reaches ``x_Ti``.
+    """Grazings of the period-1 orbit where it is the linear steady state, in the grid's range.
 
     Returns ``(omega, wheel (1|2), rising)`` for every root of
     ``y0i |H_i(omega) - 1| - x_Ti`` (``rising``: lift-off starts above it),
-    bracketed on a fine grid and polished by Brent's method.
+    bracketed on a fine grid and polished by Brent's method, at which the
+    other tyre stays on the road: there the linear steady state *is* the
+    period-1 orbit, so the root is its grazing, exactly.  A root at which
+    the other wheel is already in the air is not a grazing of any orbit
+    (the orbit there is not the linear one); :func:`steady_sweep` locates
+    those on the continued branch instead.
     """
     x_T = vehicle.static_compressions
     grid = np.unique(np.concatenate([omegas, np.linspace(omegas[0], omegas[-1], 4 * len(omegas))]))
 
-    def excess(w: float | NDArray, i: int) -> NDArray:
+    def excess(w: float | NDArray) -> NDArray:
         lin = linear_response(vehicle, np.atleast_1d(w), y01, y02, phase)
-        return np.abs(lin.tyre[:, i]) - x_T[i]
+        return np.abs(lin.tyre) - np.asarray(x_T)
 
+    f_grid = excess(grid)
     out = []
     for i in range(2):
-        f = excess(grid, i)
+        f = f_grid[:, i]
         for j in np.flatnonzero(np.sign(f[:-1]) * np.sign(f[1:]) < 0):
-            root = scipy.optimize.brentq(lambda w, i=i: float(excess(w, i)[0]), grid[j], grid[j + 1],
+            root = scipy.optimize.brentq(lambda w, i=i: float(excess(w)[0, i]), grid[j], grid[j + 1],
                                          xtol=OMEGA_TOL, rtol=1e-14)
-            out.append((float(root), i + 1, bool(f[j + 1] > 0)))
+            other = float(excess(root)[0, 1 - i])
+            if other <= 1e-9 * x_T[1 - i]:  # the other tyre loaded (or grazing with it: a symmetric car)
+                out.append((float(root), i + 1, bool(f[j + 1] > 0)))
     return sorted(out)
 
 
@@ -224,9 +235,14 @@ def steady_sweep(
     -------
     SteadySweep
     """
+    check_inputs(vehicle, options)
     y01 = check_real("y01", y01)
     y02 = y01 if y02 is None else check_real("y02", y02)
     omegas = frequency_grid() if omega is None else np.sort(as_omegas(omega))
+    repeated = omegas[:-1][np.diff(omegas) == 0.0]
+    if repeated.size:
+        raise ValueError(f"`omega` must not repeat a frequency, got {repeated[0]:g} rad/s twice "
+                         "(the steady state is followed from one frequency to the next)")
     settle = check_int("settle", settle, 0, 100_000)
     samples = check_int("samples", samples, 4, 4096)
     start = time.perf_counter()
@@ -247,7 +263,7 @@ def steady_sweep(
     # The period-1 branch runs in a thread of its own (the kernel releases the
     # GIL); the attractor below waits for it only where it uses its orbits.
     tracer1 = BranchTracer(flow, vehicle, y01, y02, 1, d_omega, options, phase)
-    branch = _PeriodOneBranch(tracer1, omegas)
+    branch = _PeriodOneBranch(tracer1, omegas, list(found))
     with ThreadPoolExecutor(max_workers=1) as pool:
         running = pool.submit(branch.run)
         rows, jumps = _follow_attractor(omegas, branch, tracer, found, settle, samples)
@@ -324,7 +340,8 @@ def _add(found: list[Bifurcation], item: Bifurcation | None) -> None:
     if item is None:
         return
     for b in found:
-        if b.kind == item.kind and b.period == item.period and abs(b.omega - item.omega) < 1e-6:
+        if (b.kind == item.kind and b.period == item.period and b.wheel == item.wheel
+                and abs(b.omega - item.omega) < 1e-6):
             return
     found.append(item)
 
@@ -335,8 +352,9 @@ class _PeriodOneBranch:
     :meth:`run` (in a thread) fills :meth:`at` frequency by frequency.
     """
 
-    def __init__(self, tracer: BranchTracer, omegas: NDArray[np.float64]):
+    def __init__(self, tracer: BranchTracer, omegas: NDArray[np.float64], linear: list[Bifurcation]):
         self.tracer, self.omegas = tracer, omegas
+        self.linear = linear  # the grazings of the linear steady state (exact where it is the orbit)
         self.omega_min, self.omega_max = float(omegas[0]), float(omegas[-1])
         self.found: list[Bifurcation] = []
         self.orbits: list[PeriodicOrbit] = []
@@ -388,7 +406,24 @@ class _PeriodOneBranch:
         # Across a fold the stability change is the fold itself (a multiplier through +1).
         if self.orbits and self.orbits[-1].stable != orbit.stable and not across_fold:
             _add(self.found, self.tracer.locate(self.orbits[-1], orbit))
+        if self.orbits and not across_fold:
+            self._grazings(self.orbits[-1], orbit)
         self.orbits.append(orbit)
+
+    def _grazings(self, a: PeriodicOrbit, b: PeriodicOrbit) -> None:
+        """A tyre that starts or stops lifting between two neighbouring orbits: its grazing, located.
+
+        Where the linear steady state grazes with the other tyre loaded, the
+        closed-form root (:func:`grazing_omegas`, in ``found`` from the start)
+        is the grazing itself; any other is located on the branch.
+        """
+        lo, hi = sorted((a.road.omega, b.road.omega))
+        for i in range(2):
+            if (a.airborne[i] > 0.0) == (b.airborne[i] > 0.0):
+                continue
+            if any(f.kind == "grazing" and f.wheel == i + 1 and lo <= f.omega <= hi for f in self.linear):
+                continue
+            _add(self.found, self.tracer.locate_grazing(a, b, i))
 
     def _first_tries(self, w: float) -> PeriodicOrbit | None:
         """The orbit without continuation: in closed form until a wheel first lifts off, or

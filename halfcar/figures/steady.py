@@ -184,8 +184,9 @@ def _multiplier_text(mu: complex) -> str:
 def _bifurcation_text(b: Bifurcation) -> str:
     """The hover text of a bifurcation marker: kind, omega, period, multiplier."""
     if b.kind == "grazing":
-        what = ("grazing: the period-1 orbit stops lifting a wheel" if b.gain
-                else "grazing: the period-1 orbit starts to lift a wheel")
+        wheel = {1: "the left wheel", 2: "the right wheel"}.get(b.wheel, "a wheel")
+        what = (f"grazing: the period-1 orbit stops lifting {wheel}" if b.gain
+                else f"grazing: the period-1 orbit starts to lift {wheel}")
     else:
         change = "gains" if b.gain else "loses"
         what = f"{b.kind}: the period-{b.period} orbit {change} stability"
