@@ -291,8 +291,8 @@ def test_speed_and_liftoff_views_draw_the_baselines_curves():
     fig = liftoff_view(subs["vehicle"], subs["point"], 8.0, base=run["base"])
     onset = halfcar.liftoff_onset(BASE_CAR, grid)
     ghosts = _ghosts(fig)
-    np.testing.assert_allclose(np.asarray(ghosts[0].y, float), np.minimum(onset.per_wheel[:, 0], 1.0),
-                               rtol=1e-5)
+    np.testing.assert_allclose(np.asarray(ghosts[0].y, float), np.minimum(onset.boundary(1), 1.0),
+                               rtol=1e-5)  # the left part of the boundary (NaN where the right lifts first)
     cross = [t for t in ghosts if t.mode == "markers"]
     assert cross[0].x == (20.0,) and cross[0].y == (0.1,)
     # the current-point markers keep their indices (the patch moves them)

@@ -106,3 +106,20 @@ def test_the_contact_motion_is_the_exact_run_with_the_tyres_held_down():
         t = np.linspace(0.0, res.t_end[j], 400_001)
         peak = motion.at(np.full(t.size, j), t).max(axis=0)
         assert peak == pytest.approx(np.array(TABLE1.static_compressions) / res.per_wheel[j], rel=1e-6), omega
+
+
+def test_the_onset_boundary_split_by_the_wheel_that_lifts_first():
+    """Each wheel's part of y0*(omega) is where it lifts first (plus the neighbours that join the parts)."""
+    from halfcar import liftoff_onset
+
+    onset = liftoff_onset(TABLE1, np.linspace(1.0, 100.0, 400))
+    left, right = onset.boundary(1), onset.boundary(2)
+    assert np.all(np.isfinite(left) | np.isfinite(right))
+    assert np.array_equal(np.fmin(left, right), onset.y0_onset)  # where both are drawn, the lower is y0*
+    for wheel, part in ((1, left), (2, right)):
+        own = onset.first_wheel == wheel
+        assert np.array_equal(part[own], onset.y0_onset[own])
+        assert np.isnan(part[~own]).sum() >= (~own).sum() - 2 * np.count_nonzero(np.diff(own))
+    assert {1, 2} <= set(onset.first_wheel.tolist())  # Table 1: the lead changes with omega
+    with pytest.raises(ValueError, match="wheel"):
+        onset.boundary(0)

@@ -30,7 +30,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..model import mode_systems
-from ..params import VehicleParams, check_real
+from ..params import VehicleParams, check_int, check_real
 from ..solver import DEFAULT_OPTIONS, MAX_T_END, SolverOptions, steady_peaks
 from .linear import as_omegas, frequency_grid, linear_response
 
@@ -47,7 +47,10 @@ class OnsetResult:
         road frequencies [rad/s].
     per_wheel : ndarray, shape (n, 2)
         equal road amplitude at which the left / right tyre deflection
-        amplitude reaches its static compression ``x_Ti`` [m].
+        amplitude of the *linear* steady state reaches its static
+        compression ``x_Ti`` [m].  Only the smaller of the two is where an
+        orbit grazes: above it one wheel is in the air and the orbit is no
+        longer the linear one (see :meth:`boundary`).
     y0_onset : ndarray, shape (n,)
         the smaller of the two: below it no wheel leaves the road [m].
     first_wheel : ndarray of int, shape (n,)
@@ -58,6 +61,18 @@ class OnsetResult:
     per_wheel: NDArray[np.float64]
     y0_onset: NDArray[np.float64]
     first_wheel: NDArray[np.int64]
+
+    def boundary(self, wheel: int) -> NDArray[np.float64]:
+        """``y0_onset`` where ``wheel`` (1 or 2) is the one that lifts first, NaN elsewhere [m].
+
+        The onset boundary split by the wheel that leaves the road; each part
+        also keeps its neighbouring grid points, so that drawn the two parts
+        meet.
+        """
+        wheel = check_int("wheel", wheel, 1, 2)
+        own = self.first_wheel == wheel
+        near = own | np.r_[own[1:], False] | np.r_[False, own[:-1]]
+        return np.where(near, self.per_wheel[:, wheel - 1], np.nan)
 
     def columns(self) -> dict[str, NDArray]:
         """CLI/CSV columns: omega, y0_onset, first_wheel."""

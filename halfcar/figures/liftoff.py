@@ -127,19 +127,19 @@ def liftoff_map_figure(
             data.append(
                 line(
                     x,
-                    np.minimum(onset.per_wheel[:, wheel], top),
+                    np.minimum(onset.boundary(wheel + 1), top),
                     xref,
                     yref,
                     legendgroup=f"w{wheel}",
                     showlegend=first,
-                    name=f"y0* steady onset, {'left' if wheel == 0 else 'right'} wheel",
+                    name=f"y0* steady onset, {'left' if wheel == 0 else 'right'} wheel first",
                     line={
                         "color": COLORS[wheel],
                         "width": theme.line,
                         "dash": "solid",
                     },
-                    hovertemplate=f"y0* = %{{y:.4g}} m: the steady orbit of the {side} wheel grazes the road"
-                    "<extra></extra>",
+                    hovertemplate=f"y0* = %{{y:.4g}} m: the steady orbit grazes the road, the {side} wheel "
+                    "first<extra></extra>",
                 )
             )
         data.append(
@@ -199,7 +199,7 @@ def liftoff_map_figure(
             xref, yref = g.xy[cells[col - 1]]
             for wheel in (0, 1):
                 side = "left" if wheel == 0 else "right"
-                data.append(ghost(line(x, np.minimum(b_onset.per_wheel[:, wheel], top), xref, yref,
+                data.append(ghost(line(x, np.minimum(b_onset.boundary(wheel + 1), top), xref, yref,
                                        line={"dash": "solid"},
                                        hovertemplate=f"y0* = %{{y:.4g}} m ({side} wheel)<extra></extra>"),
                                   theme, first=col == 1 and wheel == 0))
@@ -218,8 +218,8 @@ def liftoff_map_figure(
     legend, bottom = legend_below(data, theme)
     lay["legend"] = legend
     title = "Lift-off map — where a wheel leaves the road"
-    sub = ("above y0* (left wheel blue, right red) in the steady state; above y0_rest (dotted) already "
-           "in the run from rest; black cross: the current (ω, y0)")
+    sub = ("above y0* (blue: the left wheel lifts first, red: the right) in the steady state; "
+           "above y0_rest (dotted) already in the run from rest; black cross: the current (ω, y0)")
     if baseline is not None:
         sub += "; grey: the pinned baseline's boundaries and its (ω, y0)"
     return figure(data, lay, title, theme, 900 if theme.narrow else 560, top=2 * theme.font, subtitle=sub,

@@ -23,9 +23,10 @@ __all__ = ["CAPTION", "VIEW", "liftoff_view", "on_liftoff"]
 
 #: Where the two boundaries differ, and why (under the figure).
 CAPTION = (
-    "What you see: two boundaries. Above y0* (the steady onset; blue left wheel, red right wheel) the "
-    "settled motion lifts a wheel; above y0_rest (dotted, the first lift-off from rest) a run from rest "
-    "already does, within the paper's window. The transient from rest overshoots the steady state, so a "
+    "What you see: two boundaries. Above y0* (the steady onset; blue where the left wheel lifts first, "
+    "red the right) the settled motion lifts a wheel; above y0_rest (dotted, the first lift-off from "
+    "rest) a run from rest already does, within the paper's window. The transient from rest overshoots "
+    "the steady state, so a "
     "wheel leaves the road from rest at a smaller y0 — and, for a fixed y0, at a lower ω (the separation "
     "point S) — than once the motion has settled (orange band). The right plot is the same against speed."
 )
