@@ -87,7 +87,7 @@ def time_view(sub: dict | None, present: Any = False, draw: bool = True, base: A
         html.Span(f"airborne: left {a1:.1%}, right {a2:.1%}", className="item",
                   title="the share of the run each wheel spends in the air"),
     ]
-    if n1 + n2 == 0:
+    if not resp.airborne.any() and n1 + n2 == 0:  # (a run may start with a wheel already in the air)
         parts.append(html.Span("both wheels stay on the road", className="item ok"))
     if not draw:
         return no_update, parts
