@@ -130,9 +130,28 @@ def _flag_names(parser: argparse.ArgumentParser) -> dict[str, str]:
     return names
 
 
-def _name_flags(message: str, flags: dict[str, str]) -> str:
-    """Rewrite the validators' parameter names (`t_end`) as the flags the user typed (`--t-end`)."""
-    return re.sub(r"`([A-Za-z_][A-Za-z0-9_]*)`", lambda m: f"`{flags.get(m.group(1), m.group(1))}`", message)
+#: Parameter names of the library that a command's flags set under another name, in that command's words.
+_ALIASES = {
+    "ride": {"depth": "`--height`", "height": "`--height`",
+             "t_end": "`--length` (or a shorter profile)", "sample_rate": "the profile's sample rate"},
+    "sweep": {"omega": "the grid frequency"},
+    "bifurcation": {"omega": "the grid frequency"},
+}
+
+
+def _name_flags(message: str, flags: dict[str, str], aliases: dict[str, str] | None = None) -> str:
+    """Rewrite the validators' parameter names (`t_end`) as the flags the user typed (`--t-end`).
+
+    ``aliases`` (the command's :data:`_ALIASES`) replace a name, backticks and all, by the
+    words for what the command calls it.
+    """
+    aliases = aliases or {}
+
+    def name(match: re.Match) -> str:
+        key = match.group(1)
+        return aliases[key] if key in aliases else f"`{flags.get(key, key)}`"
+
+    return re.sub(r"`([A-Za-z_][A-Za-z0-9_]*)`", name, message)
 
 
 def _number(text: str) -> float:
@@ -237,7 +256,7 @@ def _cmd_sweep(args: argparse.Namespace, out: TextIO) -> None:
         extra["steady_onset"] = result.steady_onset
         extra["bifurcations"] = [
             {"kind": b.kind, "omega": b.omega, "period": b.period, "gain": b.gain,
-             "multiplier": _complex(b.multiplier)} for b in result.bifurcations
+             "multiplier": _complex(b.multiplier), "wheel": b.wheel} for b in result.bifurcations
         ]
     else:
         extra["separation_omega"] = result.separation_omega
@@ -423,8 +442,8 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
 
     sim = sub.add_parser("simulate", help="time response on a harmonic road",
-                         description="Time response on the road y_i = y0i sin(omega t), from static "
-                                     "equilibrium at rest\n"
+                         description="Time response on the road y_1 = y01 sin(omega t), "
+                                     "y_2 = y02 sin(omega t - phase), from static equilibrium at rest\n"
                                      "(or the linear steady orbit with --initial steady).\n\n"
                                      "Output: CSV with a header row, one row per sample (--format json: "
                                      "one list per column,\n"
@@ -601,7 +620,8 @@ def main(argv: Sequence[str] | None = None, out: TextIO | None = None) -> int:
     except (ValueError, InputError) as exc:  # validation, budgets (BudgetError is a ValueError)
         message = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         command = parser._subparsers._group_actions[0].choices[args.command]  # type: ignore[union-attr]
-        print(f"{PROG} {args.command}: error: {_name_flags(message, _flag_names(command))}", file=sys.stderr)
+        text = _name_flags(message, _flag_names(command), _ALIASES.get(args.command))
+        print(f"{PROG} {args.command}: error: {text}", file=sys.stderr)
         return EXIT_USAGE
     except BrokenPipeError:  # e.g. piped into `head`
         sys.stderr.close()

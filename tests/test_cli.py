@@ -231,6 +231,8 @@ def test_steady_sweep_columns():
     doc = json.loads(proc.stdout)
     kinds = {b["kind"] for b in doc["bifurcations"]}
     assert {"grazing", "period doubling"} <= kinds and 10 < doc["steady_onset"] < 30
+    assert {b["wheel"] for b in doc["bifurcations"] if b["kind"] == "grazing"} == {1, 2}  # which tyre grazes
+    assert all(b["wheel"] is None for b in doc["bifurcations"] if b["kind"] != "grazing")
 
 
 def test_onset_has_both_boundaries():
@@ -274,3 +276,16 @@ def test_ride_on_a_bump_and_bad_input():
     for bad, flag in bad_input:
         proc = run("ride", "--class", "C", "--speed", "50", "--length", "50", *bad)
         assert proc.returncode == 2 and flag in proc.stderr and "Traceback" not in proc.stderr
+
+
+@pytest.mark.parametrize("args, says", [
+    (["ride", "--class", "A", "--speed", "1e-6"], "`--length`"),
+    (["ride", "--road", "pothole", "--height", "2", "--speed", "30"], "`--height`"),
+    (["sweep", "--initial", "steady", "--c", "0", "--omega-min", "6.517264976993", "--omega-max", "7",
+      "--points", "3"], "the grid frequency"),
+])
+def test_errors_name_what_the_command_calls_it(args, says):
+    """The library's parameter names (`t_end`, `depth`, `omega`) as the command's own flags or words."""
+    proc = run(*args)
+    assert proc.returncode == 2 and says in proc.stderr, proc.stderr
+    assert not any(f"`{name}`" in proc.stderr for name in ("t_end", "depth", "omega"))
