@@ -47,25 +47,33 @@
   }
 
   // Views are drawn as they come into view, and a card drawn on the way (a table filled in) can push
-  // the card sought down after the scroll has ended: follow it for a few seconds, unless the user
-  // scrolls, clicks or types meanwhile.
+  // the card sought down after the scroll has ended: follow it until it has stayed put for 4 s (at
+  // most 20 s: a slow machine draws the cards on the way late), unless the user scrolls, clicks or
+  // types meanwhile.
   var keeping = 0;  // the newest scroll's number: an older one's loop stops
   function keepInSight(card) {
     var mine = ++keeping;
-    var until = performance.now() + 4000, last = null, stopped = false;
+    var start = performance.now();
+    var until = start + 4000, cap = start + 20000, last = null, stopped = false;
     var USER = ['wheel', 'touchstart', 'keydown', 'mousedown'];
     function stop() { stopped = true; }
     USER.forEach(function (e) { window.addEventListener(e, stop, {passive: true}); });
     (function check() {
-      if (stopped || mine !== keeping || performance.now() > until || !card.isConnected) {
+      var now = performance.now();
+      if (stopped || mine !== keeping || now > until || now > cap || !card.isConnected) {
         USER.forEach(function (e) { window.removeEventListener(e, stop); });
         return;
       }
       var top = card.getBoundingClientRect().top;
       var margin = parseFloat(getComputedStyle(card).scrollMarginTop) || 0;
       var atEnd = window.innerHeight + window.scrollY >= document.documentElement.scrollHeight - 2;
-      if (last !== null && Math.abs(top - last) < 1 && Math.abs(top - margin) > 8 && !atEnd) {
+      var moving = last !== null && Math.abs(top - last) >= 1;
+      var offMark = last !== null && !moving && Math.abs(top - margin) > 8 && !atEnd;
+      if (offMark) {
         card.scrollIntoView({block: 'start', behavior: 'smooth'});  // the scroll has settled off its mark
+      }
+      if (moving || offMark) {
+        until = Math.max(until, now + 4000);  // not at rest on its mark yet: keep following
       }
       last = top;
       setTimeout(check, 200);
