@@ -35,6 +35,20 @@ errorlog = "-"
 loglevel = "info"
 
 
+def pre_request(worker, req):
+    """gunicorn's debug line, and the note for the prompt close (halfcar/ui/closing.py)."""
+    from halfcar.ui import closing
+
+    closing.pre_request(worker, req)
+
+
+def post_request(worker, req, environ, resp):
+    """Note whether the request's body was read whole: then a sync worker closes without lingering."""
+    from halfcar.ui import closing
+
+    closing.post_request(worker, req, environ, resp)
+
+
 def post_worker_init(worker):
     """Load the compiled kernels from the disk cache and open the first page once, then freeze the heap.
 
@@ -54,6 +68,10 @@ def post_worker_init(worker):
         worker.log.warning("halfcar: warming the first page failed (%s); serving anyway", exc)
     gc.collect()
     gc.freeze()
+    from halfcar.ui import closing
+
+    if closing.install(worker):  # the sync worker closes a finished connection without lingering
+        worker.log.debug("halfcar: prompt connection close installed")
 
 
 def on_starting(server):

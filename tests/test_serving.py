@@ -85,6 +85,34 @@ def test_page_served_without_debug_tools(server):
     assert "Traceback" not in html
 
 
+def _answered_and_held_open(base):
+    """A request whose client reads the whole answer but does not close its end: the socket."""
+    host, port = base.removeprefix("http://").split(":")
+    sock = socket.create_connection((host, int(port)), timeout=30)
+    sock.sendall(b"GET /healthz HTTP/1.1\r\nHost: localhost\r\n\r\n")
+    got = b""
+    while chunk := sock.recv(4096):  # the server half-closes after its answer
+        got += chunk
+    assert got.startswith(b"HTTP/1.1 200")
+    return sock
+
+
+def test_a_client_slow_to_close_does_not_hold_a_worker(server):
+    """Every worker answered a client that keeps its end open; the next request is still answered at once.
+
+    gunicorn's own close lingers up to 2 s for such a client, the sync worker serving nobody meanwhile.
+    """
+    base, _ = server
+    held = [_answered_and_held_open(base) for _ in range(2)]  # one per worker (or both on the one that is up)
+    try:
+        start = time.monotonic()
+        assert _get(base + "/healthz")[0] == 200
+        assert time.monotonic() - start < 1.0
+    finally:
+        for sock in held:
+            sock.close()
+
+
 def test_two_workers_and_a_killed_worker_is_replaced(server):
     base, proc = server
     deadline = time.monotonic() + 60  # the master forks its workers one after the other
