@@ -1,6 +1,7 @@
 """Frequency analysis against closed forms and the time-domain solver."""
 
 import math
+from fractions import Fraction
 
 import numpy as np
 import pytest
@@ -223,3 +224,92 @@ def test_the_sweep_on_threads_is_the_serial_sweep():
     assert sweep_threads() >= 1
     for field in ("peaks", "extension", "airborne", "n_events", "n_steps"):
         np.testing.assert_array_equal(getattr(threaded, field), getattr(serial, field))
+
+
+# --- an undamped car (c = 0): unbounded on its natural frequencies, exact beside them -----------------
+
+def _exact_undamped(vehicle, omega, y01, y02):
+    """``|X|`` of the undamped equations in exact rational arithmetic, for the float data as given.
+
+    The second-order block of the paper's equations in first-order form
+    (independent of halfcar.model), ``(-A_qq - omega^2 I) X = b``, solved by
+    Gaussian elimination over :class:`fractions.Fraction`.
+    """
+    unforced, _ = rhs_factory(vehicle, 0.0, 0.0, omega, (False, False))
+    A = np.column_stack([unforced(0.0, e) for e in np.eye(8)])
+    rhs, _ = rhs_factory(vehicle, y01, y02, omega, (False, False))
+    b = np.asarray(rhs(math.pi / (2 * omega), np.zeros(8)))  # the road at sin = 1: X sin(omega t)
+    w2 = Fraction(omega) ** 2
+    S = [[-Fraction(A[4 + i, j]) - (w2 if i == j else 0) for j in range(4)] for i in range(4)]
+    f = [Fraction(b[4 + i]) for i in range(4)]
+    for c in range(4):
+        p = max(range(c, 4), key=lambda r: abs(S[r][c]))
+        S[c], S[p], f[c], f[p] = S[p], S[c], f[p], f[c]
+        for r in range(c + 1, 4):
+            m = S[r][c] / S[c][c]
+            S[r] = [a - m * s for a, s in zip(S[r], S[c], strict=True)]
+            f[r] -= m * f[c]
+    X = [Fraction(0)] * 4
+    for r in reversed(range(4)):
+        X[r] = (f[r] - sum(S[r][k] * X[k] for k in range(r + 1, 4))) / S[r][r]
+    return np.abs(np.array([float(x) for x in X]))
+
+
+UNDAMPED = [VehicleParams(c=0.0), VehicleParams.from_ratio(0.5, 1.5, c=0.0), VehicleParams(c=0.0, kR=0.0)]
+
+
+@pytest.mark.parametrize("vehicle", UNDAMPED)
+def test_an_undamped_response_is_infinite_where_it_is_unbounded_and_exact_elsewhere(vehicle):
+    for wn in natural_frequencies(vehicle):
+        exact = _exact_undamped(vehicle, wn, 0.1, 0.1)
+        ours = linear_response(vehicle, [wn], 0.1, 0.1).amplitude[0]
+        # on the float nearest omega_n the exact answer is 1e8 and more times the road: unbounded
+        blown = exact > 1e6
+        assert np.all(np.isinf(ours[blown])), (wn, ours, exact)
+        np.testing.assert_allclose(ours[~blown], exact[~blown], rtol=1e-9, atol=1e-12)
+        for rel in (1e-5, 1e-8):  # beside it: finite, as the exact (to the rounding of the response's size)
+            w = wn * (1 + rel)
+            exact = _exact_undamped(vehicle, w, 0.1, 0.1)
+            np.testing.assert_allclose(linear_response(vehicle, [w], 0.1, 0.1).amplitude[0], exact,
+                                       rtol=1e-6, atol=1e-12 * exact.max())
+
+
+def test_a_symmetric_undamped_car_does_not_roll_on_an_equal_road_at_any_frequency():
+    vehicle = UNDAMPED[1]
+    on_modes = linear_response(vehicle, natural_frequencies(vehicle), 0.1, 0.1).amplitude
+    assert np.all(on_modes[:, 1] == 0.0)  # the roll modes are not driven, the bounce modes do not roll
+    assert np.isinf(on_modes[[1, 3]][:, [0, 2, 3]]).all() and np.isfinite(on_modes[[0, 2]]).all()
+    beside = linear_response(vehicle, np.linspace(1.0, 100.0, 50), 0.1, 0.1).amplitude
+    assert np.all(beside[:, 1] <= 1e-12 * beside.max(axis=1))
+
+
+@pytest.mark.parametrize("vehicle", UNDAMPED)
+def test_undamped_resonances_are_the_natural_frequencies_the_road_drives_in_the_body(vehicle):
+    res = resonances(vehicle)
+    unbounded = [w for w in natural_frequencies(vehicle) if _exact_undamped(vehicle, w, 1.0, 1.0)[0] > 1e6]
+    np.testing.assert_array_equal(res.body_peaks, unbounded)
+    assert np.all(np.isinf(res.body_peak_ratio))
+    np.testing.assert_allclose(res.speeds, 3.6 * np.outer(res.body_peaks, res.wavelengths) / (2 * math.pi))
+
+
+@pytest.mark.parametrize("c", [1e-3, 1.0, 30.0])
+def test_lightly_damped_resonances_are_every_peak_of_a_dense_scan(c):
+    """Peaks narrower than the grid, and two 0.013 rad/s apart, found and polished to the top."""
+    vehicle = VehicleParams(c=c)
+    res = resonances(vehicle)
+    tops = []
+    for wn in natural_frequencies(vehicle):  # a dense scan around every natural frequency
+        w = np.linspace(wn * (1 - 2e-3), wn * (1 + 2e-3), 99_999)
+        body = linear_response(vehicle, w).amplitude[:, 0]
+        i = np.flatnonzero((body[1:-1] > body[:-2]) & (body[1:-1] >= body[2:])) + 1
+        for j in i:  # and a second scan across the first one's best three samples
+            fine = np.linspace(w[j - 1], w[j + 1], 9_999)
+            top = linear_response(vehicle, fine).amplitude[:, 0]
+            if all(abs(fine[np.argmax(top)] - t[0]) > 1e-7 * wn for t in tops):  # the scans overlap
+                tops.append((fine[np.argmax(top)], top.max()))
+    assert len(tops) == len(res.body_peaks)
+    for w, top in tops:
+        k = np.argmin(np.abs(res.body_peaks - w))
+        assert abs(res.body_peaks[k] - w) < 1e-8 * w, (w, res.body_peaks)
+        assert res.body_peak_ratio[k] >= top * (1 - 1e-12)  # polished to at least the scans' best
+        assert res.body_peak_ratio[k] == pytest.approx(top, rel=1e-7)

@@ -477,3 +477,21 @@ def test_a_grazing_markers_hover_names_the_wheel():
     left = _bifurcation_text(Bifurcation("grazing", 17.6005, 1, complex(np.nan, np.nan), wheel=1))
     right = _bifurcation_text(Bifurcation("grazing", 16.63, 1, complex(np.nan, np.nan), gain=True, wheel=2))
     assert "starts to lift the left wheel" in left and "stops lifting the right wheel" in right
+
+
+def test_an_undamped_cars_resonances_are_labelled_unbounded_on_a_finite_axis():
+    v = halfcar.VehicleParams(c=0.0)
+    res = halfcar.resonances(v)
+    grid = np.sort(np.concatenate([GRID, res.body_peaks]))  # the curve passes through the poles
+    lin = halfcar.linear_response(v, grid)
+    assert np.isinf(lin.amplitude[:, 0]).sum() == len(res.body_peaks)
+    bands = halfcar.speed_bands(grid, lin.amplitude[:, 0], 1.2)
+    for w in res.body_peaks:  # every pole lies in a band, whose edges err wide (at the grid's neighbours)
+        assert any(lo < w < hi for lo, hi in bands.omega)
+    lines = halfcar.vehicle_speed(grid[:, None], res.wavelengths[None, :])
+    fig = figures.resonance_speed_figure(lin, res, lines, bands, speed_max=300.0)
+    labels = [a.text for a in fig.layout.annotations if a.text.startswith("ω0")]
+    assert len(labels) == len(res.body_peaks) and all("x/y0 = ∞ (no damping)" in t for t in labels)
+    body_axis = fig.layout[f"yaxis{fig.data[0].yaxis[1:]}"]
+    finite = lin.amplitude[np.isfinite(lin.amplitude[:, 0]), 0]
+    assert body_axis.range[1] == pytest.approx(1.12 * finite.max())

@@ -1,7 +1,9 @@
 """The linear steady state with both wheels on the road, and the frequency grid.
 
 ``X(omega) = (K - omega^2 M + i omega C)^-1 F y`` -- solved, never inverted --
-is the exact steady state as long as no wheel leaves the road.
+is the exact steady state as long as no wheel leaves the road.  Without
+damping (``c = 0``) it is unbounded at a natural frequency that the road
+excites; there it is ``inf``, not the rounding noise of a singular solve.
 """
 
 from __future__ import annotations
@@ -9,12 +11,22 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.linalg
 from numpy.typing import ArrayLike, NDArray
 
-from ..model import matrices
+from ..model import Matrices, matrices
 from ..params import VehicleParams, check_int, check_real
 
-__all__ = ["MAX_POINTS", "OMEGA_BOX", "LinearResponse", "as_omegas", "frequency_grid", "linear_response"]
+__all__ = [
+    "MAX_POINTS",
+    "OMEGA_BOX",
+    "LinearResponse",
+    "UndampedModes",
+    "as_omegas",
+    "frequency_grid",
+    "linear_response",
+    "undamped_modes",
+]
 
 #: Most frequencies in one sweep or curve.
 MAX_POINTS = 100_000
@@ -60,7 +72,9 @@ class LinearResponse:
         road frequencies [rad/s].
     X : ndarray of complex, shape (n, 4)
         complex amplitudes of ``x`` [m], ``phi`` [rad], ``x1``, ``x2`` [m]:
-        ``q(t) = Im(X exp(i omega t))`` for the road ``y0i sin(omega t)``.
+        ``q(t) = Im(X exp(i omega t))`` for the road ``y0i sin(omega t)``;
+        ``inf`` where an undamped car is at a natural frequency that the road
+        excites in that coordinate (the steady state is unbounded).
     tyre : ndarray of complex, shape (n, 2)
         complex amplitudes of the tyre deflections ``x_i - x_ri`` [m].
     y01, y02 : float
@@ -103,6 +117,89 @@ def linear_response(
     dynamic = mats.K[None] - w**2 * mats.M[None] + 1j * w * mats.C[None]
     road = np.array([y01, y02 * np.exp(-1j * phase)])
     force = mats.F @ road
-    X = np.linalg.solve(dynamic, np.broadcast_to(force.astype(complex), (len(omegas), 4))[..., None])[..., 0]
+    rhs = np.broadcast_to(force.astype(complex), (len(omegas), 4))[..., None]
+    X = np.linalg.solve(dynamic, rhs)[..., 0]
+    if not mats.C.any():  # undamped: on a natural frequency the solve is singular, the modal sum is not
+        modes = undamped_modes(mats)
+        on_mode = _near(omegas, modes.omega2).any(axis=1)
+        X[on_mode] = modes.response(omegas[on_mode], force)
     tyre = X[:, 2:] - road
     return LinearResponse(omega=omegas, X=X, tyre=tyre, y01=y01, y02=y02)
+
+
+#: Relative size, against the stiffest mode's ``omega^2``, of the rounding floor of ``omega^2 - omega_j^2``.
+ROUNDING_FLOOR = 64 * np.finfo(float).eps
+#: A modal force or shape entry below this fraction of the largest is a zero of exact arithmetic.
+MODAL_ZERO = 1e-9
+
+
+@dataclass(frozen=True)
+class UndampedModes:
+    """Modes of ``K v = omega^2 M v`` (tyres on the road), mass-normalised: ``V^T M V = I``.
+
+    Attributes
+    ----------
+    omega2 : ndarray, shape (4,)
+        squared natural frequencies, ascending [rad^2/s^2].
+    shapes : ndarray, shape (4, 4)
+        column ``j`` is mode ``j`` in ``x, phi, x1, x2``.
+    """
+
+    omega2: NDArray[np.float64]
+    shapes: NDArray[np.float64]
+
+    def response(self, omegas: NDArray[np.float64], force: NDArray) -> NDArray[np.complex128]:
+        """Steady state ``X``, shape (n, 4), of ``M X'' + K X = force e^{i omega t}`` by the modal sum.
+
+        Used on the natural frequencies, where the direct solve is singular
+        (elsewhere the solve is the more accurate: the modal sum carries the
+        eigenvalues' rounding into every ``omega_j^2 - omega^2``).
+
+        ``X = sum_j v_j (v_j^T force) / (omega_j^2 - omega^2)``, with the modal
+        forces and shape entries that vanish in exact arithmetic (a symmetric
+        car's roll modes under an equal road) set to zero, so that rounding
+        near a natural frequency does not excite them; ``inf`` where the
+        response is unbounded (:meth:`unbounded`).
+        """
+        shown = self.excited(force)
+        modal = np.where(shown.any(axis=0), self.shapes.T @ force, 0.0)
+        shapes = np.where(_moves(self.shapes), self.shapes, 0.0)
+        gap = self.omega2[None, :] - omegas[:, None] ** 2
+        unbounded = _near(omegas, self.omega2)
+        gain = np.where(unbounded, 0.0, modal[None, :] / np.where(unbounded, 1.0, gap))
+        X = gain @ shapes.T
+        X[self.unbounded(omegas, force)] = np.inf
+        return X
+
+    def excited(self, force: NDArray) -> NDArray[np.bool_]:
+        """shape (4, 4): ``[i, j]`` True where the road force ``F y`` drives mode ``j`` in coordinate i."""
+        drive = np.abs(self.shapes.T @ force)  # modal forces
+        drive_on = drive > MODAL_ZERO * max(float(drive.max()), np.finfo(float).tiny)
+        return _moves(self.shapes) & drive_on[None, :]
+
+    def unbounded(self, omegas: NDArray[np.float64], force: NDArray) -> NDArray[np.bool_]:
+        """shape (n, 4): where the undamped steady state at ``omegas`` [rad/s] is unbounded.
+
+        ``omega^2`` within the rounding floor of an ``omega_j^2`` whose mode the
+        force drives: there the dynamic stiffness is singular to working
+        precision, and the undamped response grows without bound.
+        """
+        near = _near(omegas, self.omega2).astype(np.int64)
+        return (near @ self.excited(force).T.astype(np.int64)) > 0
+
+
+def _near(omegas: NDArray[np.float64], omega2: NDArray[np.float64]) -> NDArray[np.bool_]:
+    """shape (n, 4): ``omega^2`` within the rounding floor of each ``omega_j^2``."""
+    return np.abs(omegas[:, None] ** 2 - omega2[None, :]) <= ROUNDING_FLOOR * omega2.max()
+
+
+def _moves(shapes: NDArray[np.float64]) -> NDArray[np.bool_]:
+    """shape (4, 4): the mode shape entries that are not zeros of exact arithmetic."""
+    size = np.abs(shapes)
+    return size > MODAL_ZERO * size.max(axis=0, keepdims=True)
+
+
+def undamped_modes(mats: Matrices) -> UndampedModes:
+    """The undamped modes of ``mats`` (scipy ``eigh`` of ``K`` against ``M``)."""
+    omega2, shapes = scipy.linalg.eigh(mats.K, mats.M)
+    return UndampedModes(omega2=np.clip(omega2, 0.0, None), shapes=shapes)

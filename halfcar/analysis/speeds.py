@@ -13,9 +13,9 @@ import numpy as np
 import scipy.optimize
 from numpy.typing import ArrayLike, NDArray
 
-from ..model import natural_frequencies
+from ..model import matrices, natural_frequencies
 from ..params import VehicleParams, check_real
-from .linear import OMEGA_BOX, as_omegas, linear_response
+from .linear import OMEGA_BOX, as_omegas, linear_response, undamped_modes
 
 __all__ = ["WAVELENGTHS", "Resonances", "SpeedBands", "exceedance_bands", "resonances", "speed_bands",
            "vehicle_speed"]
@@ -60,9 +60,10 @@ class Resonances:
     natural : ndarray, shape (4,)
         undamped natural frequencies, tyres on the road [rad/s].
     body_peaks : ndarray, shape (r,)
-        frequencies of the local maxima of the linear body response ``|x/y0|`` [rad/s].
+        frequencies of the local maxima of the linear body response ``|x/y0|`` [rad/s];
+        without damping, the natural frequencies whose modes the road drives in ``x``.
     body_peak_ratio : ndarray, shape (r,)
-        ``|x/y0|`` at each of them [-].
+        ``|x/y0|`` at each of them [-] (``inf`` without damping).
     wavelengths : ndarray, shape (w,)
         road wavelengths [m].
     speeds : ndarray, shape (r, w)
@@ -83,25 +84,40 @@ def resonances(
 ) -> Resonances:
     """Body-response peaks (equal road under both wheels) and their speeds on each wavelength.
 
-    The peaks are bracketed on a fine grid and polished with a bounded
-    scalar maximisation of the exact ``|x/y0|``.
+    The peaks are bracketed on a fine grid (clustered at the natural
+    frequencies) and polished by Brent's method on the exact ``|x/y0|``.  An undamped car (``c = 0``)
+    has an unbounded peak at every natural frequency whose mode the equal
+    road drives in the body bounce: those, with ``|x/y0| = inf``.
     """
     omega_max = check_real("omega_max", omega_max, OMEGA_BOX)
     T = as_wavelengths(wavelengths)
-    grid = np.geomspace(0.05, omega_max, 4000)
+    mats = matrices(vehicle)
+    natural = natural_frequencies(vehicle)
+    if not mats.C.any():
+        drives_body = undamped_modes(mats).excited(mats.F @ np.ones(2))[0]  # both ascending: mode by mode
+        body_peaks = natural[drives_body & (natural > 0) & (natural <= omega_max)]
+        return Resonances(natural=natural, body_peaks=body_peaks,
+                          body_peak_ratio=np.full(body_peaks.size, np.inf), wavelengths=T,
+                          speeds=vehicle_speed(body_peaks[:, None], T[None, :]))
+    # Points clustered at each natural frequency join the grid: a lightly damped peak, and the dip
+    # between two close ones, are narrower than its spacing.
+    offsets = np.geomspace(1e-7, 1e-2, 11)
+    near = (natural[:, None] * (1.0 + np.concatenate([-offsets, [0.0], offsets])[None, :])).ravel()
+    grid = np.union1d(np.geomspace(0.05, omega_max, 4000), near[(near > 0.05) & (near < omega_max)])
     body = linear_response(vehicle, grid).amplitude[:, 0]
     idx = np.flatnonzero((body[1:-1] > body[:-2]) & (body[1:-1] >= body[2:])) + 1
     peaks, ratios = [], []
     for i in idx:
+        # Brent's method inside the grid's own bracket (the middle point is the highest of the three).
         res = scipy.optimize.minimize_scalar(
             lambda w: -linear_response(vehicle, [w]).amplitude[0, 0],
-            bounds=(grid[i - 1], grid[i + 1]), method="bounded", options={"xatol": 1e-10},
+            bracket=(grid[i - 1], grid[i], grid[i + 1]), method="brent", tol=1e-12,
         )
         peaks.append(res.x)
         ratios.append(-res.fun)
     body_peaks = np.array(peaks)
     speeds = vehicle_speed(body_peaks[:, None], T[None, :]) if body_peaks.size else np.zeros((0, T.size))
-    return Resonances(natural=natural_frequencies(vehicle), body_peaks=body_peaks,
+    return Resonances(natural=natural, body_peaks=body_peaks,
                       body_peak_ratio=np.array(ratios), wavelengths=T, speeds=speeds)
 
 
@@ -136,7 +152,8 @@ def exceedance_bands(omega: NDArray[np.float64], values: NDArray[np.float64], th
     """``[start, end]`` of every run of ``values > threshold`` on the grid ``omega``, shape (k, 2).
 
     Band edges are interpolated linearly between grid points; a band touching
-    an end of the grid ends there.
+    an end of the grid ends there.  Next to an infinite value (an undamped
+    pole) the edge is the neighbouring grid point: the band errs wide.
     """
     above = values > threshold
     bands = []
@@ -172,7 +189,8 @@ def speed_bands(
     omega : array_like, shape (n,)
         increasing road frequencies [rad/s].
     ratio : array_like, shape (n,)
-        a response ratio on that grid, e.g. ``|x| / y0`` [-].
+        a response ratio on that grid, e.g. ``|x| / y0`` [-]; ``inf`` on an
+        undamped car's natural frequency.
     threshold : float
         the ratio not to exceed [-], > 0.
     wavelengths : array_like
@@ -180,8 +198,8 @@ def speed_bands(
     """
     w = as_omegas(omega)
     r = np.asarray(ratio, dtype=float)
-    if r.shape != w.shape or not np.all(np.isfinite(r)):
-        raise ValueError("`ratio` must be finite and have the shape of `omega`")
+    if r.shape != w.shape or np.any(np.isnan(r)) or np.any(r == -np.inf):
+        raise ValueError("`ratio` must be numbers (+inf allowed: an undamped pole) in the shape of `omega`")
     if np.any(np.diff(w) <= 0):
         raise ValueError("`omega` must be strictly increasing")
     threshold = check_real("threshold", threshold, (0.0, False, 1e6, True, "-"))

@@ -75,10 +75,10 @@ def resonance_speed_figure(
     data.append(line(lin.omega, body, xb, yb, name="body x/y0, linear (top plot)",
                      line={"color": "black", "width": theme.line * 1.3},
                      hovertemplate="ω = %{x:.2f} rad/s<br>x/y0 = %{y:.3f}<extra></extra>"))
-    body_top = float(np.max(body))
+    body_top = _finite_top(body)
     if baseline is not None:
         body_b = baseline.amplitude[:, 0] / baseline.y01
-        body_top = max(body_top, float(np.max(body_b)))
+        body_top = max(body_top, _finite_top(body_b))
         under = ghost(line(baseline.omega, body_b, xb, yb, line={"dash": "solid"},
                            hovertemplate="ω = %{x:.2f} rad/s<br>x/y0 = %{y:.3f}<extra></extra>"),
                       theme, first=True)
@@ -125,7 +125,8 @@ def resonance_speed_figure(
         for xref, yref in ((xb, yb), (xs, ys)):
             shapes.append(vline(float(wp), xref, yref, color="#666", width=1, dash="dot"))
         right = float(wp) > 0.5 * x_end
-        text = f"ω0{k + 1} = {wp:.1f}" if theme.narrow else f"ω0{k + 1} = {wp:.2f} rad/s, x/y0 = {ratio:.2f}"
+        peak = f"{ratio:.2f}" if np.isfinite(ratio) else "∞ (no damping)"
+        text = f"ω0{k + 1} = {wp:.1f}" if theme.narrow else f"ω0{k + 1} = {wp:.2f} rad/s, x/y0 = {peak}"
         annotations.append({"text": text, "x": float(wp),
                             "xref": xb, "y": 1.0, "yref": f"{yb} domain", "showarrow": False,
                             "xanchor": "right" if right else "left", "yanchor": "top",
@@ -155,3 +156,9 @@ def resonance_speed_figure(
         sub += "; grey: the pinned baseline and its resonances"
     return figure(data, lay, "Resonance speeds (Fig. 8)", theme, 620, top=4, right=20, subtitle=sub,
                   uirevision="speed", bottom=bottom)
+
+
+def _finite_top(values: np.ndarray) -> float:
+    """The largest finite value (an undamped response is infinite on a natural frequency), or 1."""
+    finite = values[np.isfinite(values)]
+    return float(finite.max()) if finite.size else 1.0
