@@ -68,6 +68,12 @@ def post_worker_init(worker):
         worker.log.warning("halfcar: warming the first page failed (%s); serving anyway", exc)
     gc.collect()
     gc.freeze()
+    from halfcar.ui.background import start_launcher
+    from halfcar.ui.views.jobs import JOB_NICE
+
+    launcher = start_launcher(nice=JOB_NICE)  # forks the jobs from now on: the worker never forks again
+    if launcher is not None:
+        worker.log.info("halfcar: job launcher %d forks this worker's background jobs", launcher)
     from halfcar.ui import closing
 
     if closing.install(worker):  # the sync worker closes a finished connection without lingering

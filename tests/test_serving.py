@@ -158,11 +158,14 @@ def test_a_replaced_worker_leaves_its_jobs_running_and_they_end_with_the_server(
             job = page.jobs["freq-filled.data"]
             job_proc = psutil.Process(job_pid(job))
             original = set(_workers(proc.pid))
+            launcher = psutil.Process(job_proc.ppid())  # forked by its worker's launcher, not the worker
+            assert launcher.ppid() in original and launcher.pid not in original
             deadline = time.monotonic() + 60
             while original & set(_workers(proc.pid)) and time.monotonic() < deadline:
                 _get(base + "/healthz", timeout=30.0)  # requests until both workers are replaced
             assert not original & set(_workers(proc.pid)), log.read_text()[-3000:]  # none waited for the job
             assert job_proc.is_running() and job.done is None
+            assert psutil.wait_procs([launcher], timeout=30)[0]  # gone with its worker; the job runs on
         # a slot: the job computes, and its result reaches the page through the new workers
         assert page.wait(timeout=120)
         assert "0.0655" in str(page.props[(ids.STORE_SWEEP, "data")])

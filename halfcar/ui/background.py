@@ -11,7 +11,9 @@ callbacks.  By default they run in local processes through Dash's
 
 from __future__ import annotations
 
+import logging
 import os
+import pickle
 import threading
 import time
 from pathlib import Path
@@ -22,7 +24,7 @@ from ..cache import cache_directory
 from ..forksafe import ForkSafeCache
 
 __all__ = ["SERVER_ENV", "JobManager", "end_with_server", "jobs_directory", "leave_running_jobs",
-           "make_manager"]
+           "make_manager", "start_launcher"]
 
 #: Set by the gunicorn master (gunicorn.conf.py) to its pid, inherited by workers and jobs.
 SERVER_ENV = "HALFCAR_SERVER_PID"
@@ -30,8 +32,12 @@ SERVER_ENV = "HALFCAR_SERVER_PID"
 SERVER_CHECK_S = 1.0
 #: In a job forked by :class:`JobManager`: the pid of the server process that forked it.
 _FORKED_BY: int | None = None
+#: The local job manager that :func:`make_manager` made in this process.
+_MANAGER: JobManager | None = None
 #: The process whose watch has started (:func:`end_with_server`).
 _WATCHED: int | None = None
+
+_LOG = logging.getLogger("gunicorn.error")
 
 #: A job's wall-time limit [s]: the largest study is well under a minute.
 JOB_TIME_LIMIT = 600
@@ -61,8 +67,18 @@ def make_manager():
         )
         return dash.CeleryManager(celery_app), celery_app
     # the job store is read by the server's threads while a job forks: see halfcar.forksafe
+    global _MANAGER
     jobs = ForkSafeCache(str(jobs_directory()), size_limit=256 * 2**20)
-    return JobManager(jobs), None
+    _MANAGER = JobManager(jobs)
+    return _MANAGER, None
+
+
+def start_launcher(nice: int = 0) -> int | None:
+    """Start the job launcher of this process's local job manager (see :mod:`.launcher`); its pid.
+
+    None where jobs are not local (Celery) or no manager was made here.
+    """
+    return None if _MANAGER is None else _MANAGER.start_launcher(nice)
 
 
 class JobManager(dash.DiskcacheManager):
@@ -79,10 +95,42 @@ class JobManager(dash.DiskcacheManager):
     the worker goes on; the exited job is reaped at the next job's start.
     """
 
-    def call_job_fn(self, *args, **kwargs):
-        global _FORKED_BY
-        _FORKED_BY = os.getpid()  # the job, a fork of this process, finds its server here
-        return super().call_job_fn(*args, **kwargs)
+    #: The launcher that forks this process's jobs (:meth:`start_launcher`), or None: Dash forks them.
+    launcher = None
+
+    def start_launcher(self, nice: int = 0) -> int:
+        """Fork the process that forks this process's jobs from now on (:mod:`halfcar.ui.launcher`); its pid.
+
+        Called once in a gunicorn sync worker, after it has warmed up and
+        before it serves (``gunicorn.conf.py``): the launcher is a copy of the
+        warmed worker, and the jobs it forks inherit its niceness ``nice``.
+        """
+        from .launcher import Launcher
+
+        self.launcher = Launcher(self.func_registry.__getitem__, nice=nice, on_fork=_forked_by)
+        pid = self.launcher.start()
+        _reap_earlier_jobs()
+        return pid
+
+    def call_job_fn(self, key, job_fn, args, context):
+        launcher = self.launcher
+        if launcher is not None and launcher.running:
+            name = next((k for k, fn in self.func_registry.items() if fn is job_fn), None)
+            if name is not None:
+                from .launcher import LauncherGone
+
+                expire = self.expire
+                if expire is None and self.cache_by is None:
+                    expire = self.UNCACHED_RESULT_EXPIRE
+                try:
+                    return launcher.launch(name, (key, self._make_progress_key(key), args, context),
+                                           {"expire": expire})
+                except LauncherGone as exc:
+                    _LOG.warning("halfcar: %s; this worker forks its jobs itself from now on", exc)
+                except (pickle.PicklingError, TypeError, AttributeError) as exc:
+                    _LOG.warning("halfcar: a job's arguments do not pickle (%s); forked here", exc)
+        _forked_by(os.getpid())  # the job, a fork of this process, finds its server here
+        return super().call_job_fn(key, job_fn, args, context)
 
     def terminate_job(self, job):
         import psutil
@@ -99,6 +147,27 @@ class JobManager(dash.DiskcacheManager):
                 proc.kill()
             except psutil.NoSuchProcess:
                 pass
+
+
+def _reap_earlier_jobs() -> None:
+    """Wait, in a thread, for the jobs this process forked itself (e.g. warming the first page).
+
+    Dash's multiprocess children are reaped when the next one starts; with a
+    launcher no next one does, and each would stay a zombie.
+    """
+    try:
+        import multiprocess
+    except ImportError:
+        return
+    earlier = multiprocess.active_children()
+    if earlier:
+        threading.Thread(target=lambda: [p.join() for p in earlier], name="halfcar-reap", daemon=True).start()
+
+
+def _forked_by(pid: int) -> None:
+    """Note the process that forks the next job (this one, or the launcher in the job itself)."""
+    global _FORKED_BY
+    _FORKED_BY = pid
 
 
 def _children(process) -> list:
@@ -139,16 +208,22 @@ def leave_running_jobs() -> int:
     library joins every child it started.  Forgetting them (the library
     keeps them in a module-level set) lets a worker go at once; the jobs
     finish on their own and store their results where every worker reads
-    them.
+    them.  The jobs of this process's launcher are counted too, and the
+    launcher is told to exit (they run on without it).
     """
+    left = 0
+    launcher = _MANAGER.launcher if _MANAGER is not None else None
+    if launcher is not None:  # its jobs run on after it exits
+        left += len(launcher.jobs())
+        launcher.close()
     try:
         from multiprocess import process
     except ImportError:
-        return 0
+        return left
     children = getattr(process, "_children", None)
     if not isinstance(children, set):
-        return 0
-    left = len(children)
+        return left
+    left += len(children)
     children.clear()
     return left
 
