@@ -41,8 +41,10 @@ Usage::
 from __future__ import annotations
 
 import argparse
+import atexit
 import os
 import random
+import shutil
 import signal
 import socket
 import statistics
@@ -79,11 +81,14 @@ def free_port() -> int:
 
 def start_server(workers: int, log: Path | None = None) -> tuple[subprocess.Popen, str, float]:
     port = free_port()
+    stores = Path(tempfile.mkdtemp(prefix="halfcar-load-"))  # a fresh result cache and job store...
+    atexit.register(shutil.rmtree, stores, ignore_errors=True)  # ...removed at exit (~0.5 GB a run)
     env = dict(
         os.environ,
         HALFCAR_BIND=f"127.0.0.1:{port}",
         WEB_CONCURRENCY=str(workers),
-        HALFCAR_CACHE_DIR=tempfile.mkdtemp(prefix="halfcar-load-"),
+        HALFCAR_CACHE_DIR=str(stores / "results"),
+        HALFCAR_JOBS_DIR=str(stores / "jobs"),
     )
     env.pop("HALFCAR_REDIS_URL", None)
     gunicorn = Path(sys.executable).with_name("gunicorn")
