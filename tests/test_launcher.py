@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import json
 import os
-import pickle
 import signal
 import time
 from pathlib import Path
@@ -14,8 +13,9 @@ import psutil
 import pytest
 
 from halfcar.ui import background
+from halfcar.ui import launcher as launcher_module
 from halfcar.ui.background import JobManager
-from halfcar.ui.launcher import Launcher, LauncherGone
+from halfcar.ui.launcher import Launcher, LauncherGone, Unsendable
 
 
 def _wait_for(path: Path, timeout: float = 30.0) -> dict:
@@ -83,6 +83,8 @@ def test_a_launched_job_is_the_launchers_child_at_its_niceness(launcher, tmp_pat
     assert seen["pid"] == pid and pid != os.getpid()
     assert seen["ppid"] == launcher.pid  # not forked by this process
     assert seen["nice"] == os.getpriority(os.PRIO_PROCESS, 0) + 3
+    # the launcher itself keeps the worker's priority: a request never waits for a lowered fork
+    assert psutil.Process(launcher.pid).nice() == os.getpriority(os.PRIO_PROCESS, 0)
     assert seen["value"] == 7
     assert _gone(pid)  # ended, and reaped by the kernel: no zombie waits for anyone
 
@@ -96,7 +98,7 @@ def test_a_failing_job_leaves_the_launcher_serving(launcher, tmp_path):
 
 
 def test_arguments_that_do_not_pickle_are_refused_before_anything_is_sent(launcher, tmp_path):
-    with pytest.raises((pickle.PicklingError, TypeError, AttributeError)):
+    with pytest.raises(Unsendable):
         launcher.launch("note", (lambda: 0, 1), {})
     out = tmp_path / "c.json"
     launcher.launch("note", (str(out), 3), {})  # the conversation is still in step
@@ -143,6 +145,13 @@ def test_the_job_manager_runs_dash_jobs_through_its_launcher_and_falls_back_to_i
         pid, result = run("k1", 21)
         assert result == 42
         assert _gone(pid)  # the launcher's child, reaped by the kernel (ours would be a zombie)
+        manager.register("late", _double, progress=False)  # unknown to the launcher, a copy made before
+        pid = manager.call_job_fn("k3", manager.func_registry["late"], [1], {})
+        deadline = time.monotonic() + 30
+        while not manager.result_ready("k3") and time.monotonic() < deadline:
+            time.sleep(0.02)
+        error = manager.get_result("k3", pid)["background_callback_error"]  # Dash shows it to the user
+        assert "could not start" in error["msg"] and "KeyError" in error["tb"]
         os.kill(manager.launcher.pid, signal.SIGKILL)  # the launcher is gone: the worker forks itself
         os.waitpid(manager.launcher.pid, 0)
         pid, result = run("k2", 5)
@@ -186,3 +195,51 @@ def test_the_running_jobs_are_listed_without_the_spare(launcher, tmp_path):
     finally:
         for pid in (first, second):
             os.kill(pid, signal.SIGKILL)
+
+
+def test_a_launcher_that_does_not_answer_is_given_up_within_the_timeout(launcher, tmp_path):
+    os.kill(launcher.pid, signal.SIGSTOP)
+    try:
+        start = time.monotonic()
+        with pytest.raises(LauncherGone, match="timed out"):
+            launcher.launch("note", (str(tmp_path / "x"), 1), {})
+        assert time.monotonic() - start < launcher_module.LAUNCH_TIMEOUT + 2.0
+        assert not launcher.running
+    finally:
+        os.kill(launcher.pid, signal.SIGCONT)
+
+
+def test_a_child_forked_by_the_worker_does_not_keep_the_launcher_alive(launcher):
+    child = os.fork()
+    if child == 0:  # e.g. a job Dash forked in the worker after all
+        time.sleep(30)
+        os._exit(0)
+    try:
+        launcher.close()
+        deadline = time.monotonic() + 20
+        while time.monotonic() < deadline:  # the launcher saw its worker's end close, though a child lives
+            if psutil.Process(launcher.pid).status() == psutil.STATUS_ZOMBIE:
+                break
+            time.sleep(0.05)
+        assert psutil.Process(launcher.pid).status() == psutil.STATUS_ZOMBIE
+    finally:
+        os.kill(child, signal.SIGKILL)
+        os.waitpid(child, 0)
+
+
+def test_a_job_that_cannot_start_is_reported_where_its_result_is_looked_for(tmp_path):
+    lost = tmp_path / "lost.json"
+
+    def on_lost(args, text):
+        Path(lost).write_text(json.dumps({"args": list(args), "error": text.splitlines()[-1]}))
+
+    one = Launcher(JOBS.__getitem__, on_lost=on_lost)
+    one.start()
+    try:
+        one.launch("registered after the launcher started", ("key-1", 2), {})
+        seen = _wait_for(lost)
+        assert seen["args"] == ["key-1", 2] and "KeyError" in seen["error"]
+    finally:
+        one.close()
+        _gone(one.pid)
+        os.waitpid(one.pid, 0)

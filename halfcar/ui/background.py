@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import logging
 import os
-import pickle
 import threading
 import time
 from pathlib import Path
@@ -107,7 +106,8 @@ class JobManager(dash.DiskcacheManager):
         """
         from .launcher import Launcher
 
-        self.launcher = Launcher(self.func_registry.__getitem__, nice=nice, on_fork=_forked_by)
+        self.launcher = Launcher(self.func_registry.__getitem__, nice=nice, on_fork=_forked_by,
+                                 on_lost=self._lost)
         pid = self.launcher.start()
         _reap_earlier_jobs()
         return pid
@@ -117,7 +117,7 @@ class JobManager(dash.DiskcacheManager):
         if launcher is not None and launcher.running:
             name = next((k for k, fn in self.func_registry.items() if fn is job_fn), None)
             if name is not None:
-                from .launcher import LauncherGone
+                from .launcher import LauncherGone, LaunchFailed, Unsendable
 
                 expire = self.expire
                 if expire is None and self.cache_by is None:
@@ -127,10 +127,17 @@ class JobManager(dash.DiskcacheManager):
                                            {"expire": expire})
                 except LauncherGone as exc:
                     _LOG.warning("halfcar: %s; this worker forks its jobs itself from now on", exc)
-                except (pickle.PicklingError, TypeError, AttributeError) as exc:
-                    _LOG.warning("halfcar: a job's arguments do not pickle (%s); forked here", exc)
+                except (Unsendable, LaunchFailed) as exc:
+                    _LOG.warning("halfcar: the job launcher did not start a job (%s); forked here", exc)
         _forked_by(os.getpid())  # the job, a fork of this process, finds its server here
         return super().call_job_fn(key, job_fn, args, context)
+
+    def _lost(self, args: tuple, text: str) -> None:
+        """In a launched job that could not run: store the failure as Dash stores a job's error."""
+        if args:
+            self.handle.set(args[0], {"background_callback_error": {
+                "msg": "the background job could not start on this server", "tb": text}},
+                expire=self.expire or self.UNCACHED_RESULT_EXPIRE)
 
     def terminate_job(self, job):
         import psutil
@@ -214,8 +221,10 @@ def leave_running_jobs() -> int:
     left = 0
     launcher = _MANAGER.launcher if _MANAGER is not None else None
     if launcher is not None:  # its jobs run on after it exits
-        left += len(launcher.jobs())
-        launcher.close()
+        try:
+            left += len(launcher.jobs())
+        finally:
+            launcher.close()
     try:
         from multiprocess import process
     except ImportError:

@@ -16,9 +16,10 @@ launcher each job (the name of its registered function and its arguments,
 pickled, over a socket pair) and gets the job's pid back.  The launcher
 keeps one process forked in advance, waiting on a pipe for its job: it
 hands the job to that spare, answers with its pid, and only then forks the
-next spare -- at the jobs' niceness, while nobody waits.  So a fork's cost
-falls on a low-priority process, the worker waits a pipe's round trip
-instead of a fork, and the worker's pages are copied at most once.  The job
+next spare while nobody waits (the spare lowers itself to the jobs'
+niceness at once; the launcher keeps the worker's, so that a request that
+comes while it forks waits no longer than a fork).  So the worker waits a
+pipe's round trip instead of a fork, and its pages are copied at most once.  The job
 is the same code in the same kind of process as before: a fork of the
 warmed app.
 
@@ -43,13 +44,24 @@ import traceback
 from collections.abc import Callable
 from typing import Any
 
-__all__ = ["Launcher", "LauncherGone"]
+__all__ = ["LAUNCH_TIMEOUT", "LaunchFailed", "Launcher", "LauncherGone", "Unsendable"]
+
+#: Longest wait for the launcher's answer [s]: it answers in a pipe's round trip, or forks (~12 ms).
+LAUNCH_TIMEOUT = 2.0
 
 _LENGTH = struct.Struct("!Q")
 
 
 class LauncherGone(RuntimeError):
-    """The launcher process is not there (any more) to fork a job."""
+    """The launcher process is not there (any more), or did not answer: it is not used again."""
+
+
+class LaunchFailed(RuntimeError):
+    """The launcher could not fork this job (it goes on serving)."""
+
+
+class Unsendable(ValueError):
+    """A job's arguments do not pickle: nothing was sent."""
 
 
 def _send(sock: socket.socket, payload: bytes) -> None:
@@ -99,17 +111,23 @@ class Launcher:
         ``lookup(name)`` -> the job function registered under ``name``, called
         in the launcher's forks (a copy of the worker: the same registry).
     nice : int
-        the launcher's niceness, inherited by every job it forks.
+        the niceness of every job (and spare) it forks.
     on_fork : callable, optional
         called first in every forked job, with the launcher's pid.
+    on_lost : callable, optional
+        ``on_lost(args, text)`` in a job whose function cannot be found or
+        that fails before it runs: it can record the failure where the
+        worker looks for the job's result (``text``: the traceback).
     """
 
     def __init__(self, lookup: Callable[[str], Callable[..., Any]], nice: int = 0,
-                 on_fork: Callable[[int], None] | None = None):
-        self.lookup, self.nice, self.on_fork = lookup, nice, on_fork
+                 on_fork: Callable[[int], None] | None = None,
+                 on_lost: Callable[[tuple, str], None] | None = None):
+        self.lookup, self.nice, self.on_fork, self.on_lost = lookup, nice, on_fork, on_lost
         self.pid: int | None = None
         self._sock: socket.socket | None = None
         self._lock = threading.Lock()
+        self._owner = os.getpid()
 
     @property
     def running(self) -> bool:
@@ -125,41 +143,61 @@ class Launcher:
             try:
                 self._serve(theirs)
                 code = 0
+            except BaseException:
+                traceback.print_exc(file=sys.stderr)
             finally:
                 os._exit(code)
         theirs.close()
+        ours.settimeout(LAUNCH_TIMEOUT)
         self.pid, self._sock = pid, ours
+        # Any other child of this process (a job Dash forks here after all) must not hold our end
+        # open: the launcher would not see its worker go.
+        os.register_at_fork(after_in_child=self._forget)
         return pid
+
+    def _forget(self) -> None:
+        if os.getpid() != self._owner and self._sock is not None:
+            self._sock.close()
+            self._sock = None
 
     def launch(self, name: str, args: tuple, kwargs: dict) -> int:
         """Have the launcher fork the job ``name(*args, **kwargs)``; the job's pid.
 
         Raises
         ------
-        pickle.PicklingError, TypeError, AttributeError
-            the arguments cannot be sent (nothing was sent).
+        Unsendable
+            the arguments do not pickle (nothing was sent).
         LauncherGone
-            the launcher is not running; it is not used again.
+            the launcher is not running, or did not answer within
+            :data:`LAUNCH_TIMEOUT`; it is not used again.
+        LaunchFailed
+            the launcher could not fork this job.
         """
-        payload = pickle.dumps((name, args, kwargs), protocol=pickle.HIGHEST_PROTOCOL)
+        try:
+            payload = pickle.dumps((name, args, kwargs), protocol=pickle.HIGHEST_PROTOCOL)
+        except Exception as exc:  # any object's __reduce__ may raise anything
+            raise Unsendable(f"{type(exc).__name__}: {exc}") from exc
+        answer = self._ask(payload)
+        pid = int(answer.decode())
+        if pid < 0:
+            raise LaunchFailed("the job launcher could not fork")
+        return pid
+
+    def _ask(self, payload: bytes) -> bytes:
+        """Send one message and read its answer; LauncherGone (and the launcher closed) if none comes."""
         with self._lock:
             if self._sock is None:
                 raise LauncherGone("no launcher")
             try:
                 _send(self._sock, payload)
                 answer = _receive(self._sock)
-            except OSError as exc:
-                answer = None
-                reason = str(exc)
-            else:
                 reason = "it closed its end"
+            except OSError as exc:  # socket.timeout included
+                answer, reason = None, f"{type(exc).__name__}: {exc}" if str(exc) else type(exc).__name__
             if answer is None:
                 self.close()
                 raise LauncherGone(f"the job launcher is gone ({reason})")
-        pid = int(answer.decode())
-        if pid < 0:
-            raise LauncherGone("the job launcher could not fork")
-        return pid
+            return answer
 
     def jobs(self) -> list[int]:
         """The pids of the jobs the launcher forked that are still running (not its spare)."""
@@ -167,20 +205,22 @@ class Launcher:
 
         if self.pid is None:
             return []
-        spare = -1
-        with self._lock:
-            if self._sock is not None:
-                try:
-                    _send(self._sock, b"")
-                    answer = _receive(self._sock)
-                    spare = int(answer.decode()) if answer else -1
-                except OSError:
-                    pass
+        try:
+            spare = int(self._ask(b"").decode())
+        except LauncherGone:
+            spare = -1
         try:
             kids = psutil.Process(self.pid).children()
-        except psutil.NoSuchProcess:
+        except psutil.Error:
             return []
-        return [k.pid for k in kids if k.pid != spare and k.status() != psutil.STATUS_ZOMBIE]
+        running = []
+        for kid in kids:
+            try:
+                if kid.pid != spare and kid.status() != psutil.STATUS_ZOMBIE:
+                    running.append(kid.pid)
+            except psutil.Error:  # ended meanwhile
+                pass
+        return running
 
     def close(self) -> None:
         """Close the worker's end: the launcher exits (its jobs run on)."""
@@ -194,13 +234,8 @@ class Launcher:
         signal.set_wakeup_fd(-1)  # the worker's: a signal here must not wake the worker's loop
         signal.signal(signal.SIGCHLD, signal.SIG_IGN)  # the kernel reaps the jobs
         for sig in (signal.SIGTERM, signal.SIGINT, signal.SIGQUIT, signal.SIGHUP, signal.SIGUSR1,
-                    signal.SIGUSR2, signal.SIGWINCH):
+                    signal.SIGUSR2, signal.SIGWINCH, signal.SIGABRT):
             signal.signal(sig, signal.SIG_DFL)  # not the worker's handlers: those are gunicorn's
-        try:
-            if os.getpriority(os.PRIO_PROCESS, 0) < self.nice:
-                os.setpriority(os.PRIO_PROCESS, 0, self.nice)
-        except OSError:
-            pass
         launcher = os.getpid()
         spare: tuple[int, int] | None = None
         while True:
@@ -240,6 +275,7 @@ class Launcher:
         if pid == 0:
             os.close(write)
             sock.close()
+            self._lower()
             message = _read_all(read)
             if not message:
                 os._exit(0)  # no job came: the launcher is closing
@@ -255,21 +291,42 @@ class Launcher:
             return -1
         if pid == 0:
             sock.close()
+            self._lower()
             self._run(message, launcher)
         return pid
+
+    def _lower(self) -> None:
+        try:
+            if os.getpriority(os.PRIO_PROCESS, 0) < self.nice:
+                os.setpriority(os.PRIO_PROCESS, 0, self.nice)
+        except OSError:
+            pass
 
     def _run(self, message: bytes, launcher: int) -> None:
         """In a job forked by the launcher: run it, and exit."""
         signal.signal(signal.SIGCHLD, signal.SIG_DFL)  # a job may wait for processes of its own
         code = 0
+        args: tuple = ()
         try:
             if self.on_fork is not None:
                 self.on_fork(launcher)
             name, args, kwargs = pickle.loads(message)
-            self.lookup(name)(*args, **kwargs)
-        except BaseException:  # a job's failure is its own: say so, and exit
+            job = self.lookup(name)
+        except BaseException:  # the job never ran: say so where its result is looked for
             code = 1
-            traceback.print_exc(file=sys.stderr)
+            text = traceback.format_exc()
+            sys.stderr.write(text)
+            if self.on_lost is not None:
+                try:
+                    self.on_lost(args, text)
+                except BaseException:
+                    traceback.print_exc(file=sys.stderr)
+        else:
+            try:
+                job(*args, **kwargs)
+            except BaseException:  # a job's failure is its own: say so, and exit
+                code = 1
+                traceback.print_exc(file=sys.stderr)
         finally:
             sys.stdout.flush()
             sys.stderr.flush()
