@@ -492,6 +492,9 @@ def test_an_undamped_cars_resonances_are_labelled_unbounded_on_a_finite_axis():
     fig = figures.resonance_speed_figure(lin, res, lines, bands, speed_max=300.0)
     labels = [a.text for a in fig.layout.annotations if a.text.startswith("ω0")]
     assert len(labels) == len(res.body_peaks) and all("x/y0 = ∞ (no damping)" in t for t in labels)
+    # two pairs of close resonances (6.52, 6.75 and 62.95, 62.96 rad/s): each pair's labels stacked
+    rows = {a.text[:4]: a.yshift for a in fig.layout.annotations if a.text.startswith("ω0")}
+    assert rows["ω01 "] != rows["ω02 "] and rows["ω03 "] != rows["ω04 "]
     body_axis = fig.layout[f"yaxis{fig.data[0].yaxis[1:]}"]
     finite = lin.amplitude[np.isfinite(lin.amplitude[:, 0]), 0]
     assert body_axis.range[1] == pytest.approx(1.12 * finite.max())

@@ -121,16 +121,22 @@ def resonance_speed_figure(
         for j, v in enumerate(res.speeds[k])
         if v > speed_max
     ]
+    labels = []
     for k, (wp, ratio) in enumerate(zip(res.body_peaks, res.body_peak_ratio, strict=True)):
         for xref, yref in ((xb, yb), (xs, ys)):
             shapes.append(vline(float(wp), xref, yref, color="#666", width=1, dash="dot"))
-        right = float(wp) > 0.5 * x_end
         peak = f"{ratio:.2f}" if np.isfinite(ratio) else "∞ (no damping)"
         text = f"ω0{k + 1} = {wp:.1f}" if theme.narrow else f"ω0{k + 1} = {wp:.2f} rad/s, x/y0 = {peak}"
-        annotations.append({"text": text, "x": float(wp),
+        labels.append((float(wp), text, float(wp) > 0.5 * x_end))
+    # Close resonances (a lightly damped car's pairs) get labels one under the other, not on top.
+    width = 0.6 * theme.font / max(0.8 * theme.width, 1.0) * x_end  # one character, in rad/s
+    spans = [(wp - len(text) * width, wp) if right else (wp, wp + len(text) * width)
+             for wp, text, right in labels]
+    for (wp, text, right), row in zip(labels, _rows(spans), strict=True):
+        annotations.append({"text": text, "x": wp,
                             "xref": xb, "y": 1.0, "yref": f"{yb} domain", "showarrow": False,
                             "xanchor": "right" if right else "left", "yanchor": "top",
-                            "xshift": -4 if right else 4})
+                            "xshift": -4 if right else 4, "yshift": -1.4 * theme.font * row})
     lay[axis_key(xs)].update(title=axis_title("road frequency ω [rad/s]"), range=[0, x_end])
     lay[axis_key(xb)].update(range=[0, x_end])
     lay[axis_key(yb)].update(title=axis_title("body x/y0 [-]"), range=[0, 1.12 * body_top])
@@ -162,3 +168,17 @@ def _finite_top(values: np.ndarray) -> float:
     """The largest finite value (an undamped response is infinite on a natural frequency), or 1."""
     finite = values[np.isfinite(values)]
     return float(finite.max()) if finite.size else 1.0
+
+
+def _rows(spans: list[tuple[float, float]]) -> list[int]:
+    """A row for each ``(lo, hi)`` span, the first in which it overlaps none placed before it."""
+    placed: list[list[tuple[float, float]]] = []
+    rows = []
+    for lo, hi in spans:
+        free = (i for i, taken in enumerate(placed) if all(hi < a or lo > b for a, b in taken))
+        row = next(free, len(placed))
+        if row == len(placed):
+            placed.append([])
+        placed[row].append((lo, hi))
+        rows.append(row)
+    return rows

@@ -156,7 +156,7 @@ VIEW = View(
     height=640,
     narrow_height=880,
     caption=("What you see: top, how much the body moves per metre of road (linear) against the road "
-             "frequency ω, with its two resonances ω01, ω02; bottom, the speed at which each road "
+             "frequency ω, with its resonances ω01, ω02, …; bottom, the speed at which each road "
              "wavelength T gives that frequency, eq. 13: v = 3.6·T·ω/2π [km/h]. Where a line meets a "
              "resonance is a speed to avoid on that road; the shaded bands are where x/y0 exceeds the "
              "threshold."),
