@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 from reference import rhs_factory
 
+import halfcar
 from halfcar import (
     TABLE1,
     Road,
@@ -203,3 +204,32 @@ def test_every_grazing_is_where_the_period_1_orbit_starts_to_lift_that_wheel(y01
             assert np.abs(ref.y[-1] - orbit.state).max() < 1e-9  # the oracle agrees it is the period-1 orbit
             lifted = any(wheel == b.wheel and kind == "lift-off" for _, wheel, kind in ref.events)
             assert lifted == lifts, (b, omega)
+
+
+@pytest.mark.parametrize("call", [
+    lambda v: halfcar.steady_sweep(v, 0.05, omega=np.linspace(5, 20, 8)),
+    lambda v: halfcar.bifurcation_diagram(v, 0.05, omega=np.linspace(5, 20, 8)),
+    lambda v: halfcar.periodicity_map(v, np.linspace(5, 20, 8), [0.05]),
+])
+def test_an_undamped_car_has_no_steady_state_to_find_and_says_so(call):
+    """With c = 0 what the start excites never decays: nothing settles, no attractor is claimed."""
+    def unsettled(vehicle):  # the oracle: after 600 road periods, one period on from the one before
+        omega, periods, per = 20.0, 600, 16
+        run = halfcar.simulate(vehicle, halfcar.Road(0.01, 0.01, omega), t_end=periods * 2 * math.pi / omega,
+                               samples=periods * per + 1)
+        last, before = run.q[-per - 1:, 0], run.q[-2 * per - 1:-per, 0]  # body bounce x
+        return np.abs(last - before).max() / np.abs(last).max()
+
+    undamped = halfcar.VehicleParams(c=0.0)
+    assert unsettled(undamped) > 1e-2 and unsettled(halfcar.TABLE1) < 1e-9
+    with pytest.raises(ValueError, match=r"without damping \(`c` = 0\) no motion settles"):
+        call(undamped)
+    assert call(halfcar.VehicleParams(c=1.0)) is not None  # any damping at all: computed
+
+
+def test_the_cli_says_why_an_undamped_car_has_no_steady_sweep(capsys):
+    from halfcar.__main__ import main
+
+    assert main(["sweep", "--response", "steady", "--c", "0", "--points", "8"]) == 2
+    err = capsys.readouterr().err
+    assert "`--c` = 0" in err and "no motion settles" in err and "Traceback" not in err

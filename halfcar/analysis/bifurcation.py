@@ -32,7 +32,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .. import _kernels
 from ..flow import ExactFlow, single_threaded_blas
-from ..params import Road, VehicleParams, check_int, check_real
+from ..params import Road, VehicleParams, check_int, check_real, check_vehicle
 from ..solver import DEFAULT_OPTIONS, SolverOptions, linear_steady_state, sweep_flow
 from .linear import as_omegas, frequency_grid
 from .orbits import MAX_PERIOD, REPEAT_TOL, PeriodicOrbit, Shooter, repetition_defects
@@ -108,6 +108,19 @@ class Attractor:
     n_events: int
     airborne: NDArray[np.float64]
     final: NDArray[np.float64]
+
+
+def check_damped(vehicle: VehicleParams) -> None:
+    """A ValueError for an undamped car (``c = 0``): no motion settles, there is no attractor to find.
+
+    Without damping nothing dissipates energy (a tyre that leaves the road
+    and lands again is a spring too): the free oscillations that the start
+    excites never decay, and what a settle time shows is where the motion
+    happens to be by then, not a steady state.
+    """
+    if not check_vehicle(vehicle).c > 0.0:
+        raise ValueError("without damping (`c` = 0) no motion settles: there is no steady state or attractor "
+                         "to find (the linear response and the paper's window measurement still apply)")
 
 
 def _candidates(states: NDArray[np.float64], hint: int | None) -> list[int]:
@@ -372,6 +385,7 @@ def bifurcation_diagram(
     """
     y01 = check_real("y01", y01)
     y02 = y01 if y02 is None else check_real("y02", y02)
+    check_damped(vehicle)
     omegas = frequency_grid() if omega is None else np.sort(as_omegas(omega))
     settle = check_int("settle", settle, 0, 100_000)
     samples = check_int("samples", samples, 4, 4096)
@@ -469,6 +483,7 @@ def periodicity_map(
     total)`` is called after every row; returning False cancels (None is
     returned).
     """
+    check_damped(vehicle)
     omegas = np.sort(as_omegas(omega))
     amplitudes = np.array([check_real("y0", v) for v in np.atleast_1d(np.asarray(y0, dtype=float))])
     if not 1 <= amplitudes.size <= 1000:

@@ -36,7 +36,7 @@ from numpy.typing import ArrayLike, NDArray
 from ..flow import single_threaded_blas
 from ..params import VehicleParams, check_int, check_real
 from ..solver import DEFAULT_OPTIONS, SolverOptions, check_inputs, linear_steady_state, sweep_flow
-from .bifurcation import classify_attractor
+from .bifurcation import check_damped, classify_attractor
 from .continuation import OMEGA_TOL, Bifurcation, BranchTracer
 from .linear import as_omegas, frequency_grid, linear_response
 from .orbits import PeriodicOrbit
@@ -236,6 +236,7 @@ def steady_sweep(
     SteadySweep
     """
     check_inputs(vehicle, options)
+    check_damped(vehicle)
     y01 = check_real("y01", y01)
     y02 = y01 if y02 is None else check_real("y02", y02)
     omegas = frequency_grid() if omega is None else np.sort(as_omegas(omega))
