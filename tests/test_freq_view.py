@@ -324,3 +324,17 @@ def test_the_fill_computes_only_in_a_free_job_slot():
     assert page.wait(timeout=120)  # a slot is free: it computes
     assert job.done is not None
     assert "0.0733" in str(page.props[(ids.STORE_SWEEP, "data")])
+
+
+def test_an_undamped_car_gets_its_linear_response_and_window_and_the_reason_for_no_steady_state():
+    query = "?y0=0.05&omega=20&c=0"
+    subs = state.split(state.assemble(state.parse_query(query)[0]))
+    quick, _ = freq_view(subs["sweep"], subs["point"], show_window=["on"], quick=True)
+    filled = freq_fill(fill_request(quick, ["on"]), subs["sweep"], subs["point"], False, ["on"])
+    fig, status = filled["figure"], filled["status"]
+    assert LINEAR in _names(fig)  # the linear response stays (infinite on its poles, drawn elsewhere)
+    assert "paper's window measurement (peak, 2nd half of a run from rest)" in _names(fig)
+    assert not any(n and n.startswith("steady state") for n in _names(fig))  # no attractor claimed
+    assert "No steady state without damping (c = 0)" in _notes(fig) and NOTE not in _notes(fig)
+    assert "no motion settles" in _text(status)
+    assert fill_request(fig, ["on"]) is no_update  # nothing more to come

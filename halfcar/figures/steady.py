@@ -207,6 +207,7 @@ def steady_response_figure(
     linear: LinearResponse | None = None,
     pending: Sequence[str] = (),
     separation_known: bool = True,
+    absent: str | None = None,
 ) -> go.Figure:
     """The steady-state frequency response with lift-off: ``x/y0, phi/y0, x1/y0, x2/y0`` vs omega.
 
@@ -273,6 +274,9 @@ def steady_response_figure(
         note over the plots and in the subtitle.
     separation_known : bool
         False: S is still being computed (it is neither marked nor said to be absent).
+    absent : str, optional
+        why there is no ``steady`` sweep to come (e.g. an undamped car has no
+        steady state): said in the note over the plots, instead of ``pending``.
     """
     if steady is None and linear is None:
         raise ValueError("`linear` is required when there is no `steady` sweep")
@@ -338,7 +342,7 @@ def steady_response_figure(
             (baseline.steady_onset, "dashdot")) if w is not None]
         lay["shapes"] += [vline(w, *g.xy[cell], color=GHOST, width=1.2, dash=dash)
                           for cell in cells for w, dash in b_marks]
-    note = f"{', '.join(pending)}: computing…" if pending else None
+    note = absent or (f"{', '.join(pending)}: computing…" if pending else None)
     if note:
         note = note[0].upper() + note[1:]
         if theme.narrow:  # inside the first plot, above its curve (the gaps are too narrow for it)

@@ -176,6 +176,8 @@ def freq_view(
             linear = None
     except (ValueError, RuntimeError) as exc:  # RuntimeError: the period-1 continuation broke down
         msg = f"Steady-state response not computed: {exc}"
+        if not sw_in.vehicle.c > 0.0:  # no steady state to find: the linear response and the window still
+            return _undamped(road, sw_in.vehicle, omega, theme, overlay, S, got, tok, head, s_part, msg)
         return tag(message_figure(msg, TITLE, theme), tok), [
             html.Span(f"{head}, {cache_text(got is not None and got.hit)}", className="item dev"), s_part,
             html.Span(msg, className="item error"),
@@ -239,6 +241,18 @@ def _onset_item(onset: float | None) -> html.Span:
 def _pending_item(what: str) -> html.Span:
     return html.Span(f"{what}: {COMPUTING}", className="item pending",
                      title="computed now, after the rest of the answer: it replaces this in a moment")
+
+
+def _undamped(road: tuple, vehicle: Any, omega: float, theme: Any, overlay: bool, S: Any, got: Any, tok: str,
+              head: str, s_part: Any, msg: str) -> tuple[Any, list]:
+    """The frame of an undamped car: its linear response (and the window overlay), and why no steady state."""
+    win = compute.sweep(*road) if overlay else None
+    fig = steady_response_figure(
+        None, win.result if win is not None else None, vehicle, omega, theme, ROLLOVER_DEG,
+        show_window=overlay, separation=S, linear=compute.linear_road(*road).result,
+        separation_known=got is not None, absent="No steady state without damping (c = 0): nothing settles")
+    timing = html.Span(f"{head}, {cache_text(got is not None and got.hit)}", className="item dev")
+    return tag(fig, tok), [timing, s_part, html.Span(msg, className="item error")]
 
 
 def fill_request(fig: Any, show_window: Any) -> Any:
