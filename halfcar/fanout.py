@@ -45,7 +45,7 @@ from celery.result import GroupResult, allow_join_result
 from numpy.typing import ArrayLike
 
 from .analysis import PeriodicityMap, SweepResult, frequency_grid, sweep
-from .analysis.bifurcation import map_row
+from .analysis.bifurcation import check_damped, map_row
 from .analysis.linear import as_omegas
 from .cache import default_cache
 from .params import VehicleParams, check_int, check_real
@@ -197,6 +197,7 @@ def periodicity_map(
     The same validation and the same numbers as the local function; ``chunk``
     defaults to one row per task up to 64 rows (then 64 tasks).
     """
+    check_damped(vehicle)
     omegas = np.sort(as_omegas(omega))
     amplitudes = np.array([check_real("y0", v) for v in np.atleast_1d(np.asarray(y0, dtype=float))])
     if not 1 <= amplitudes.size <= 1000:

@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from halfcar import TABLE1, SolverOptions, fanout, periodicity_map
+from halfcar import TABLE1, SolverOptions, VehicleParams, fanout, periodicity_map
 from halfcar.studies import anti_roll_study, mass_centre_study
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -153,3 +153,9 @@ def test_the_dashboard_map_finishes_with_no_worker_free(app, tmp_path, monkeypat
 
     idle = fanout.celery_app(app.conf.broker_url.rsplit("/", 1)[0] + "/7")
     _dashboard_map(monkeypatch, ResultCache(tmp_path, redis_url=app.conf.broker_url), idle)
+
+
+def test_the_fanned_out_map_refuses_an_undamped_car_as_the_local_one_does():
+    """Before any task is sent (no broker needed): there is no attractor to classify without damping."""
+    with pytest.raises(ValueError, match=r"without damping \(`c` = 0\)"):
+        fanout.periodicity_map(VehicleParams(c=0.0), np.linspace(5, 20, 4), [0.05])
