@@ -42,6 +42,7 @@ __all__ = [
     "natural_frequencies",
     "ramp_forcing",
     "road_coefficients",
+    "undamped_eigen",
     "wheel_airborne",
 ]
 
@@ -218,14 +219,19 @@ def ramp_forcing(vehicle: VehicleParams) -> tuple[NDArray[np.float64], NDArray[n
     return B, C
 
 
-def natural_frequencies(vehicle: VehicleParams) -> NDArray[np.float64]:
-    """Undamped natural frequencies with both tyres on the road [rad/s], ascending.
+def undamped_eigen(mats: Matrices) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """``(omega^2, V)`` of ``K v = omega^2 M v`` (tyres on the road): ascending, ``V^T M V = I``.
 
-    The generalised symmetric eigenproblem ``K v = w^2 M v`` (scipy ``eigh``).
+    The generalised symmetric eigenproblem (scipy ``eigh``); ``omega^2`` [rad^2/s^2]
+    clipped at 0, column ``j`` of ``V`` mode ``j`` in ``x, phi, x1, x2``.
     """
-    mats = matrices(vehicle)
-    w2 = scipy.linalg.eigh(mats.K, mats.M, eigvals_only=True)
-    return np.sqrt(np.clip(w2, 0.0, None))
+    omega2, shapes = scipy.linalg.eigh(mats.K, mats.M)
+    return np.clip(omega2, 0.0, None), shapes
+
+
+def natural_frequencies(vehicle: VehicleParams) -> NDArray[np.float64]:
+    """Undamped natural frequencies with both tyres on the road [rad/s], ascending."""
+    return np.sqrt(undamped_eigen(matrices(vehicle))[0])
 
 
 def fastest_rate(systems: ModeSystems) -> float:

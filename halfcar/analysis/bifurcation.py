@@ -41,8 +41,10 @@ __all__ = [
     "CHAOS_MARGIN",
     "DIRECTIONS",
     "BifurcationDiagram",
+    "NoSteadyState",
     "PeriodicityMap",
     "bifurcation_diagram",
+    "check_damped",
     "classify_attractor",
     "periodicity_map",
 ]
@@ -110,8 +112,12 @@ class Attractor:
     final: NDArray[np.float64]
 
 
+class NoSteadyState(ValueError):
+    """The car has no steady state or attractor to find (:func:`check_damped`)."""
+
+
 def check_damped(vehicle: VehicleParams) -> None:
-    """A ValueError for an undamped car (``c = 0``): no motion settles, there is no attractor to find.
+    """:class:`NoSteadyState` for an undamped car (``c = 0``): nothing settles, no attractor to find.
 
     Without damping nothing dissipates energy (a tyre that leaves the road
     and lands again is a spring too): the free oscillations that the start
@@ -119,8 +125,9 @@ def check_damped(vehicle: VehicleParams) -> None:
     happens to be by then, not a steady state.
     """
     if not check_vehicle(vehicle).c > 0.0:
-        raise ValueError("without damping (`c` = 0) no motion settles: there is no steady state or attractor "
-                         "to find (the linear response and the paper's window measurement still apply)")
+        raise NoSteadyState("without damping (`c` = 0) no motion settles: there is no steady state or "
+                            "attractor to find (the linear response and the paper's window measurement still "
+                            "apply)")
 
 
 def _candidates(states: NDArray[np.float64], hint: int | None) -> list[int]:

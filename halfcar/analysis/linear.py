@@ -11,10 +11,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.linalg
 from numpy.typing import ArrayLike, NDArray
 
-from ..model import Matrices, matrices
+from ..model import matrices, undamped_eigen
 from ..params import VehicleParams, check_int, check_real
 
 __all__ = [
@@ -25,7 +24,6 @@ __all__ = [
     "as_omegas",
     "frequency_grid",
     "linear_response",
-    "undamped_modes",
 ]
 
 #: Most frequencies in one sweep or curve.
@@ -120,9 +118,10 @@ def linear_response(
     rhs = np.broadcast_to(force.astype(complex), (len(omegas), 4))[..., None]
     X = np.linalg.solve(dynamic, rhs)[..., 0]
     if not mats.C.any():  # undamped: on a natural frequency the solve is singular, the modal sum is not
-        modes = undamped_modes(mats)
-        on_mode = _near(omegas, modes.omega2).any(axis=1)
-        X[on_mode] = modes.response(omegas[on_mode], force)
+        modes = UndampedModes(*undamped_eigen(mats))
+        near = modes.near(omegas)
+        on_mode = near.any(axis=1)
+        X[on_mode] = modes.response(omegas[on_mode], force, near[on_mode])
     tyre = X[:, 2:] - road
     return LinearResponse(omega=omegas, X=X, tyre=tyre, y01=y01, y02=y02)
 
@@ -148,7 +147,29 @@ class UndampedModes:
     omega2: NDArray[np.float64]
     shapes: NDArray[np.float64]
 
-    def response(self, omegas: NDArray[np.float64], force: NDArray) -> NDArray[np.complex128]:
+    def near(self, omegas: NDArray[np.float64]) -> NDArray[np.bool_]:
+        """shape (n, 4): ``omega^2`` within the rounding floor of each ``omega_j^2``.
+
+        There the dynamic stiffness is singular to working precision.
+        """
+        return np.abs(omegas[:, None] ** 2 - self.omega2[None, :]) <= ROUNDING_FLOOR * self.omega2.max()
+
+    def driven(self, force: NDArray) -> NDArray[np.bool_]:
+        """shape (4,): the modes the force drives (modal force not a zero of exact arithmetic)."""
+        drive = np.abs(self.shapes.T @ force)
+        return drive > MODAL_ZERO * max(float(drive.max()), np.finfo(float).tiny)
+
+    def moves(self) -> NDArray[np.bool_]:
+        """shape (4, 4): the mode shape entries that are not zeros of exact arithmetic."""
+        size = np.abs(self.shapes)
+        return size > MODAL_ZERO * size.max(axis=0, keepdims=True)
+
+    def excited(self, force: NDArray) -> NDArray[np.bool_]:
+        """shape (4, 4): ``[i, j]`` True where the road force ``F y`` drives mode ``j`` in coordinate i."""
+        return self.moves() & self.driven(force)[None, :]
+
+    def response(self, omegas: NDArray[np.float64], force: NDArray,
+                 near: NDArray[np.bool_]) -> NDArray[np.complex128]:
         """Steady state ``X``, shape (n, 4), of ``M X'' + K X = force e^{i omega t}`` by the modal sum.
 
         Used on the natural frequencies, where the direct solve is singular
@@ -158,48 +179,15 @@ class UndampedModes:
         ``X = sum_j v_j (v_j^T force) / (omega_j^2 - omega^2)``, with the modal
         forces and shape entries that vanish in exact arithmetic (a symmetric
         car's roll modes under an equal road) set to zero, so that rounding
-        near a natural frequency does not excite them; ``inf`` where the
-        response is unbounded (:meth:`unbounded`).
+        near a natural frequency does not excite them; ``inf`` where a driven
+        mode is on its natural frequency (``near``: :meth:`near` of ``omegas``)
+        and moves that coordinate: the response is unbounded there.
         """
-        shown = self.excited(force)
-        modal = np.where(shown.any(axis=0), self.shapes.T @ force, 0.0)
-        shapes = np.where(_moves(self.shapes), self.shapes, 0.0)
-        gap = self.omega2[None, :] - omegas[:, None] ** 2
-        unbounded = _near(omegas, self.omega2)
-        gain = np.where(unbounded, 0.0, modal[None, :] / np.where(unbounded, 1.0, gap))
-        X = gain @ shapes.T
-        X[self.unbounded(omegas, force)] = np.inf
+        driven, moves = self.driven(force), self.moves()
+        modal = np.where(driven, self.shapes.T @ force, 0.0)
+        gap = np.where(near, 1.0, self.omega2[None, :] - omegas[:, None] ** 2)
+        gain = np.where(near, 0.0, modal[None, :] / gap)
+        X = gain @ np.where(moves, self.shapes, 0.0).T
+        unbounded = (near & driven[None, :]).astype(np.int64) @ moves.T.astype(np.int64) > 0
+        X[unbounded] = np.inf
         return X
-
-    def excited(self, force: NDArray) -> NDArray[np.bool_]:
-        """shape (4, 4): ``[i, j]`` True where the road force ``F y`` drives mode ``j`` in coordinate i."""
-        drive = np.abs(self.shapes.T @ force)  # modal forces
-        drive_on = drive > MODAL_ZERO * max(float(drive.max()), np.finfo(float).tiny)
-        return _moves(self.shapes) & drive_on[None, :]
-
-    def unbounded(self, omegas: NDArray[np.float64], force: NDArray) -> NDArray[np.bool_]:
-        """shape (n, 4): where the undamped steady state at ``omegas`` [rad/s] is unbounded.
-
-        ``omega^2`` within the rounding floor of an ``omega_j^2`` whose mode the
-        force drives: there the dynamic stiffness is singular to working
-        precision, and the undamped response grows without bound.
-        """
-        near = _near(omegas, self.omega2).astype(np.int64)
-        return (near @ self.excited(force).T.astype(np.int64)) > 0
-
-
-def _near(omegas: NDArray[np.float64], omega2: NDArray[np.float64]) -> NDArray[np.bool_]:
-    """shape (n, 4): ``omega^2`` within the rounding floor of each ``omega_j^2``."""
-    return np.abs(omegas[:, None] ** 2 - omega2[None, :]) <= ROUNDING_FLOOR * omega2.max()
-
-
-def _moves(shapes: NDArray[np.float64]) -> NDArray[np.bool_]:
-    """shape (4, 4): the mode shape entries that are not zeros of exact arithmetic."""
-    size = np.abs(shapes)
-    return size > MODAL_ZERO * size.max(axis=0, keepdims=True)
-
-
-def undamped_modes(mats: Matrices) -> UndampedModes:
-    """The undamped modes of ``mats`` (scipy ``eigh`` of ``K`` against ``M``)."""
-    omega2, shapes = scipy.linalg.eigh(mats.K, mats.M)
-    return UndampedModes(omega2=np.clip(omega2, 0.0, None), shapes=shapes)

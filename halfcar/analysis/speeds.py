@@ -13,9 +13,9 @@ import numpy as np
 import scipy.optimize
 from numpy.typing import ArrayLike, NDArray
 
-from ..model import matrices, natural_frequencies
+from ..model import matrices, undamped_eigen
 from ..params import VehicleParams, check_real
-from .linear import OMEGA_BOX, as_omegas, linear_response, undamped_modes
+from .linear import OMEGA_BOX, UndampedModes, as_omegas, linear_response
 
 __all__ = ["WAVELENGTHS", "Resonances", "SpeedBands", "exceedance_bands", "resonances", "speed_bands",
            "vehicle_speed"]
@@ -92,9 +92,10 @@ def resonances(
     omega_max = check_real("omega_max", omega_max, OMEGA_BOX)
     T = as_wavelengths(wavelengths)
     mats = matrices(vehicle)
-    natural = natural_frequencies(vehicle)
+    modes = UndampedModes(*undamped_eigen(mats))
+    natural = np.sqrt(modes.omega2)  # natural_frequencies(vehicle), from the same eigen-solve
     if not mats.C.any():
-        drives_body = undamped_modes(mats).excited(mats.F @ np.ones(2))[0]  # both ascending: mode by mode
+        drives_body = modes.excited(mats.F @ np.ones(2))[0]
         body_peaks = natural[drives_body & (natural > 0) & (natural <= omega_max)]
         return Resonances(natural=natural, body_peaks=body_peaks,
                           body_peak_ratio=np.full(body_peaks.size, np.inf), wavelengths=T,

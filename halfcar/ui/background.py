@@ -21,6 +21,7 @@ import dash
 
 from ..cache import cache_directory
 from ..forksafe import ForkSafeCache
+from .launcher import Launcher, LauncherGone, LaunchFailed, Unsendable
 
 __all__ = ["SERVER_ENV", "JobManager", "end_with_server", "jobs_directory", "leave_running_jobs",
            "make_manager", "start_launcher"]
@@ -104,8 +105,6 @@ class JobManager(dash.DiskcacheManager):
         before it serves (``gunicorn.conf.py``): the launcher is a copy of the
         warmed worker, and the jobs it forks inherit its niceness ``nice``.
         """
-        from .launcher import Launcher
-
         self.launcher = Launcher(self.func_registry.__getitem__, nice=nice, on_fork=_forked_by,
                                  on_lost=self._lost)
         pid = self.launcher.start()
@@ -117,14 +116,9 @@ class JobManager(dash.DiskcacheManager):
         if launcher is not None and launcher.running:
             name = next((k for k, fn in self.func_registry.items() if fn is job_fn), None)
             if name is not None:
-                from .launcher import LauncherGone, LaunchFailed, Unsendable
-
-                expire = self.expire
-                if expire is None and self.cache_by is None:
-                    expire = self.UNCACHED_RESULT_EXPIRE
                 try:
                     return launcher.launch(name, (key, self._make_progress_key(key), args, context),
-                                           {"expire": expire})
+                                           {"expire": self._result_expire()})
                 except LauncherGone as exc:
                     _LOG.warning("halfcar: %s; this worker forks its jobs itself from now on", exc)
                 except (Unsendable, LaunchFailed) as exc:
@@ -132,12 +126,18 @@ class JobManager(dash.DiskcacheManager):
         _forked_by(os.getpid())  # the job, a fork of this process, finds its server here
         return super().call_job_fn(key, job_fn, args, context)
 
+    def _result_expire(self) -> float | None:
+        """How long a job's result is kept [s]: Dash's rule in its own ``call_job_fn``."""
+        if self.expire is None and self.cache_by is None:
+            return self.UNCACHED_RESULT_EXPIRE
+        return self.expire
+
     def _lost(self, args: tuple, text: str) -> None:
         """In a launched job that could not run: store the failure as Dash stores a job's error."""
         if args:
             self.handle.set(args[0], {"background_callback_error": {
                 "msg": "the background job could not start on this server", "tb": text}},
-                expire=self.expire or self.UNCACHED_RESULT_EXPIRE)
+                expire=self._result_expire())
 
     def terminate_job(self, job):
         import psutil

@@ -54,6 +54,7 @@ from dash import (
     no_update,
 )
 
+from ...analysis.bifurcation import NoSteadyState, check_damped
 from ...figures.frequency import FREQ_OMEGA_SHAPES
 from ...figures.steady import steady_response_figure
 from ...figures.theme import message_figure
@@ -102,6 +103,8 @@ SEPARATION_TEXT = "the separation point S"
 #: Said of whatever is still being computed.
 COMPUTING = "computing…"
 TITLE = "Frequency response"
+#: The note over the plots of a car that has no steady state (undamped).
+NO_STEADY_STATE = "No steady state without damping (c = 0): nothing settles"
 #: How often the page asks whether the fill is done [ms] (it takes ~0.2-2 s; each ask is a request).
 FILL_POLL_MS = 250
 
@@ -168,7 +171,15 @@ def freq_view(
         return no_update, [html.Span(f"{head}, {cache_text(got.hit)}", className="item dev"), s_part, *onset]
     overlay = checked(show_window)
     try:
-        if quick:
+        check_damped(sw_in.vehicle)
+        absent = None
+    except NoSteadyState as exc:  # nothing to compute: the linear response, and the window if asked
+        absent = f"Steady-state response not computed: {exc}"
+    try:
+        if absent is not None:
+            st, linear = None, compute.linear_road(*road).result
+            win = (compute.cached_sweep(*road) if quick else compute.sweep(*road)) if overlay else None
+        elif quick:
             st, win = compute.cached_steady_sweep(*road), compute.cached_sweep(*road) if overlay else None
             linear = compute.linear_road(*road).result if st is None else None
         else:
@@ -176,26 +187,31 @@ def freq_view(
             linear = None
     except (ValueError, RuntimeError) as exc:  # RuntimeError: the period-1 continuation broke down
         msg = f"Steady-state response not computed: {exc}"
-        if not sw_in.vehicle.c > 0.0:  # no steady state to find: the linear response and the window still
-            return _undamped(road, sw_in.vehicle, omega, theme, overlay, S, got, tok, head, s_part, msg)
         return tag(message_figure(msg, TITLE, theme), tok), [
             html.Span(f"{head}, {cache_text(got is not None and got.hit)}", className="item dev"), s_part,
             html.Span(msg, className="item error"),
         ]
     b_steady, b_separation, b_missing = _baseline_sweeps(b, quick)
-    pending = [text for text, missing in ((STEADY_TEXT, st is None), (SEPARATION_TEXT, got is None),
+    pending = [text for text, missing in ((STEADY_TEXT, st is None and absent is None),
+                                          (SEPARATION_TEXT, got is None),
                                           (WINDOW_TEXT, overlay and win is None), (BASELINE_TEXT, b_missing))
                if missing]
     times = [head] + [f"{what} {ms(c.seconds)}" for what, c in (("steady state", st), ("window", win))
                       if c is not None]
     hit = all(c.hit for c in (got, st, win) if c is not None)
-    parts = [html.Span(", ".join([*times, cache_text(hit)]), className="item dev"), s_part,
-             _onset_item(st.result.steady_onset) if st is not None else _pending_item(STEADY_TEXT),
+    if st is not None:
+        steady_item = _onset_item(st.result.steady_onset)
+    elif absent is not None:
+        steady_item = html.Span(absent, className="item error")
+    else:
+        steady_item = _pending_item(STEADY_TEXT)
+    parts = [html.Span(", ".join([*times, cache_text(hit)]), className="item dev"), s_part, steady_item,
              *(_pending_item(text) for text in pending if text in (WINDOW_TEXT, BASELINE_TEXT))]
     fig = steady_response_figure(
         st.result if st is not None else None, win.result if win is not None else None, sw_in.vehicle, omega,
         theme, ROLLOVER_DEG, show_window=overlay, separation=S, baseline=b_steady,
-        baseline_separation=b_separation, linear=linear, pending=pending, separation_known=got is not None)
+        baseline_separation=b_separation, linear=linear, pending=pending, separation_known=got is not None,
+        absent=NO_STEADY_STATE if absent is not None else None)
     tag(fig, tok)
     if pending:
         fig.layout.meta = {"token": tok, "filling": True}
@@ -241,18 +257,6 @@ def _onset_item(onset: float | None) -> html.Span:
 def _pending_item(what: str) -> html.Span:
     return html.Span(f"{what}: {COMPUTING}", className="item pending",
                      title="computed now, after the rest of the answer: it replaces this in a moment")
-
-
-def _undamped(road: tuple, vehicle: Any, omega: float, theme: Any, overlay: bool, S: Any, got: Any, tok: str,
-              head: str, s_part: Any, msg: str) -> tuple[Any, list]:
-    """The frame of an undamped car: its linear response (and the window overlay), and why no steady state."""
-    win = compute.sweep(*road) if overlay else None
-    fig = steady_response_figure(
-        None, win.result if win is not None else None, vehicle, omega, theme, ROLLOVER_DEG,
-        show_window=overlay, separation=S, linear=compute.linear_road(*road).result,
-        separation_known=got is not None, absent="No steady state without damping (c = 0): nothing settles")
-    timing = html.Span(f"{head}, {cache_text(got is not None and got.hit)}", className="item dev")
-    return tag(fig, tok), [timing, s_part, html.Span(msg, className="item error")]
 
 
 def fill_request(fig: Any, show_window: Any) -> Any:
