@@ -129,7 +129,7 @@ def resonance_speed_figure(
         text = f"ω0{k + 1} = {wp:.1f}" if theme.narrow else f"ω0{k + 1} = {wp:.2f} rad/s, x/y0 = {peak}"
         labels.append((float(wp), text, float(wp) > 0.5 * x_end))
     # Close resonances (a lightly damped car's pairs) get labels one under the other, not on top.
-    width = 0.6 * theme.font / max(0.8 * theme.width, 1.0) * x_end  # one character, in rad/s
+    width = 0.56 * theme.font / max(theme.width - 60.0, 1.0) * x_end  # one character (~0.56 em), in rad/s
     spans = [(wp - len(text) * width, wp) if right else (wp, wp + len(text) * width)
              for wp, text, right in labels]
     for (wp, text, right), row in zip(labels, _rows(spans), strict=True):
