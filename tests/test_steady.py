@@ -233,3 +233,88 @@ def test_the_cli_says_why_an_undamped_car_has_no_steady_sweep(capsys):
     assert main(["sweep", "--response", "steady", "--c", "0", "--points", "8"]) == 2
     err = capsys.readouterr().err
     assert "`--c` = 0" in err and "no motion settles" in err and "Traceback" not in err
+
+
+def _oracle_extension_excess(vehicle, omegas, y01, y02, phase=0.0):
+    """``|x_i - x_ri| - x_Ti`` of the linear steady state on ``omegas``, from the paper's equations (oracle).
+
+    The harmonic road ``y0i sin(omega t - phase_i)`` is the imaginary part of
+    ``y0i exp(i (omega t - phase_i))``; the state's complex amplitude solves
+    ``(i omega - A) X = B_road R`` with ``A`` and the road's input read off
+    the oracle's right-hand side.
+    """
+    unforced, _ = rhs_factory(vehicle, 0.0, 0.0, 1.0, (False, False))
+    A = np.column_stack([unforced(0.0, e) for e in np.eye(8)])
+    road = np.array([y01, y02 * np.exp(-1j * phase)])
+    # The road enters linearly through the tyre forces: the response to a unit road under wheel i.
+    cols = []
+    for wheel in range(2):
+        unit = rhs_factory(vehicle, float(wheel == 0), float(wheel == 1), math.pi / 2, (False, False))[0]
+        cols.append(np.asarray(unit(1.0, np.zeros(8))) - np.asarray(unforced(0.0, np.zeros(8))))
+    B = np.column_stack(cols)
+    b = vehicle.b1 + vehicle.b2
+    x_T = np.array([(vehicle.m1 + vehicle.b2 / b * vehicle.m) * vehicle.g,
+                    (vehicle.m2 + vehicle.b1 / b * vehicle.m) * vehicle.g]) / vehicle.kt
+    lhs = 1j * np.asarray(omegas)[:, None, None] * np.eye(8) - A
+    X = np.linalg.solve(lhs, np.broadcast_to(B @ road, (len(omegas), 8))[..., None])[..., 0]
+    return np.abs(X[:, 2:4] - road) - x_T
+
+
+def _oracle_first_lift(vehicle, y01, y02, lo, hi, step=1e-5, phase=0.0):
+    grid = np.arange(lo, hi, step)
+    lifts = np.flatnonzero((_oracle_extension_excess(vehicle, grid, y01, y02, phase) > 0).any(axis=1))
+    return float(grid[lifts[0]]) if lifts.size else None
+
+
+def test_a_band_of_lift_off_narrower_than_the_grid_is_the_steady_onset():
+    """y0 a millionth above a local minimum of y0*(omega): the linear steady state lifts a wheel on a
+    band ~0.01 rad/s wide, far narrower than the grid -- and that band is where the steady motion
+    first leaves the road (the closed-form onset and the sweep's attractor both say so)."""
+    grid = np.arange(7.5, 8.5, 1e-5)
+    excess_per_y0 = _oracle_extension_excess(TABLE1, grid, 1.0, 1.0)  # |ext| / y0 - x_T at y0 = 1
+    x_T = np.asarray(TABLE1.static_compressions)
+    y0_star = x_T[None, :] / (excess_per_y0 + x_T[None, :])
+    j = np.unravel_index(np.argmin(y0_star), y0_star.shape)
+    assert 7.6 < grid[j[0]] < 8.4  # an interior local minimum, not a grid end
+    y0 = float(y0_star[j]) * (1.0 + 1e-6)
+    band_start = _oracle_first_lift(TABLE1, y0, y0, 7.5, 8.5)
+    assert band_start is not None
+    res = steady_sweep(TABLE1, y0, omega=np.linspace(1.0, 12.0, 45))
+    assert res.steady_onset == pytest.approx(band_start, abs=2e-5)
+    assert not np.any(res.airborne[res.omega < band_start])
+
+
+@pytest.mark.parametrize(("vehicle", "y01", "y02", "phase", "lo", "hi"), [
+    # a folded branch: a grazing at 37.81 rad/s lies on another sheet (a wheel already in the air)
+    (VehicleParams(c=200.0), 0.025, 0.025, 0.0, 37.0, 39.0),
+    (VehicleParams(m=1263.0, Ix=188.56, m1=26.857, m2=21.352, b1=0.34641, b2=1.02402, k=76777.0, c=355.38,
+                   kt=183999.0, kR=520.47), 0.0784, 0.00132, 0.0, 4.0, 8.0),
+])
+def test_the_steady_onset_is_where_the_linear_steady_state_first_lifts(vehicle, y01, y02, phase, lo, hi):
+    """Not a grazing of some other period-1 orbit: an upward sweep stays on the linear steady state
+    (stable, and the only period-1 orbit without lift-off) until that lifts a wheel."""
+    res = steady_sweep(vehicle, y01, y02, phase=phase)
+    first = _oracle_first_lift(vehicle, y01, y02, lo, hi, phase=phase)
+    assert first is not None
+    assert _oracle_first_lift(vehicle, y01, y02, 1.0, lo, step=1e-3, phase=phase) is None
+    assert res.steady_onset == pytest.approx(first, abs=2e-5)
+    below = res.omega < first
+    lin = linear_response(vehicle, res.omega[below], y01, y02, phase).amplitude
+    assert np.all(res.period[below] == 1) and not np.any(res.airborne[below])
+    assert np.abs(res.amplitude[below] / lin - 1).max() <= 1e-10
+
+
+def test_below_the_onset_a_coarse_grid_follows_the_linear_steady_state_past_a_resonance():
+    """A coarse user grid next to a lightly damped resonance, with a phase between the tracks:
+    the attractor below the onset is the linear steady state, not an orbit of another sheet."""
+    car = VehicleParams(m=1406.525, Ix=703.675, m1=63.931, m2=70.700, b1=0.98193, b2=0.41239, k=69577.5,
+                        c=153.487, kt=100867.5, kR=51100.7)
+    y0, phase = 0.0032173825, 3.6133938
+    res = steady_sweep(car, y0, y0, np.linspace(1.0, 100.0, 120), phase=phase)
+    first = _oracle_first_lift(car, y0, y0, 11.0, 12.5, phase=phase)
+    assert first is not None and res.steady_onset == pytest.approx(first, abs=2e-5)
+    below = res.omega < first
+    assert below.sum() >= 13
+    lin = linear_response(car, res.omega[below], y0, y0, phase).amplitude
+    assert not np.any(res.airborne[below])
+    assert np.abs(res.amplitude[below] / lin - 1).max() <= 1e-10

@@ -34,6 +34,7 @@ import scipy.optimize
 from numpy.typing import ArrayLike, NDArray
 
 from ..flow import single_threaded_blas
+from ..model import natural_frequencies
 from ..params import VehicleParams, check_int, check_real
 from ..solver import DEFAULT_OPTIONS, SolverOptions, check_inputs, linear_steady_state, sweep_flow
 from .bifurcation import check_damped, classify_attractor
@@ -116,6 +117,10 @@ class SteadySweep:
         orbit ended (a fold, or a bend Newton could not pass) and the motion
         settled elsewhere -- the response jumps between the two frequencies.
     compute_seconds : float
+    steady_onset : float or None
+        the lowest frequency where the steady motion of an upward sweep lifts
+        a wheel [rad/s] (:func:`steady_onset`); None if none lifts in the
+        range, or one already lifts at its first frequency.
     """
 
     vehicle: VehicleParams
@@ -135,17 +140,12 @@ class SteadySweep:
     bifurcations: tuple[Bifurcation, ...]
     jump: NDArray[np.bool_]
     compute_seconds: float
+    steady_onset: float | None
 
     @property
     def separation(self) -> NDArray[np.float64]:
         """The steady amplitudes, under the name the window sweep uses (shape (k, 4))."""
         return self.amplitude
-
-    @property
-    def steady_onset(self) -> float | None:
-        """The first frequency where the period-1 orbit grazes the road [rad/s], or None."""
-        hits = [b.omega for b in self.bifurcations if b.kind == "grazing" and not b.gain]
-        return min(hits) if hits else None
 
     def columns(self) -> dict[str, NDArray]:
         """CSV columns: ``omega, *_linear, *_separation, airborne1, airborne2, period, stable``.
@@ -171,22 +171,46 @@ def grazing_omegas(vehicle: VehicleParams, y01: float, y02: float, omegas: NDArr
     """Grazings of the period-1 orbit where it is the linear steady state, in the grid's range.
 
     Returns ``(omega, wheel (1|2), rising)`` for every root of
-    ``y0i |H_i(omega) - 1| - x_Ti`` (``rising``: lift-off starts above it),
-    bracketed on a fine grid and polished by Brent's method, at which the
-    other tyre stays on the road: there the linear steady state *is* the
-    period-1 orbit, so the root is its grazing, exactly.  A root at which
-    the other wheel is already in the air is not a grazing of any orbit
-    (the orbit there is not the linear one); :func:`steady_sweep` locates
-    those on the continued branch instead.
+    ``e_i(omega) = |X_i(omega) - R_i| - x_Ti`` (the linear tyre extension's
+    amplitude against the static compression; ``rising``: lift-off starts
+    above it) at which the other tyre stays on the road: there the linear
+    steady state *is* the period-1 orbit, so the root is its grazing,
+    exactly.  A root at which the other wheel is already in the air is not a
+    grazing of any orbit (the orbit there is not the linear one);
+    :func:`steady_sweep` locates those on the continued branch instead.
+
+    A band of lift-off can be far narrower than the grid: where ``y0`` only
+    just exceeds a local minimum of the lift-off amplitude ``y0*(omega)``, the
+    extension's peak barely crosses ``x_Ti``.  So the roots are bracketed on
+    the grid refined fourfold, with points clustered at the natural
+    frequencies (lightly damped peaks are narrower than any grid) and every
+    local maximum of ``e_i`` polished by Brent's method -- a peak above zero
+    brackets both ends of its band -- then located by Brent's root finder.
     """
-    x_T = vehicle.static_compressions
-    grid = np.unique(np.concatenate([omegas, np.linspace(omegas[0], omegas[-1], 4 * len(omegas))]))
+    x_T = np.asarray(vehicle.static_compressions)
+    lo, hi = float(omegas[0]), float(omegas[-1])
+    offsets = np.geomspace(1e-7, 1e-2, 11)
+    near = np.outer(natural_frequencies(vehicle), 1.0 + np.concatenate([-offsets, [0.0], offsets])).ravel()
+    near = near[(near > lo) & (near < hi)]
+    grid = np.unique(np.concatenate([omegas, np.linspace(lo, hi, 4 * len(omegas)), near]))
 
     def excess(w: float | NDArray) -> NDArray:
         lin = linear_response(vehicle, np.atleast_1d(w), y01, y02, phase)
-        return np.abs(lin.tyre) - np.asarray(x_T)
+        return np.abs(lin.tyre) - x_T
 
     f_grid = excess(grid)
+    peaks = []
+    for i in range(2):
+        f = f_grid[:, i]
+        for j in np.flatnonzero((f[1:-1] > f[:-2]) & (f[1:-1] >= f[2:]) & (f[1:-1] < 0.0)) + 1:
+            res = scipy.optimize.minimize_scalar(lambda w, i=i: -float(excess(w)[0, i]),
+                                                 bracket=(grid[j - 1], grid[j], grid[j + 1]), method="brent",
+                                                 tol=1e-12)
+            if -res.fun > 0.0 and lo < res.x < hi:
+                peaks.append(float(res.x))
+    if peaks:
+        grid = np.unique(np.concatenate([grid, peaks]))
+        f_grid = excess(grid)
     out = []
     for i in range(2):
         f = f_grid[:, i]
@@ -197,6 +221,35 @@ def grazing_omegas(vehicle: VehicleParams, y01: float, y02: float, omegas: NDArr
             if other <= 1e-9 * x_T[1 - i]:  # the other tyre loaded (or grazing with it: a symmetric car)
                 out.append((float(root), i + 1, bool(f[j + 1] > 0)))
     return sorted(out)
+
+
+def steady_onset(vehicle: VehicleParams, y01: float, y02: float, omegas: NDArray[np.float64],
+                 phase: float = 0.0, grazings: list[tuple[float, int, bool]] | None = None) -> float | None:
+    """The steady onset: the lowest ``omega`` of the grid's range where the linear steady state lifts a wheel.
+
+    Below it both tyres stay down on the linear steady state, which is then
+    the period-1 orbit -- the only one without lift-off, and stable -- and
+    what a slow upward sweep follows: its first grazing (from
+    :func:`grazing_omegas`, passed as ``grazings`` if already computed) is
+    where the steady motion first leaves the road.  Grazings of period-1
+    orbits on other sheets of a folded branch, where a wheel is already in
+    the air, lie on orbits an upward sweep does not reach first.  None when
+    no wheel lifts in the range, or when one already lifts at its first
+    frequency (the onset is then below the range).
+    """
+    first = _first_lift(vehicle, y01, y02, omegas, phase, grazings)
+    return first if math.isfinite(first) else None
+
+
+def _first_lift(vehicle: VehicleParams, y01: float, y02: float, omegas: NDArray[np.float64], phase: float,
+                grazings: list[tuple[float, int, bool]] | None) -> float:
+    """:func:`steady_onset`, with ``-inf`` for a wheel lifting at the first frequency and ``inf`` for none."""
+    first = linear_response(vehicle, omegas[:1], y01, y02, phase)
+    if np.any(np.abs(first.tyre[0]) >= np.asarray(vehicle.static_compressions)):
+        return -math.inf
+    if grazings is None:
+        grazings = grazing_omegas(vehicle, y01, y02, omegas, phase)
+    return min((w for w, _, starts in grazings if starts), default=math.inf)
 
 
 @single_threaded_blas
@@ -258,30 +311,34 @@ def steady_sweep(
             tracers[n] = BranchTracer(flow, vehicle, y01, y02, n, d_omega, options, phase)
         return tracers[n]
 
+    linear_grazings = grazing_omegas(vehicle, y01, y02, omegas, phase)
+    first_lift = _first_lift(vehicle, y01, y02, omegas, phase, linear_grazings)
     found: list[Bifurcation] = [Bifurcation("grazing", w, 1, complex(math.nan, math.nan), gain=not rising,
                                             wheel=wheel)
-                                for w, wheel, rising in grazing_omegas(vehicle, y01, y02, omegas, phase)]
+                                for w, wheel, rising in linear_grazings]
     # The period-1 branch runs in a thread of its own (the kernel releases the
     # GIL); the attractor below waits for it only where it uses its orbits.
     tracer1 = BranchTracer(flow, vehicle, y01, y02, 1, d_omega, options, phase)
     branch = _PeriodOneBranch(tracer1, omegas, list(found))
     with ThreadPoolExecutor(max_workers=1) as pool:
         running = pool.submit(branch.run)
-        rows, jumps = _follow_attractor(omegas, branch, tracer, found, settle, samples)
+        rows, jumps = _follow_attractor(omegas, branch, tracer, found, settle, samples, first_lift)
         running.result()
     for item in branch.found:
         _add(found, item)
     bifurcations = tuple(sorted(found, key=lambda b: b.omega))
     return _assemble(vehicle, y01, y02, omegas, lin.amplitude, rows, jumps, branch.orbits, bifurcations,
-                     start)
+                     start, first_lift if math.isfinite(first_lift) else None)
 
 
-def _follow_attractor(omegas, branch, tracer, found, settle,
-                      samples) -> tuple[list, list[bool]]:
+def _follow_attractor(omegas, branch, tracer, found, settle, samples,
+                      first_lift: float) -> tuple[list, list[bool]]:
     """The attractor of an upward sweep at each frequency (an orbit, or an :class:`Attractor`).
 
-    Also where its periodic orbit ended (a fold, or a bend Newton could not
-    pass -- not a doubling) and the motion had to settle on another attractor.
+    Below ``first_lift`` (the steady onset) it is the linear steady state, in
+    closed form.  Also where its periodic orbit ended (a fold, or a bend
+    Newton could not pass -- not a doubling) and the motion had to settle
+    on another attractor.
     """
     rows: list = []
     jumps: list[bool] = []
@@ -293,7 +350,9 @@ def _follow_attractor(omegas, branch, tracer, found, settle,
         orbit1 = branch.at(i)
         attractor = None
         ended = False  # the previous periodic attractor has no stable continuation here, and not by a flip
-        if att is None and state is None:
+        if w < first_lift and (contact := tracer(1).contact(w)) is not None:
+            attractor = contact
+        elif att is None and state is None:
             attractor = orbit1 if orbit1 is not None and orbit1.stable else None
         elif att is not None and att.period == 1 and orbit1 is not None and orbit1.stable and \
                 tracer(1).same_sheet(att_hist, orbit1):
@@ -361,7 +420,7 @@ class _PeriodOneBranch:
         self.orbits: list[PeriodicOrbit] = []
         self.history: list[tuple[float, NDArray]] = []
         self.alive = True
-        self.in_contact = True  # no wheel has lifted off on the branch yet
+        self.in_contact = True  # no wheel has lifted off on the branch yet (or since it came back down)
         self._step_failed: set[int] = set()
         self._at: list[PeriodicOrbit | None] = []
         self._error: BaseException | None = None
@@ -429,7 +488,10 @@ class _PeriodOneBranch:
     def _first_tries(self, w: float) -> PeriodicOrbit | None:
         """The orbit without continuation: in closed form until a wheel first lifts off, or
         by Newton from the linear steady state when the branch has no history yet."""
-        if self.in_contact:
+        if self.in_contact or (self.orbits and not self.orbits[-1].lifts_off):
+            # (Back in contact after a band of lift-off, the branch is the linear steady state again:
+            # the only period-1 orbit without lift-off.  Its closed form is exact; Newton would leave a
+            # residual next to a lightly damped mode.)
             orbit = self.tracer.contact(w)
             self.in_contact = orbit is not None
             if orbit is not None:
@@ -452,6 +514,8 @@ class _PeriodOneBranch:
             orbit = self.tracer.step(w, self.history)
             if orbit is None:
                 self._step_failed.add(len(self._at))
+            elif not orbit.lifts_off:
+                orbit = self.tracer.contact(w) or orbit  # Newton's orbit is the linear one: exactly
         if orbit is not None:
             self._append(orbit)
             self.history.append((w, orbit.state))
@@ -491,7 +555,7 @@ def _jumps(ended: list[bool], amplitude: NDArray, period: NDArray) -> NDArray[np
 
 
 def _assemble(vehicle, y01, y02, omegas, linear, rows, jumps, branch_orbits, bifurcations,
-              start) -> SteadySweep:
+              start, onset) -> SteadySweep:
     k = len(omegas)
     period = np.zeros(k, np.int64)
     amplitude = np.full((k, 4), np.nan)
@@ -530,5 +594,6 @@ def _assemble(vehicle, y01, y02, omegas, linear, rows, jumps, branch_orbits, bif
         amplitude=amplitude, period_peaks=tuple(peaks), airborne=airborne, lyapunov=lyapunov, chaotic=chaotic,
         multipliers=multipliers, branch=branch, bifurcations=bifurcations,
         jump=_jumps(jumps, amplitude, period), compute_seconds=time.perf_counter() - start,
+        steady_onset=onset,
     )
 
