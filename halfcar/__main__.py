@@ -10,13 +10,16 @@ names the parameter; results go to stdout as CSV (default) or JSON.
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import io
 import json
 import os
 import re
+import signal
 import sys
 import threading
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 from typing import NoReturn, TextIO
 
@@ -38,11 +41,13 @@ from .analysis.ride import METRICS, ride_metrics
 from .drive import drive
 from .params import TABLE1, TRACK_WIDTH, Road, VehicleParams, check_real
 from .roads import TRACKS, RoadProfile, bump_profile, iso8608_profile, pothole_profile, profile_from_csv
-from .solver import simulate
-from .tables import to_csv
+from .solver import BudgetError, simulate
+from .tables import parameter_header, to_csv
 from .warmup import warm_up
 
 EXIT_USAGE = 2
+#: Exit status after Ctrl-C (128 + SIGINT, as a shell reports it).
+EXIT_INTERRUPTED = 130
 
 _VEHICLE_FLAGS = (
     ("m", "body mass [kg]"),
@@ -64,7 +69,8 @@ UNITS = {
     "x_dot": "m/s", "phi_dot": "rad/s", "x1_dot": "m/s", "x2_dot": "m/s",
     "xr1": "m", "xr2": "m", "I1": "-", "I2": "-",
     "omega": "rad/s", "airborne1": "-", "airborne2": "-",
-    "y0_onset": "m", "first_wheel": "1=left, 2=right", "y0_rest": "m", "first_wheel_rest": "1=left, 2=right",
+    "y0_onset": "m", "first_wheel": "1 left / 2 right", "y0_rest": "m",
+    "first_wheel_rest": "1 left / 2 right",
     "period": "road periods (0: none)", "stable": "1 = stable", "point": "-", "sample": "-", "direction": "-",
     "wavelength": "m", "speed_kmh": "km/h",
 }
@@ -186,8 +192,9 @@ def _add_vehicle(parser: argparse.ArgumentParser) -> None:
 def _add_amplitudes(group: argparse._ArgumentGroup) -> None:
     g = group
     g.add_argument("--y0", type=_number, metavar="M", help="road amplitude under both wheels [m]")
-    g.add_argument("--y01", type=_number, metavar="M", help="left road amplitude [m]")
-    g.add_argument("--y02", type=_number, metavar="M", help="right road amplitude [m]")
+    g.add_argument("--y01", type=_number, metavar="M",
+                   help="left road amplitude [m] (default: the command's --y0 default)")
+    g.add_argument("--y02", type=_number, metavar="M", help="right road amplitude [m] (default: --y01)")
     g.add_argument("--phase", type=_number, default=0.0, metavar="RAD",
                    help="lag of the right road behind the left [rad]: 0 in phase (the paper), pi pure roll "
                         "(default 0)")
@@ -220,16 +227,31 @@ def _amplitudes(args: argparse.Namespace, default: float) -> tuple[float, float]
     return y01, y02
 
 
-def _emit(columns: dict[str, np.ndarray], fmt: str, out: TextIO, extra: dict | None = None) -> None:
+def _header(vehicle: VehicleParams | None, road: Road | RoadProfile | str | None, columns: Iterable[str],
+            units: dict[str, str] | None = None) -> list[str]:
+    """A CSV's ``#`` lines: what it was computed for (every parameter, with units) and each column's unit."""
+    units = UNITS if units is None else units
+    lines = parameter_header(vehicle, road) if vehicle is not None else [f"halfcar {__version__}"]
+    if vehicle is None and road is not None:
+        lines.append(f"road: {road}")
+    lines.append("columns: " + ", ".join(f"{name} [{units.get(name, '-')}]" for name in columns))
+    return lines
+
+
+def _emit(columns: dict[str, np.ndarray], fmt: str, out: TextIO, extra: dict | None = None,
+          header: list[str] | None = None, vehicle: VehicleParams | None = None) -> None:
+    """Write ``columns`` as CSV (under ``header``, each line behind ``# ``) or as JSON (with ``extra``)."""
     names = list(columns)
     if fmt == "json":
         payload: dict = {name: np.asarray(columns[name]).tolist() for name in names}
         payload["units"] = {name: UNITS.get(name, "") for name in names}
         payload.update(extra or {})
+        if vehicle is not None:
+            payload["vehicle"] = dataclasses.asdict(vehicle)
         json.dump(payload, out, allow_nan=False)
         out.write("\n")
         return
-    out.write(to_csv(columns))
+    out.write(to_csv(columns, header=header or ()))
 
 
 def _cmd_simulate(args: argparse.Namespace, out: TextIO) -> None:
@@ -240,8 +262,10 @@ def _cmd_simulate(args: argparse.Namespace, out: TextIO) -> None:
     extra = {
         "events": [{"t": e.t, "wheel": e.wheel, "kind": e.kind} for e in resp.events],
         "n_steps": resp.n_steps,
+        "road": dataclasses.asdict(road), "initial": args.initial,
     }
-    _emit(resp.columns(), args.format, out, extra)
+    columns = resp.columns()
+    _emit(columns, args.format, out, extra, _header(vehicle, road, columns), vehicle)
 
 
 def _cmd_sweep(args: argparse.Namespace, out: TextIO) -> None:
@@ -260,7 +284,13 @@ def _cmd_sweep(args: argparse.Namespace, out: TextIO) -> None:
         ]
     else:
         extra["separation_omega"] = result.separation_omega
-    _emit(result.columns(), args.format, out, extra)
+    columns = result.columns()
+    measured = ("steady state (orbits, their least period and stability)" if args.response == "steady" else
+                f"peak over the second half of a run from {args.initial} of max({args.t_min:g} s, "
+                f"{args.periods:g} road periods)")
+    road = (f"harmonic, y01 = {y01!r} m, y02 = {y02!r} m, phase (right behind left) = {args.phase!r} rad; "
+            f"*_separation: {measured}")
+    _emit(columns, args.format, out, extra, _header(vehicle, road, columns), vehicle)
 
 
 def _complex(z: complex) -> list[float] | None:
@@ -276,10 +306,12 @@ def _cmd_periodic(args: argparse.Namespace, out: TextIO) -> None:
     orbit = periodic_orbit(vehicle, road, args.period, settle=args.settle, max_period=args.max_period)
     seconds = time.perf_counter() - start
     if args.format == "csv":
-        _emit({"point": np.arange(orbit.points.shape[0], dtype=np.int64),
-               **{name: orbit.points[:, i] for i, name in enumerate(_STATE)}}, "csv", out)
+        columns = {"point": np.arange(orbit.points.shape[0], dtype=np.int64),
+                   **{name: orbit.points[:, i] for i, name in enumerate(_STATE)}}
+        _emit(columns, "csv", out, header=[*_header(vehicle, road, columns),
+                                           f"least period (road periods): {orbit.period}; {orbit.message}"])
         if not orbit.found:
-            print(f"halfcar periodic: {orbit.message}", file=sys.stderr)
+            print(f"{PROG} periodic: {orbit.message}", file=sys.stderr)
         return
     doc = {
         "period": orbit.period,
@@ -307,20 +339,33 @@ def _cmd_bifurcation(args: argparse.Namespace, out: TextIO) -> None:
     y01, y02 = _amplitudes(args, default=0.1)
     grid = frequency_grid(args.omega_min, args.omega_max, args.points)
     bar = None if args.quiet else tqdm(total=len(grid) * (2 if args.direction == "both" else 1),
-                                       unit="ω", desc="bifurcation", file=sys.stderr, leave=False)
+                                       unit="ω", desc="bifurcation", file=sys.stderr, leave=False,
+                                       delay=0.5)  # not drawn for input that is refused at once
 
-    def progress(done: int, total: int) -> None:
+    stop = threading.Event()
+
+    def progress(done: int, total: int) -> bool:
         if bar is not None:
             bar.update(done - bar.n)
+        return not stop.is_set()
 
+    def interrupt(signum: int, frame: object) -> None:  # Ctrl-C: stop after the current frequencies
+        stop.set()
+        print(f"\n{PROG} bifurcation: stopping ...", file=sys.stderr, flush=True)
+
+    in_main = threading.current_thread() is threading.main_thread()  # (signal handlers live there only)
+    previous = signal.signal(signal.SIGINT, interrupt) if in_main else None
     try:
         diagram = bifurcation_diagram(vehicle, y01, y02, grid, settle=args.settle, samples=args.samples,
                                       phase=args.phase,
                                       direction=args.direction, progress=progress)
     finally:
+        if in_main:
+            signal.signal(signal.SIGINT, previous)
         if bar is not None:
             bar.close()
-    assert diagram is not None  # never cancelled here
+    if diagram is None:
+        raise KeyboardInterrupt
     if args.format == "json":
         doc = {"points": diagram.points(), "compute_seconds": diagram.compute_seconds, "settle": args.settle,
                "samples": args.samples, "y01": y01, "y02": y02,
@@ -331,7 +376,9 @@ def _cmd_bifurcation(args: argparse.Namespace, out: TextIO) -> None:
     cols = diagram.columns()
     cols["direction"] = np.array(diagram.directions)[cols["direction"] if len(diagram.directions) == 2
                                                    else np.zeros_like(cols["direction"])]
-    out.write(to_csv(cols))
+    road = (f"harmonic, y01 = {y01!r} m, y02 = {y02!r} m, phase (right behind left) = {args.phase!r} rad; "
+            f"samples w(kT) after {args.settle} settling road periods at each omega")
+    out.write(to_csv(cols, header=_header(vehicle, road, cols)))
 
 
 def _profile(args: argparse.Namespace) -> RoadProfile:
@@ -353,10 +400,18 @@ def _profile(args: argparse.Namespace) -> RoadProfile:
         return profile_from_csv(Path(args.file))
     except OSError as exc:
         raise InputError(f"cannot read --file {args.file}: {exc.strerror}") from None
+    except UnicodeDecodeError:
+        raise InputError(f"--file {args.file} is not a text (UTF-8) CSV") from None
+    except ValueError as exc:
+        raise InputError(f"--file {args.file}: {exc}") from None
 
 
 def _cmd_road(args: argparse.Namespace, out: TextIO) -> None:
-    out.write(_profile(args).to_csv())
+    profile = _profile(args)
+    header = [f"halfcar {__version__}",
+              f"road: {profile.description}, {profile.distance.size} samples over {profile.length:.6g} m",
+              "columns: distance [m], z_left [m], z_right [m]"]
+    out.write("".join(f"# {line}\n" for line in header) + profile.to_csv())
 
 
 def _cmd_ride(args: argparse.Namespace, out: TextIO) -> None:
@@ -380,24 +435,33 @@ def _cmd_ride(args: argparse.Namespace, out: TextIO) -> None:
         for suffix, number in pairs:
             names.append(name + suffix)
             numbers.append(number)
-            units.append(METRICS[name][0])
-    out.write(to_csv({"metric": np.array(names), "value": np.array(numbers), "unit": np.array(units)}))
+            units.append(METRICS[name][0].replace("²", "^2"))  # (ASCII: a CSV in any locale's encoding)
+    header = [*parameter_header(vehicle, profile), f"speed = {args.speed!r} [km/h]"]
+    out.write(to_csv({"metric": np.array(names), "value": np.array(numbers), "unit": np.array(units)},
+                     header=header))
 
 
 def _cmd_onset(args: argparse.Namespace, out: TextIO) -> None:
     vehicle = _vehicle(args)
     grid = frequency_grid(args.omega_min, args.omega_max, args.points)
     steady = liftoff_onset(vehicle, grid)
-    rest = rest_onset(vehicle, grid)
-    _emit({**steady.columns(), "y0_rest": rest.y0_rest, "first_wheel_rest": rest.first_wheel},
-          args.format, out)
+    try:
+        rest = rest_onset(vehicle, grid)
+    except BudgetError as exc:  # (its advice names the library's run-length parameters, not flags of `onset`)
+        raise InputError(f"{str(exc).split(';')[0]}; use fewer --points or a higher --omega-min") from None
+    columns = {**steady.columns(), "y0_rest": rest.y0_rest, "first_wheel_rest": rest.first_wheel}
+    road = ("harmonic, equal under both wheels; y0_onset: the linear steady state lifts a wheel above it; "
+            "y0_rest: a run from rest lifts one above it")
+    _emit(columns, args.format, out, header=_header(vehicle, road, columns), vehicle=vehicle)
 
 
 def _cmd_speed(args: argparse.Namespace, out: TextIO) -> None:
     omega = check_real("omega", args.omega)
     wavelengths = args.wavelength or list(WAVELENGTHS)
     T = np.array([check_real("wavelength", w, (0.0, False, 1e4, True, "m")) for w in wavelengths])
-    _emit({"wavelength": T, "speed_kmh": vehicle_speed(omega, T)}, args.format, out)
+    columns = {"wavelength": T, "speed_kmh": vehicle_speed(omega, T)}
+    road = f"harmonic, omega = {omega!r} rad/s; speed = omega T / (2 pi) (eq. 13)"
+    _emit(columns, args.format, out, {"omega": omega}, header=_header(None, road, columns))
 
 
 def _cmd_figures(args: argparse.Namespace, out: TextIO) -> None:
@@ -409,9 +473,10 @@ def _cmd_figures(args: argparse.Namespace, out: TextIO) -> None:
 
 def _cmd_warmup(args: argparse.Namespace, out: TextIO) -> None:
     start = time.perf_counter()
-    print("halfcar warmup: compiling the solver kernels into numba's disk cache "
-          "(about a minute on a fresh install, on two cores; well under a second once cached) ...",
-          file=sys.stderr, flush=True)
+    if not args.quiet:
+        print("halfcar warmup: compiling the solver kernels into numba's disk cache "
+              "(about a minute on a fresh install, on two idle cores; a few seconds once cached) ...",
+              file=sys.stderr, flush=True)
     done = threading.Event()
 
     def tick() -> None:  # a live elapsed-time line on a terminal, so a long first compile is visibly alive
@@ -445,7 +510,8 @@ def build_parser() -> argparse.ArgumentParser:
                          description="Time response on the road y_1 = y01 sin(omega t), "
                                      "y_2 = y02 sin(omega t - phase), from static equilibrium at rest\n"
                                      "(or the linear steady orbit with --initial steady).\n\n"
-                                     "Output: CSV with a header row, one row per sample (--format json: "
+                                     "Output: CSV -- '#' lines with every parameter and each column's "
+                                     "unit, a header row, one row per sample (--format json: "
                                      "one list per column,\n"
                                      "plus units, the located lift-off/touch-down events and the step "
                                      "count). Columns:\n\n"
@@ -573,7 +639,7 @@ def build_parser() -> argparse.ArgumentParser:
                                       "so that no server worker pays the compile (NUMBA_CACHE_DIR).")
     warm.add_argument("--processes", type=_processes, default=min(2, os.cpu_count() or 1),
                       help="compile the kernel groups in this many processes at once (default: %(default)s)")
-    warm.add_argument("--quiet", action="store_true", help="no elapsed-time line on stderr")
+    warm.add_argument("--quiet", action="store_true", help="nothing on stderr")
     warm.set_defaults(run=_cmd_warmup)
     return parser
 
@@ -608,6 +674,7 @@ def _add_grid(parser: argparse.ArgumentParser) -> None:
 
 def main(argv: Sequence[str] | None = None, out: TextIO | None = None) -> int:
     """Run the command line; returns the exit status."""
+    _tolerant_streams()
     parser = build_parser()
     args = parser.parse_args(argv)
     if args.command is None:  # bare `python -m halfcar`: the usage and the commands, exit 2
@@ -617,6 +684,7 @@ def main(argv: Sequence[str] | None = None, out: TextIO | None = None) -> int:
     run: Callable[[argparse.Namespace, TextIO], None] = args.run
     try:
         run(args, out)
+        out.flush()
     except (ValueError, InputError) as exc:  # validation, budgets (BudgetError is a ValueError)
         message = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         command = parser._subparsers._group_actions[0].choices[args.command]  # type: ignore[union-attr]
@@ -624,9 +692,33 @@ def main(argv: Sequence[str] | None = None, out: TextIO | None = None) -> int:
         print(f"{PROG} {args.command}: error: {text}", file=sys.stderr)
         return EXIT_USAGE
     except BrokenPipeError:  # e.g. piped into `head`
-        sys.stderr.close()
+        _discard_stdout()
         return 0
+    except KeyboardInterrupt:
+        print(f"{PROG} {args.command}: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except OSError as exc:  # the output cannot be written: a full disk, an --out that cannot be a directory
+        where = f" {exc.filename}" if exc.filename else ""
+        print(f"{PROG} {args.command}: error: cannot write{where}: {exc.strerror or exc}", file=sys.stderr)
+        _discard_stdout()
+        return 1
     return 0
+
+
+def _tolerant_streams() -> None:
+    """Help and messages on a terminal that cannot show every character (e.g. ASCII): replace, never fail."""
+    for stream in (sys.stdout, sys.stderr):
+        if isinstance(stream, io.TextIOWrapper):
+            stream.reconfigure(errors="replace")
+
+
+def _discard_stdout() -> None:
+    """Point stdout at /dev/null, so that the interpreter's last flush does not fail once more."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError, AttributeError):
+        pass
 
 
 if __name__ == "__main__":

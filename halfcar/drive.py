@@ -153,7 +153,8 @@ def drive(
     n_steps = t_end / h + profile.distance.size
     if n_steps > options.max_steps:
         raise BudgetError(
-            f"the drive needs about {n_steps:.3g} steps, over the budget of {options.max_steps}")
+            f"the drive needs about {n_steps:.3g} steps of {h:.3g} s ({t_end:.4g} s of road; the car's "
+            f"fastest mode and the profile's samples set the step), over the budget of {options.max_steps}")
     if isinstance(initial, str):
         if initial != "static":
             raise ValueError(f"`initial` must be 'static' or 8 numbers, got {initial!r}")

@@ -184,6 +184,10 @@ class VehicleParams:
         """
         p = check_real("p", p)
         b = check_real("b", b)
+        shortest = FIELD_LIMITS["b1"][0]
+        if not (p * b >= shortest and (1.0 - p) * b >= shortest):
+            raise ValueError(f"`p` must keep the mass centre at least {shortest:g} m from each wheel "
+                             f"(b1 = p b and b2 = (1 - p) b, b = {b:g} m), got {p!r}")
         return cls(b1=p * b, b2=(1.0 - p) * b, **kwargs)
 
     def with_ratio(self, p: float, b: float | None = None) -> VehicleParams:

@@ -123,6 +123,8 @@ class RoadProfile:
 SPEED_BOX = (0.0, False, 500.0, True, "km/h")
 _LENGTH_BOX = (0.0, False, 1e5, True, "m")
 _DX_BOX = (1e-4, True, 10.0, True, "m")
+#: Samples a bump or pothole needs at least over its length.
+EVENT_SAMPLES = 8
 
 
 def iso8608_psd(road_class: str, n: ArrayLike, waviness: float = 2.0) -> NDArray[np.float64]:
@@ -242,13 +244,16 @@ def _event(length: float, size: float, dx: float, wheels: str, lead_in: float, l
     lead_out = check_real("lead_out", lead_out, (0.0, True, 1e4, True, "m"))
     if wheels not in ("both", "left", "right"):
         raise ValueError(f"`wheels` must be 'both', 'left' or 'right', got {wheels!r}")
+    if dx > length / EVENT_SAMPLES:
+        raise ValueError(f"`dx` = {dx:g} m does not resolve the event: at most `length` / {EVENT_SAMPLES} = "
+                         f"{length / EVENT_SAMPLES:g} m")
     total = lead_in + length + lead_out
     count = math.ceil(total / dx - 1e-9)
     if count + 1 > MAX_PROFILE_SAMPLES:
         raise ValueError(f"the event needs {count + 1} samples, over the limit of {MAX_PROFILE_SAMPLES}")
     x = np.linspace(0.0, count * dx, count + 1)
-    # the event's ends fall on samples: the first-order hold reproduces them exactly
-    x = np.unique(np.concatenate([x, [lead_in, lead_in + length]]))
+    # the event's ends and its top fall on samples: the first-order hold reproduces them exactly
+    x = np.unique(np.concatenate([x, [lead_in, lead_in + 0.5 * length, lead_in + length]]))
     s = (x - lead_in) / length
     inside = (s >= 0.0) & (s <= 1.0)
     z = np.where(inside, sign * size * 0.5 * (1.0 - np.cos(2.0 * np.pi * np.clip(s, 0.0, 1.0))), 0.0)
@@ -278,23 +283,30 @@ def pothole_profile(length: float = 0.5, depth: float = 0.05, dx: float = 0.01, 
 def profile_from_csv(source: str | Path, description: str | None = None) -> RoadProfile:
     """A measured profile from CSV text or a file: columns ``distance,z_left,z_right`` [m].
 
-    A header row is required; extra columns are ignored; blank lines are
-    skipped.  Errors name the row and the column.
+    A header row is required; extra columns are ignored; blank lines and
+    ``#`` comment lines (this package's own parameter headers) are skipped,
+    as is a byte-order mark.  Errors name the row and the column.
     """
-    text = source.read_text() if isinstance(source, Path) else str(source)
-    if "\n" not in text and "," not in text and Path(text).exists():
-        text = Path(text).read_text()
-    reader = csv.reader(io.StringIO(text))
-    try:
-        header = [h.strip().lower() for h in next(reader)]
-    except StopIteration:
-        raise ValueError("the profile CSV is empty") from None
+    text = source.read_text(encoding="utf-8-sig") if isinstance(source, Path) else str(source)
+    if text and "\n" not in text and "," not in text and Path(text).is_file():
+        text = Path(text).read_text(encoding="utf-8-sig")
+    text = text.removeprefix("\ufeff")
+    # Comment lines become blank ones (skipped below), so that row numbers stay the file's own.
+    reader = enumerate(csv.reader("\n" if line.lstrip().startswith("#") else line
+                                  for line in io.StringIO(text)), start=1)
+    header: list[str] = []
+    for _, row in reader:
+        header = [h.strip().lower() for h in row]
+        if any(header):
+            break
+    if not any(header):
+        raise ValueError("the profile CSV is empty")
     need = ("distance", "z_left", "z_right")
     if any(name not in header for name in need):
         raise ValueError(f"the profile CSV needs the columns {','.join(need)}, got {','.join(header)}")
     cols = [header.index(name) for name in need]
     rows = []
-    for line, row in enumerate(reader, start=2):
+    for line, row in reader:
         if not row or all(not cell.strip() for cell in row):
             continue
         try:

@@ -418,8 +418,9 @@ def simulate(
     n_steps = (samples - 1) * substeps
     if n_steps > options.max_steps:
         raise BudgetError(
-            f"`t_end` = {t_end:g} s needs {n_steps} steps at omega = {omega:g} rad/s, "
-            f"over the budget of {options.max_steps}"
+            f"`t_end` = {t_end:g} s needs {n_steps} steps of {h:.3g} s at omega = {omega:g} rad/s "
+            f"(the fastest mode of this car, {rate:.3g} rad/s, sets the step), over the budget of "
+            f"{options.max_steps}"
         )
     flow = build_flow(vehicle, road.y01, road.y02, np.array([h]), phases=phases, omega_max=omega,
                       systems=systems)

@@ -1,16 +1,20 @@
 """`python -m halfcar` as a user runs it: real subprocesses, real output."""
 
 import csv
+import dataclasses
 import io
 import json
 import math
+import os
+import signal
 import subprocess
 import sys
+import time
 
 import numpy as np
 import pytest
 
-from halfcar import TABLE1
+from halfcar import TABLE1, VehicleParams
 
 
 def run(*args):
@@ -18,8 +22,13 @@ def run(*args):
     return subprocess.run(cmd, capture_output=True, text=True, timeout=120)
 
 
+def table_rows(text):
+    """The CSV's rows after its ``#`` header lines."""
+    return list(csv.reader(line for line in io.StringIO(text) if not line.startswith("#")))
+
+
 def parse_csv(text):
-    rows = list(csv.reader(io.StringIO(text)))
+    rows = table_rows(text)
     return rows[0], np.array(rows[1:], dtype=float)
 
 
@@ -161,9 +170,11 @@ def test_simulate_help_explains_every_column():
 
 
 def test_warmup_says_what_it_does():
-    proc = run("warmup", "--quiet")
+    proc = run("warmup")
     assert proc.returncode == 0, proc.stderr
     assert "compiling the solver kernels" in proc.stderr and proc.stdout.startswith("kernels ready in ")
+    quiet = run("warmup", "--quiet")
+    assert quiet.returncode == 0 and quiet.stderr == "" and quiet.stdout.startswith("kernels ready in ")
 
 
 def test_defaults_are_table_1():
@@ -210,7 +221,7 @@ def test_bifurcation_csv_and_json():
             "--samples", "8", "--quiet")
     proc = run(*args)
     assert proc.returncode == 0, proc.stderr
-    rows = list(csv.reader(io.StringIO(proc.stdout)))
+    rows = table_rows(proc.stdout)
     assert rows[0] == ["omega", "direction", "sample", "x", "phi", "x1", "x2"]
     assert len(rows) == 1 + 2 * 3 * 8
     assert {r[1] for r in rows[1:]} == {"up", "down"}
@@ -267,7 +278,7 @@ def test_ride_json_keys_and_units():
 def test_ride_on_a_bump_and_bad_input():
     proc = run("ride", "--road", "bump", "--height", "0.1", "--speed", "40", "--dx", "0.01")
     assert proc.returncode == 0, proc.stderr
-    rows = list(csv.reader(io.StringIO(proc.stdout)))
+    rows = table_rows(proc.stdout)
     assert rows[0] == ["metric", "value", "unit"]
     values = {r[0]: float(r[1]) for r in rows[1:]}
     assert values["min_tyre_force_left"] == 0.0 and values["airborne_fraction_right"] > 0
@@ -289,3 +300,93 @@ def test_errors_name_what_the_command_calls_it(args, says):
     proc = run(*args)
     assert proc.returncode == 2 and says in proc.stderr, proc.stderr
     assert not any(f"`{name}`" in proc.stderr for name in ("t_end", "depth", "omega"))
+
+
+@pytest.mark.parametrize("args", [
+    ("simulate", "--samples", "3", "--m", "450", "--y01", "0.02", "--y02", "0.03"),
+    ("sweep", "--points", "3", "--m", "450", "--y01", "0.02", "--y02", "0.03"),
+    ("onset", "--points", "3", "--m", "450"),
+    ("periodic", "--omega", "20", "--format", "csv", "--m", "450", "--y0", "0.02"),
+    ("ride", "--road", "bump", "--speed", "40", "--m", "450"),
+])
+def test_every_csv_says_what_it_was_computed_for(args):
+    """The '#' lines carry every vehicle parameter with its unit (read back: the same car), the road,
+    and each column's unit; the table under them is unchanged."""
+    proc = run(*args)
+    assert proc.returncode == 0, proc.stderr
+    header = [line[2:] for line in proc.stdout.splitlines() if line.startswith("# ")]
+    given = {line.split(" = ")[0]: line.split(" = ")[1] for line in header if " = " in line and "[" in line}
+    car = VehicleParams(**{name: float(given[name].split(" [")[0]) for name in
+                           ("m", "Ix", "m1", "m2", "b1", "b2", "k", "c", "kt", "kR", "g")})
+    assert car == dataclasses.replace(TABLE1, m=450.0)
+    assert given["m"].endswith("[kg]") and given["kR"].endswith("[N m/rad]")
+    assert any(line.startswith("road:") for line in header)
+    if args[0] != "ride":
+        units = next(line for line in header if line.startswith("columns: "))
+        assert table_rows(proc.stdout)[0] == [item.split(" [")[0] for item in units[9:].split(", ")]
+    if "--y02" in args:
+        assert "y01 = 0.02 m, y02 = 0.03 m" in next(line for line in header if line.startswith("road:"))
+
+
+@pytest.mark.parametrize(("args", "flag"), [
+    (("simulate", "--p", "0.999999"), "--p"),
+    (("simulate", "--m", "0.001"), "fastest mode"),
+    (("onset", "--points", "100000"), "--points"),
+    (("ride", "--road", "bump", "--speed", "50", "--dx", "5"), "--event-length"),
+    (("bifurcation", "--m", "0.001", "--points", "2", "--quiet"), "--settle"),
+    (("bifurcation", "--settle", "100000", "--quiet"), "--settle"),
+])
+def test_refusals_name_what_the_user_typed(args, flag):
+    proc = run(*args)
+    assert proc.returncode == 2
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in proc.stderr
+    assert flag in lines[0]
+    assert "t_min" not in lines[0] and "`--b2`" not in lines[0]
+
+
+def test_a_profile_file_may_carry_comments_and_a_byte_order_mark(tmp_path):
+    road = run("road", "--class", "C", "--length", "50", "--dx", "0.1", "--seed", "2")
+    assert road.stdout.startswith("# ")  # the package's own header lines
+    plain = tmp_path / "plain.csv"
+    plain.write_text("".join(line + "\n" for line in road.stdout.splitlines() if not line.startswith("#")))
+    marked = tmp_path / "marked.csv"
+    marked.write_bytes(b"\xef\xbb\xbf" + road.stdout.encode())
+    rides = [run("ride", "--road", "file", "--file", str(f), "--speed", "50", "--format", "json")
+             for f in (plain, marked)]
+    assert all(r.returncode == 0 for r in rides), [r.stderr for r in rides]
+    assert json.loads(rides[0].stdout)["rms_body_acc"] == json.loads(rides[1].stdout)["rms_body_acc"] > 0
+    for content, words in ((b"", "empty"), (bytes(range(256)), "not a text")):
+        bad = tmp_path / "bad.csv"
+        bad.write_bytes(content)
+        proc = run("ride", "--road", "file", "--file", str(bad), "--speed", "50")
+        assert proc.returncode == 2 and words in proc.stderr and "Traceback" not in proc.stderr
+
+
+def test_output_that_cannot_be_written_is_one_line_not_a_traceback(tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    proc = run("figures", "--out", str(blocker / "sub"), "--only", "2", "--format", "html", "--quiet")
+    assert proc.returncode == 1 and "Traceback" not in proc.stderr
+    assert proc.stderr.count("\n") == 1 and "cannot write" in proc.stderr
+    with open("/dev/full", "w") as full:
+        proc = subprocess.run([sys.executable, "-m", "halfcar", "speed", "--omega", "6"], stdout=full,
+                              stderr=subprocess.PIPE, text=True, timeout=60)
+    assert proc.returncode == 1 and "Traceback" not in proc.stderr and "cannot write" in proc.stderr
+
+
+def test_help_on_an_ascii_terminal():
+    proc = subprocess.run([sys.executable, "-m", "halfcar", "ride", "--help"], capture_output=True, text=True,
+                          timeout=60, env={**os.environ, "PYTHONIOENCODING": "ascii"})
+    assert proc.returncode == 0 and "Traceback" not in proc.stderr and "--speed" in proc.stdout
+
+
+def test_ctrl_c_stops_a_bifurcation_diagram_at_once():
+    cmd = [sys.executable, "-m", "halfcar", "bifurcation", "--settle", "20000", "--points", "100", "--quiet"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(4.0)  # past the imports, into the sweeps
+    proc.send_signal(signal.SIGINT)
+    start = time.monotonic()
+    _, err = proc.communicate(timeout=60)
+    assert time.monotonic() - start < 15.0  # one frequency per sweep, not the rest of the diagram
+    assert proc.returncode == 130 and "interrupted" in err and "Traceback" not in err

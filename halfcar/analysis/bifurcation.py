@@ -33,7 +33,7 @@ from numpy.typing import ArrayLike, NDArray
 from .. import _kernels
 from ..flow import ExactFlow, single_threaded_blas
 from ..params import Road, VehicleParams, check_int, check_real, check_vehicle
-from ..solver import DEFAULT_OPTIONS, SolverOptions, linear_steady_state, sweep_flow
+from ..solver import DEFAULT_OPTIONS, BudgetError, SolverOptions, linear_steady_state, sweep_flow
 from .linear import as_omegas, frequency_grid
 from .orbits import MAX_PERIOD, REPEAT_TOL, PeriodicOrbit, Shooter, repetition_defects
 
@@ -66,6 +66,9 @@ EXTRA_LYAPUNOV = 3
 #: A generic start for the tangent vector (not orthogonal to any mode by accident).
 _TANGENT_START = np.array([0.37, -0.51, 0.29, 0.43, -0.22, 0.18, -0.34, 0.41])
 Progress = Callable[[int, int], None]
+#: A diagram's step budget, in units of ``SolverOptions.max_sweep_steps`` (the default diagram, 400
+#: frequencies both ways, takes about 5.6e6 steps; the budget, 2e8, a few minutes on one core).
+BIFURCATION_BUDGET = 4
 
 
 @dataclass(frozen=True)
@@ -389,6 +392,12 @@ def bifurcation_diagram(
     Returns
     -------
     BifurcationDiagram, or None when cancelled.
+
+    Raises
+    ------
+    BudgetError
+        if the settling and sampling alone would take more than
+        ``BIFURCATION_BUDGET * options.max_sweep_steps`` exact steps.
     """
     y01 = check_real("y01", y01)
     y02 = y01 if y02 is None else check_real("y02", y02)
@@ -401,7 +410,15 @@ def bifurcation_diagram(
     directions = DIRECTIONS if direction == "both" else (direction,)
     start = time.perf_counter()
     phase = check_real("phase", phase)
-    flow, _ = sweep_flow(vehicle, y01, y02, omegas, (0.0, -phase), options=options)
+    flow, levels = sweep_flow(vehicle, y01, y02, omegas, (0.0, -phase), options=options)
+    periods = (settle + samples) * 2.0 * np.pi / omegas  # settling and sampling alone [s]
+    steps = len(directions) * float(np.sum(np.ceil(periods / flow.steps[levels])))
+    if steps > BIFURCATION_BUDGET * options.max_sweep_steps:
+        raise BudgetError(
+            f"the diagram needs at least {steps:.3g} steps, over the budget of "
+            f"{BIFURCATION_BUDGET * options.max_sweep_steps:.3g}; use fewer `settle` or `samples` periods, "
+            "fewer frequencies or one direction"
+        )
     total = len(directions) * len(omegas)
     done = [0]
     lock = threading.Lock()

@@ -195,8 +195,10 @@ def grazing_omegas(vehicle: VehicleParams, y01: float, y02: float, omegas: NDArr
     grid = np.unique(np.concatenate([omegas, np.linspace(lo, hi, 4 * len(omegas)), near]))
 
     def excess(w: float | NDArray) -> NDArray:
-        lin = linear_response(vehicle, np.atleast_1d(w), y01, y02, phase)
-        return np.abs(lin.tyre) - x_T
+        w = np.atleast_1d(w)
+        chunks = np.array_split(w, -(-w.size // 50_000))  # (the refined grid may exceed a user grid's limit)
+        tyre = np.concatenate([linear_response(vehicle, chunk, y01, y02, phase).tyre for chunk in chunks])
+        return np.abs(tyre) - x_T
 
     f_grid = excess(grid)
     peaks = []
