@@ -313,3 +313,28 @@ def test_lightly_damped_resonances_are_every_peak_of_a_dense_scan(c):
         assert abs(res.body_peaks[k] - w) < 1e-8 * w, (w, res.body_peaks)
         assert res.body_peak_ratio[k] >= top * (1 - 1e-12)  # polished to at least the scans' best
         assert res.body_peak_ratio[k] == pytest.approx(top, rel=1e-7)
+
+
+def test_a_very_lightly_damped_peak_is_polished_to_its_top():
+    """c = 1e-6 N s/m: the peaks are ~1e-8 rad/s wide.  The oracle's own peak -- the root of
+    d|x|^2/domega of the paper's equations -- and the reported ratio agree to 1e-10 (minimising |x|
+    alone stopped 1e-5 low: a peak is flat to first order)."""
+    import scipy.optimize
+
+    vehicle = VehicleParams(c=1e-6)
+    unforced, _ = rhs_factory(vehicle, 0.0, 0.0, 1.0, (False, False))
+    A = np.column_stack([unforced(0.0, e) for e in np.eye(8)])
+    forced, _ = rhs_factory(vehicle, 1.0, 1.0, 1.0, (False, False))
+    b = np.asarray(forced(math.pi / 2, np.zeros(8)))  # the unit road's forcing at sin = 1
+
+    def body(w):
+        X = np.linalg.solve(1j * w * np.eye(8) - A, b)
+        dX = -1j * np.linalg.solve(1j * w * np.eye(8) - A, X)
+        return abs(X[0]), 2.0 * float(np.real(np.conj(X[0]) * dX[0]))
+
+    res = resonances(vehicle)
+    assert res.body_peaks.size >= 2
+    for w, ratio in zip(res.body_peaks, res.body_peak_ratio, strict=True):
+        top = scipy.optimize.brentq(lambda x: body(x)[1], w * (1 - 1e-9), w * (1 + 1e-9), xtol=1e-15)
+        assert ratio == pytest.approx(body(top)[0], rel=1e-10)
+        assert abs(w - top) <= 1e-13 * w

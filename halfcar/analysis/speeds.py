@@ -114,12 +114,41 @@ def resonances(
             lambda w: -linear_response(vehicle, [w]).amplitude[0, 0],
             bracket=(grid[i - 1], grid[i], grid[i + 1]), method="brent", tol=1e-12,
         )
-        peaks.append(res.x)
-        ratios.append(-res.fun)
+        top = _polish_peak(mats, float(res.x), float(grid[i - 1]), float(grid[i + 1]))
+        peaks.append(top)
+        ratios.append(max(-res.fun, float(linear_response(vehicle, [top]).amplitude[0, 0])))
     body_peaks = np.array(peaks)
     speeds = vehicle_speed(body_peaks[:, None], T[None, :]) if body_peaks.size else np.zeros((0, T.size))
     return Resonances(natural=natural, body_peaks=body_peaks,
                       body_peak_ratio=np.array(ratios), wavelengths=T, speeds=speeds)
+
+
+def _polish_peak(mats, w: float, lo: float, hi: float) -> float:
+    """The body peak near ``w`` as the root of ``d|x|^2/domega`` (exact derivative), to a few ulps.
+
+    A peak is flat to first order: minimising ``|x|`` locates it only to
+    ~sqrt(eps) of its width, which for very light damping (c = 1e-6 N s/m:
+    a width of ~1e-8 rad/s) leaves the ratio 1e-5 low.  The derivative of
+    ``|X_0|^2`` with ``dX/domega = Z^-1 (2 omega M - i C) X``, ``Z = K -
+    omega^2 M + i omega C``, changes sign there and Brent's root finder
+    brackets that to rounding.  Returns ``w`` unchanged if no sign change
+    is found within ``[lo, hi]``.
+    """
+    force = mats.F @ np.ones(2)
+
+    def slope(x: float) -> float:
+        Z = mats.K - x * x * mats.M + 1j * x * mats.C
+        X = np.linalg.solve(Z, force)
+        dX = np.linalg.solve(Z, (2.0 * x * mats.M - 1j * mats.C) @ X)
+        return 2.0 * float(np.real(np.conj(X[0]) * dX[0]))
+
+    delta = 1e-12 * w
+    while delta < hi - lo:
+        a, b = max(lo, w - delta), min(hi, w + delta)
+        if slope(a) > 0.0 > slope(b):
+            return float(scipy.optimize.brentq(slope, a, b, xtol=4e-16 * w, rtol=4 * np.finfo(float).eps))
+        delta *= 8.0
+    return w
 
 
 @dataclass(frozen=True)
