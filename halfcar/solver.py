@@ -41,6 +41,7 @@ __all__ = [
     "SolverOptions",
     "TimeResponse",
     "linear_steady_state",
+    "rest_state",
     "simulate",
     "steady_peaks",
     "sweep_flow",
@@ -342,11 +343,26 @@ def linear_steady_state(systems: ModeSystems, omega: float) -> NDArray[np.float6
     return np.linalg.solve(lhs, rhs).imag
 
 
+def rest_state(systems: ModeSystems) -> NDArray[np.float64]:
+    """Static equilibrium at rest on the road as it stands at t = 0, both tyres down: ``[q_s, 0]``.
+
+    ``K q_s = kt r(0)`` at the wheels (``b_cos`` is the forcing at t = 0).
+    For the paper's in-phase road from phase 0, ``r(0) = 0`` and this is the
+    zero state exactly; with a lag between the tracks (or a road phase) one
+    wheel's road starts above or below the other's, and starting level on a
+    step in the road would drop or throw that wheel at t = 0.
+    """
+    w = np.zeros(8)
+    if systems.b_cos[0].any():
+        w[:4] = np.linalg.solve(-systems.A[0, 4:, :4], systems.b_cos[0, 4:])
+    return w
+
+
 def _initial_state(initial: str | ArrayLike, systems: ModeSystems, omega: float) -> tuple[str, NDArray]:
     """The label and the state at t = 0 of a run's ``initial`` argument."""
     if isinstance(initial, str):
         if initial == "rest":
-            return "rest", np.zeros(8)
+            return "rest", rest_state(systems)
         if initial == "steady":
             return "steady", linear_steady_state(systems, omega)
         raise ValueError(f"`initial` must be 'rest', 'steady' or 8 numbers, got {initial!r}")
@@ -380,7 +396,9 @@ def simulate(
     samples : int
         number of output samples, equally spaced on [0, t_end], 2 or more.
     initial : {"rest", "steady"} or array_like, shape (8,)
-        start from static equilibrium at rest (the paper), on the linear
+        start from static equilibrium at rest on the road as it stands at
+        t = 0 (:func:`rest_state`; the zero state for the paper's in-phase
+        road), on the linear
         steady-state orbit (all wheels down), or from the given state
         ``[x, phi, x1, x2, x_dot, phi_dot, x1_dot, x2_dot]`` [m, rad, m/s, rad/s]
         -- e.g. ``PeriodicOrbit.state`` to run on a computed orbit.  The
@@ -527,7 +545,7 @@ def steady_peaks(
     if initial == "steady":
         w_init = np.array([linear_steady_state(flow.systems, w) for w in omegas])
     else:
-        w_init = np.zeros((n, 8))
+        w_init = np.tile(rest_state(flow.systems), (n, 1))
     modes = np.zeros(n, np.int64) if contact_only else np.array(
         [flow.mode_of(w, om) for w, om in zip(w_init, omegas, strict=True)], np.int64)
     # One block of runs per thread, dealt round-robin by cost so that every

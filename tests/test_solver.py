@@ -12,6 +12,7 @@ import math
 import numpy as np
 import pytest
 from reference import reference, rhs_factory
+from scipy.integrate import solve_ivp
 
 from halfcar import TABLE1, BudgetError, Road, SolverOptions, VehicleParams, natural_frequencies, simulate
 from halfcar.solver import MAX_T_END
@@ -278,3 +279,35 @@ def test_every_public_function_refuses_a_non_vehicle_by_name(name):
                 if p.default is inspect.Parameter.empty and p.kind is p.POSITIONAL_OR_KEYWORD]
     with pytest.raises(ValueError, match="`vehicle` must be a VehicleParams"):
         func(None, *(given.get(p, 0.1) for p in required))
+
+
+@pytest.mark.parametrize("phase", [math.pi / 2, 1.0, -2.0])
+def test_from_rest_on_a_lagged_road_the_car_starts_in_static_equilibrium_on_it(phase):
+    """With a lag the right road starts off zero; "rest" is the static equilibrium on the road as it
+    stands at t = 0 (the oracle's own, from the paper's equations), not a level car on a step."""
+    y0, omega = 0.004, 8.0
+    road = Road(y0, y0, omega, phase=phase)
+    resp = simulate(TABLE1, road, t_end=3.0, samples=301)
+    assert not resp.events  # no lift-off: the oracle below integrates the contact equations only
+
+    def lagged(t):
+        return y0 * np.sin(omega * t), y0 * np.sin(omega * t - phase)
+
+    rhs, _ = rhs_factory(TABLE1, 0.0, 0.0, omega, (False, False), road=lagged)
+
+    def accelerations(q):
+        return np.asarray(rhs(0.0, np.r_[q, np.zeros(4)]))[4:]
+
+    J = np.column_stack([accelerations(e) - accelerations(np.zeros(4)) for e in np.eye(4)])
+    q_static = np.linalg.solve(J, -accelerations(np.zeros(4)))
+    assert np.abs(q_static).max() > 1e-3  # the right wheel really sits on a lower (or higher) road
+    np.testing.assert_allclose(resp.q[0], q_static, rtol=0, atol=1e-15)
+    assert np.all(resp.q_dot[0] == 0.0)
+    sol = solve_ivp(rhs, (0.0, 3.0), np.r_[q_static, np.zeros(4)], method="DOP853", rtol=1e-12, atol=1e-14,
+                    t_eval=resp.t, max_step=1e-3)
+    assert np.abs(sol.y.T[:, :4] - resp.q).max() <= 1e-9
+
+
+def test_from_rest_on_the_papers_in_phase_road_is_the_zero_state():
+    resp = simulate(TABLE1, Road.equal(0.1, 20.0), t_end=0.5, samples=3)
+    assert np.all(resp.q[0] == 0.0) and np.all(resp.q_dot[0] == 0.0)
