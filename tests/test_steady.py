@@ -7,6 +7,7 @@ from neighbouring states (divergence where the exponent says chaos).
 """
 
 import math
+import tempfile
 
 import numpy as np
 import pytest
@@ -23,6 +24,10 @@ from halfcar import (
     steady_sweep,
     sweep,
 )
+from halfcar.analysis.bifurcation import map_row
+from halfcar.cache import ResultCache
+from halfcar.ui.compute import PMAP_SIZES
+from halfcar.ui.compute import periodicity_map as dashboard_map
 
 Y0 = 0.1
 
@@ -210,6 +215,8 @@ def test_every_grazing_is_where_the_period_1_orbit_starts_to_lift_that_wheel(y01
     lambda v: halfcar.steady_sweep(v, 0.05, omega=np.linspace(5, 20, 8)),
     lambda v: halfcar.bifurcation_diagram(v, 0.05, omega=np.linspace(5, 20, 8)),
     lambda v: halfcar.periodicity_map(v, np.linspace(5, 20, 8), [0.05]),
+    lambda v: map_row(v, 0.05, np.linspace(5, 20, 8), 60, 16),  # one row, as a worker computes it
+    lambda v: dashboard_map(v, next(iter(PMAP_SIZES)), cache=ResultCache(tempfile.mkdtemp()), fan_out=None),
 ])
 def test_an_undamped_car_has_no_steady_state_to_find_and_says_so(call):
     """With c = 0 what the start excites never decays: nothing settles, no attractor is claimed."""

@@ -482,7 +482,12 @@ class PeriodicityMap:
 
 def map_row(vehicle: VehicleParams, y0: float, omegas: NDArray[np.float64], settle: int, samples: int,
             options: SolverOptions = DEFAULT_OPTIONS) -> tuple[NDArray, NDArray, NDArray, NDArray]:
-    """One row of :func:`periodicity_map`: (period, lyapunov, chaotic, lifts_off) over ``omegas``."""
+    """One row of :func:`periodicity_map`: (period, lyapunov, chaotic, lifts_off) over ``omegas``.
+
+    Raises :class:`NoSteadyState` for an undamped car (a row computed alone -- by the
+    dashboard's map or a Celery worker -- is refused as the whole map is).
+    """
+    check_damped(vehicle)
     flow, _ = sweep_flow(vehicle, y0, y0, omegas, options=options)
     row = _sweep_direction(flow, vehicle, y0, y0, omegas, settle, samples, options, lambda: True)
     assert row is not None  # never cancelled from inside

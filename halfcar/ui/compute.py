@@ -437,7 +437,10 @@ def periodicity_map(vehicle: VehicleParams, size: str, progress: Progress | None
     ------
     Cancelled
         when ``progress`` returned False (the rows finished so far stay cached).
+    NoSteadyState
+        for an undamped car (no attractor to map).
     """
+    analysis.bifurcation.check_damped(vehicle)  # before any row goes out as a task
     omega, y0 = pmap_grid(size)
     store = cache or get_cache()
     app = _shared_app() if isinstance(fan_out, str) and fan_out == "auto" else fan_out

@@ -218,7 +218,7 @@ def run_bifurcation(set_progress: SetProgress, trigger: Any, n_clicks: Any, requ
         got = compute.bifurcation(sw.vehicle, sw.y01, sw.y02, progress=_reporter(set_progress), cache=cache,
                                   phase=sw.phase)
     except ValueError as exc:
-        set_progress((0, total, "failed"))
+        set_progress((0, total, "not computed (see the figure)"))
         return tag(message_figure(f"Bifurcation diagram not computed: {exc}", TITLE, theme), tok)
     where = "" if theme.present else (", from the cache" if got.hit else f", computed in {ms(got.seconds)}")
     set_progress((total, total, f"done: {total} frequencies{where}"))

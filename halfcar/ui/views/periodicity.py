@@ -214,7 +214,7 @@ def run_pmap(set_progress: SetProgress, trigger: Any, n_clicks: Any, request: An
     try:
         got = compute.periodicity_map(veh.vehicle, size, progress=_reporter(set_progress, size), cache=cache)
     except ValueError as exc:
-        set_progress((0, total, "failed"))
+        set_progress((0, total, "not computed (see the figure)"))
         return tag(message_figure(f"Periodicity map not computed: {exc}", TITLE, theme), tok)
     where = "" if theme.present else (", from the cache" if got.hit else f", computed in {ms(got.seconds)}")
     set_progress((total, total, f"done: {total} rows{where}"))
