@@ -114,7 +114,8 @@ def drive(
     sample_rate : float, optional
         output samples per second [Hz], (0, 1e5].  Default: a whole number
         of samples per road sample, at least 250 per second (every step is
-        then a full one: the fastest run).
+        then a full one: the fastest run); on an unevenly sampled road, at
+        least 250 per second and a whole number over the drive.
     initial : {"static"} or array_like, shape (8,)
         static equilibrium at rest on the road's first heights, or a state
         ``[q, q_dot]`` [m, rad, m/s, rad/s].
@@ -145,7 +146,11 @@ def drive(
                          "or give a shorter `t_end`")
     if sample_rate is not None:
         sample_rate = check_real("sample_rate", sample_rate, (0.0, False, 1e5, True, "Hz"))
+    asked_rate = sample_rate
     flow, h, sample_rate = _ramp_flow(vehicle, driven, options, sample_rate)
+    if asked_rate is None and not profile.uniform:
+        # A whole number of samples over the drive, so that they are equally spaced to its end.
+        sample_rate = math.ceil(t_end * sample_rate - 1e-9) / t_end
     samples = math.floor(t_end * sample_rate + 1e-6) + 1
     if samples > MAX_SAMPLES:
         raise ValueError(f"the drive needs {samples} output samples ({t_end:.4g} s at `sample_rate` = "

@@ -252,8 +252,11 @@ def _event(length: float, size: float, dx: float, wheels: str, lead_in: float, l
     if count + 1 > MAX_PROFILE_SAMPLES:
         raise ValueError(f"the event needs {count + 1} samples, over the limit of {MAX_PROFILE_SAMPLES}")
     x = np.linspace(0.0, count * dx, count + 1)
-    # the event's ends and its top fall on samples: the first-order hold reproduces them exactly
-    x = np.unique(np.concatenate([x, [lead_in, lead_in + 0.5 * length, lead_in + length]]))
+    # The event's ends and its top fall on samples: the first-order hold reproduces them exactly.
+    # (A grid point a rounding away from one of them would leave a segment of ~1e-16 m.)
+    marks = np.array([lead_in, lead_in + 0.5 * length, lead_in + length])
+    near = np.any(np.abs(x[:, None] - marks[None, :]) <= 1e-9 * dx, axis=1)
+    x = np.union1d(x[~near], marks)
     s = (x - lead_in) / length
     inside = (s >= 0.0) & (s <= 1.0)
     z = np.where(inside, sign * size * 0.5 * (1.0 - np.cos(2.0 * np.pi * np.clip(s, 0.0, 1.0))), 0.0)

@@ -10,6 +10,7 @@ from halfcar.analysis.ride import ride_metrics, suspension_travel, tyre_forces
 from halfcar.analysis.weighting import vdv, weighted, weighting_response
 from halfcar.drive import drive
 from halfcar.roads import bump_profile, iso8608_profile, iso8608_psd, isotropic_coherence
+from halfcar.solver import DrivenProfile
 
 # ISO 8041-1:2017 Annex B design-goal weighting factors (Tables B.4, B.3, B.8): band n, centre 10^(n/10) Hz.
 STANDARD = {
@@ -104,3 +105,18 @@ def test_metrics_need_equal_sampling():
     assert not np.isclose(resp.t[-1] - resp.t[-2], resp.t[1] - resp.t[0])
     with pytest.raises(ValueError, match="equal intervals"):
         ride_metrics(resp)
+
+
+@pytest.mark.parametrize("length", [0.1, 0.11, 0.37])
+def test_any_bump_length_drives_to_equally_spaced_samples_and_metrics(length):
+    """A bump whose ends fall between road samples makes an unevenly sampled road; the drive's
+    samples are still equally spaced to its end (the metrics need that), and the bump is whole."""
+    profile = bump_profile(length, 0.05, 0.01)
+    assert profile.left.max() == 0.05  # its top is a sample
+    assert np.diff(profile.distance).min() > 0.4 * 0.01  # no sliver segment next to an end
+    resp = drive(TABLE1, profile, 80.0)
+    steps = np.diff(resp.t)
+    assert resp.t[-1] == pytest.approx(DrivenProfile(profile, 80.0).duration, rel=1e-12)
+    assert np.abs(steps - steps.mean()).max() <= 1e-9 * steps.mean()
+    metrics = ride_metrics(resp)
+    assert 0.0 < metrics.as_dict()["rms_body_acc"] < 10.0
