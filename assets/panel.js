@@ -35,6 +35,8 @@
     lastNarrow = now;
   });
 
+  var lastView = null;  // the view radio's value at the last scrollToView
+
   function scrollTo(view) {
     var graph = view ? document.getElementById(json('view-figures')[view] || ('fig-' + view)) : null;
     var card = graph ? graph.closest('.card') : null;
@@ -142,6 +144,11 @@
       },
       scrollToView: function (view, presets, reset) {
         var trig = window.dash_clientside.callback_context.triggered_id;
+        // The view radio is rewritten on every change of the state (a slider moved): only a new view,
+        // a preset or Reset scrolls; a slider moved while reading another card leaves the page be.
+        var same = trig === 'view' && view === lastView;
+        lastView = view;
+        if (same) { return window.dash_clientside.no_update; }
         var target = view;
         if (trig && typeof trig === 'object' && trig.type === 'preset') {
           target = json('preset-views')[trig.index] || 'time';

@@ -52,7 +52,7 @@ SLIDER_SPECS: dict[str, Control] = {
         Control(ids.K, "Suspension stiffness k", "N/m", 5000.0, 40000.0, 500.0, TABLE1.k, "{:.0f}"),
         Control(ids.C, "Suspension damping c", "N s/m", 0.0, 4000.0, 50.0, TABLE1.c, "{:.0f}"),
         Control(ids.KR, "Anti-roll stiffness kR", "N m/rad", 0.0, 50000.0, 500.0, TABLE1.kR, "{:.0f}"),
-        Control(ids.Y0, "Road amplitude y0", "m", 0.0, 0.15, 0.001, 0.01, "{:.3f}"),
+        Control(ids.Y0, "Road amplitude y0", "m", 0.001, 0.15, 0.001, 0.01, "{:.3f}"),  # (y0 = 0: no road)
         Control(ids.OMEGA, "Excitation frequency ω", "rad/s", 1.0, 100.0, 0.5, 8.0, "{:.1f}"),
         Control(ids.Y02, "Right-wheel amplitude y02", "m", 0.0, 0.15, 0.001, 0.01, "{:.3f}"),
         Control(ids.SPEED, "Vehicle speed v", "km/h", 5.0, 250.0, 1.0, 40.0, "{:.0f}"),

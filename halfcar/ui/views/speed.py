@@ -132,7 +132,7 @@ def _tools() -> list:
                     type="number",
                     value=DEFAULTS[ids.THRESHOLD],
                     min=0.01,
-                    step=0.05,
+                    step="any",  # (a step from min would make the default 1.2 "invalid", drawn red)
                     debounce=True,
                     className="number-input short",
                 ),
