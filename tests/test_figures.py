@@ -12,6 +12,7 @@ import pytest
 import halfcar
 from halfcar import figures
 from halfcar.analysis import SweepResult
+from halfcar.figures.theme import COMPACT, PRESENTATION, PRESENTATION_COMPACT
 
 GRID = halfcar.frequency_grid(1.0, 100.0, 120)
 
@@ -498,3 +499,13 @@ def test_an_undamped_cars_resonances_are_labelled_unbounded_on_a_finite_axis():
     body_axis = fig.layout[f"yaxis{fig.data[0].yaxis[1:]}"]
     finite = lin.amplitude[np.isfinite(lin.amplitude[:, 0]), 0]
     assert body_axis.range[1] == pytest.approx(1.12 * finite.max())
+
+
+@pytest.mark.parametrize("theme", [COMPACT, PRESENTATION, PRESENTATION_COMPACT])
+def test_stacked_axis_titles_stay_legible_on_phones_and_projectors(lifting, theme):
+    """The stacked planes' titles are smaller than the text, but never under 10 px (8 px was
+    unreadable on a phone), and on a projector no more than two sizes below the tick labels."""
+    fig = figures.time_response_figure(lifting, theme).to_plotly_json()
+    sizes = [axis["title"]["font"]["size"] for key, axis in fig["layout"].items()
+             if key.startswith("yaxis") and "title" in axis and "font" in axis["title"]]
+    assert sizes and min(sizes) >= 10 and min(sizes) >= theme.font - 2

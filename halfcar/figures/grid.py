@@ -105,3 +105,19 @@ def axis_key(name: str) -> str:
 def axis_title(text: str) -> dict:
     """An axis title: ``{"text": text}``."""
     return {"text": text}
+
+
+#: The smallest text a figure draws [px]: legible on a phone held at arm's length.
+MIN_TEXT = 10
+
+
+def shrink_axis_titles(layout: dict, font: int, axes: tuple[str, ...] = ("yaxis",)) -> None:
+    """Axis titles of stacked planes two sizes below the text (but not below :data:`MIN_TEXT`).
+
+    On a projector or a phone the planes of a stacked figure are short: a
+    title at full size would run past its plane into the next one's.
+    """
+    size = max(font - 2, MIN_TEXT)
+    for key in list(layout):
+        if key.startswith(axes) and isinstance(layout[key], dict) and "title" in layout[key]:
+            layout[key]["title"] = {**layout[key]["title"], "font": {"size": size}}

@@ -30,8 +30,11 @@ _PAIRS = {
     "wheels": ((2, "x1", "m", "left wheel", 1.0), (3, "x2", "m", "right wheel", 1.0)),
     "body": ((0, "x", "m", "body bounce", 1.0), (1, "φ", "°", "roll", 180.0 / math.pi)),
 }
-#: The helices' initial camera: close enough for the helix to fill its cell, the time axis across.
-HELIX_CAMERA = {"eye": {"x": 0.4, "y": -2.05, "z": 0.8}, "center": {"x": 0.0, "y": 0.0, "z": -0.05}}
+#: The helices' initial camera: the time axis across, the whole box and all three axis titles in
+#: the cell (closer, the box's top and the q and q' titles fell outside it).
+HELIX_CAMERA = {"eye": {"x": 1.0, "y": -2.5, "z": 1.1}, "center": {"x": -0.03, "y": 0.0, "z": -0.15}}
+#: The helices' box: long in time, short enough to leave room for the side titles.
+HELIX_ASPECT = {"x": 1.55, "y": 1.0, "z": 0.85}
 
 
 def phase_portrait_figure(
@@ -158,7 +161,7 @@ def phase_portrait_figure(
             yaxis={**axis3d, "title": {"text": f"{name} [{unit}]", "font": tick}},
             zaxis={**axis3d, "title": {"text": f"d{name}/dt [{unit}/s]", "font": tick}},
             aspectmode="manual",
-            aspectratio={"x": 1.9, "y": 1.0, "z": 0.8},
+            aspectratio=HELIX_ASPECT,
             camera=HELIX_CAMERA,
             uirevision=f"helix-{j}",
         )

@@ -33,7 +33,7 @@ import plotly.graph_objects as go
 
 from ..analysis.ride import RideReport
 from .decimate import shape_indices
-from .grid import axis_key, axis_title
+from .grid import axis_key, axis_title, shrink_axis_titles
 from .theme import COLORS, NORMAL, ROAD, Theme, figure, log_ticks
 from .traces import ghost, line, shade_trace
 
@@ -314,9 +314,7 @@ def ride_figure(rep: RideReport, road: str, theme: Theme = NORMAL, max_points: i
     _legends(layout, refs, theme)
     small = theme.present or theme.narrow
     if small:
-        for key in list(layout):
-            if key[:5] in ("xaxis", "yaxis") and "title" in layout[key]:
-                layout[key]["title"] = {**layout[key]["title"], "font": {"size": theme.font - 3}}
+        shrink_axis_titles(layout, theme.font, ("xaxis", "yaxis"))
     layout["hovermode"] = "closest"
     m = rep.metrics
     title = f"Ride and road holding — {road}"

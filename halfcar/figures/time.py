@@ -21,7 +21,7 @@ import plotly.graph_objects as go
 
 from ..solver import TimeResponse
 from .decimate import MAX_POINTS, shape_indices
-from .grid import axis_key, axis_title, grid
+from .grid import axis_key, axis_title, grid, shrink_axis_titles
 from .theme import COLORS, NORMAL, ROAD, Theme, figure, legend_names, legend_rows
 from .traces import f32, ghost, line, shade_trace
 
@@ -177,10 +177,7 @@ def time_response_figure(
                      "bgcolor": "rgba(255,255,255,0)", "font": {"size": theme.font}}
     if theme.present or theme.narrow:
         lay["legend"]["font"] = {"size": theme.font - 2}
-        small = {"font": {"size": theme.font - 3}}  # axis titles no longer than a short plane
-        for key in list(lay):
-            if key.startswith("yaxis") and "title" in lay[key]:
-                lay[key]["title"] = {**lay[key]["title"], **small}
+        shrink_axis_titles(lay, theme.font)
     lay["hovermode"] = "x"
     unequal = road.y02 != road.y01
     amp = f"y01 = {road.y01:g} m, y02 = {road.y02:g} m" if unequal else f"y0 = {road.y01:g} m"
