@@ -161,7 +161,7 @@ def frame(
             else:
                 head["text"] = (
                     f"<b>{_TITLES[i]}</b>; {rollover_deg[0]:g}°\u2013{rollover_deg[1]:g}° band "
-                    f"≥ {lo_b:.3g}, off scale"
+                    f"≥ {lo_b:.3g} {'°/m' if roll_deg else 'rad/m'}, off scale"
                 )
         units = _UNITS_DEG if roll_deg else _UNITS
         lay[axis_key(yref)].update(title=axis_title(units[i]), range=[0, 1.08 * top if top > 0 else 1.0])

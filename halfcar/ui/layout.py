@@ -66,7 +66,8 @@ def _slider(spec: Control, marks: dict[float, str] | None = None) -> html.Div:
                 value=spec.default,
                 marks=_marks(spec) if marks is None else {k: {"label": v} for k, v in marks.items()},
                 updatemode="mouseup",
-                tooltip={"placement": "bottom", "template": "{value}" + unit},
+                # No value tooltip: the label above follows the thumb (formatted, with its unit), and a
+                # tooltip covered the next slider's label and ran out of the panel ("3.141592653589793 rad").
                 allow_direct_input=False,
                 className="slider",
             ),

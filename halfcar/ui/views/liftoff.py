@@ -28,7 +28,7 @@ CAPTION = (
     "rest) a run from rest already does, within the paper's window. The transient from rest overshoots "
     "the steady state, so a "
     "wheel leaves the road from rest at a smaller y0 — and, for a fixed y0, at a lower ω (the separation "
-    "point S) — than once the motion has settled (orange band). The right plot is the same against speed."
+    "point S) — than once the motion has settled (orange band). The second plot is the same against speed."
 )
 
 
