@@ -37,6 +37,7 @@ from .analysis import (
     sweep,
     vehicle_speed,
 )
+from .analysis.bifurcation import check_damped
 from .analysis.ride import METRICS, ride_metrics
 from .drive import drive
 from .params import TABLE1, TRACK_WIDTH, Road, VehicleParams, check_real
@@ -82,6 +83,10 @@ _STATE = ("x", "phi", "x1", "x2", "x_dot", "phi_dot", "x1_dot", "x2_dot")
 
 class InputError(Exception):
     """Bad command-line input: reported on one line, exit status 2."""
+
+
+class NoResult(Exception):
+    """Good input without an answer (no periodic orbit found): one line, exit status 1."""
 
 
 PROG = "python -m halfcar"
@@ -302,16 +307,18 @@ def _cmd_periodic(args: argparse.Namespace, out: TextIO) -> None:
     vehicle = _vehicle(args)
     y01, y02 = _amplitudes(args, default=0.1)
     road = Road(y01=y01, y02=y02, omega=check_real("omega", args.omega), phase=args.phase)
+    if args.period is None:
+        check_damped(vehicle)  # the search settles first: without damping nothing settles
     start = time.perf_counter()
     orbit = periodic_orbit(vehicle, road, args.period, settle=args.settle, max_period=args.max_period)
     seconds = time.perf_counter() - start
     if args.format == "csv":
+        if not orbit.found:  # (JSON says so in its document; an empty table would pass for a result)
+            raise NoResult(orbit.message)
         columns = {"point": np.arange(orbit.points.shape[0], dtype=np.int64),
                    **{name: orbit.points[:, i] for i, name in enumerate(_STATE)}}
         _emit(columns, "csv", out, header=[*_header(vehicle, road, columns),
                                            f"least period (road periods): {orbit.period}; {orbit.message}"])
-        if not orbit.found:
-            print(f"{PROG} periodic: {orbit.message}", file=sys.stderr)
         return
     doc = {
         "period": orbit.period,
@@ -559,7 +566,9 @@ def build_parser() -> argparse.ArgumentParser:
     proad = per.add_argument_group("road (default y0 = 0.1 m)")
     _add_amplitudes(proad)
     proad.add_argument("--omega", type=_number, required=True, metavar="W", help="road frequency [rad/s]")
-    per.add_argument("--period", type=_count, metavar="N", help="look for this period [road periods]")
+    per.add_argument("--period", type=_count, metavar="N",
+                     help="look for an orbit of this period [road periods]; the orbit found is reported with "
+                          "its least period (a divisor of N: a period-1 orbit is also one of period 17)")
     per.add_argument("--max-period", type=_count, default=16, metavar="N",
                      help="longest period searched (default 16)")
     per.add_argument("--settle", type=_count, default=200, metavar="N",
@@ -676,7 +685,7 @@ def main(argv: Sequence[str] | None = None, out: TextIO | None = None) -> int:
     """Run the command line; returns the exit status."""
     _tolerant_streams()
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args = parser.parse_args(_joined_negatives(sys.argv[1:] if argv is None else list(argv)))
     if args.command is None:  # bare `python -m halfcar`: the usage and the commands, exit 2
         parser.print_help(sys.stderr)
         return EXIT_USAGE
@@ -691,6 +700,9 @@ def main(argv: Sequence[str] | None = None, out: TextIO | None = None) -> int:
         text = _name_flags(message, _flag_names(command), _ALIASES.get(args.command))
         print(f"{PROG} {args.command}: error: {text}", file=sys.stderr)
         return EXIT_USAGE
+    except NoResult as exc:
+        print(f"{PROG} {args.command}: {exc}", file=sys.stderr)
+        return 1
     except BrokenPipeError:  # e.g. piped into `head`
         _discard_stdout()
         return 0
@@ -703,6 +715,24 @@ def main(argv: Sequence[str] | None = None, out: TextIO | None = None) -> int:
         _discard_stdout()
         return 1
     return 0
+
+
+def _joined_negatives(argv: list[str]) -> list[str]:
+    """``--m -1e3`` as ``--m=-1e3``: argparse reads a negative number only in plain form (``-1000``) as
+    a value, and ``-1e3``, ``-inf`` or ``-nan`` as an unknown option."""
+    out: list[str] = []
+    for token in argv:
+        after_flag = bool(out) and out[-1].startswith("--") and "=" not in out[-1]
+        if after_flag and token.startswith("-") and len(token) > 1:
+            try:
+                float(token)
+            except ValueError:
+                pass
+            else:
+                out[-1] = f"{out[-1]}={token}"
+                continue
+        out.append(token)
+    return out
 
 
 def _tolerant_streams() -> None:

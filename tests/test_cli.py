@@ -390,3 +390,18 @@ def test_ctrl_c_stops_a_bifurcation_diagram_at_once():
     _, err = proc.communicate(timeout=60)
     assert time.monotonic() - start < 15.0  # one frequency per sweep, not the rest of the diagram
     assert proc.returncode == 130 and "interrupted" in err and "Traceback" not in err
+
+
+def test_negative_numbers_in_any_form_are_values():
+    for value in ("-1e3", "-inf", "-nan"):
+        proc = run("simulate", "--m", value)
+        assert proc.returncode == 2 and "`--m` must be" in proc.stderr, proc.stderr  # the range, not argparse
+    assert run("simulate", "--phase", "-1e-3", "--samples", "2").returncode == 0
+
+
+def test_periodic_without_an_orbit_is_an_error_not_an_empty_table():
+    proc = run("periodic", "--omega", "68", "--max-period", "2", "--settle", "50", "--format", "csv")
+    assert proc.returncode == 1 and proc.stdout == ""
+    assert "no stable periodic orbit" in proc.stderr and "Traceback" not in proc.stderr
+    undamped = run("periodic", "--omega", "20", "--c", "0")
+    assert undamped.returncode == 2 and "no motion settles" in undamped.stderr
