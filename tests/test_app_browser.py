@@ -751,8 +751,11 @@ def test_presets_and_view_links_bring_their_figure_into_the_viewport(dash_duo):
     open_page(dash_duo, "?y0=0.1&view=liftoff")
     WebDriverWait(driver, TIMEOUT).until(lambda _d: _in_viewport(dash_duo, ids.FIG_LIFTOFF))
     _settled(driver)
-    # Read another card, move a slider: the page stays where the reader is (the view= link scrolled once).
-    driver.execute_script("window.scrollTo(0, 0)")
+    # Read another card (scrolled there with the mouse wheel, as a reader does: a wheel event, which
+    # also ends the page's own following of the card), move a slider: the page stays where the reader
+    # is (the view= link scrolled once).
+    driver.execute_script("window.dispatchEvent(new WheelEvent('wheel', {deltaY: -5000}));"
+                          " window.scrollTo(0, 0);")
     dash_duo.find_element(f"#{ids.K} [role=slider]").send_keys(Keys.ARROW_RIGHT)
     _settled(driver)
     time.sleep(0.5)  # past the scroll's own delay

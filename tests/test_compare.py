@@ -126,7 +126,7 @@ def test_pin_unpin_presets_and_reload_through_the_state_callback():
         ("k:15000,k:16000", r"`k` is given twice"),
         ("k15000", r"`k15000` is not a key:value item"),
         ("", r"the baseline is empty"),
-        ("y0:0,omega:20", r"`y0` must be > 0"),
+        ("y0:0,omega:20", r"`y0:0` is outside \[0.001, 0.15\] \[m\]"),
         ("x" * 700, r"over 600 characters"),
     ],
 )

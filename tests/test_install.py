@@ -29,4 +29,6 @@ def test_the_readme_snippet_runs_from_another_directory(tmp_path):
 def test_cli_from_another_directory(tmp_path):
     proc = subprocess.run([sys.executable, "-m", "halfcar", "speed", "--omega", "6", "--wavelength", "8"],
                           cwd=tmp_path, capture_output=True, text=True, timeout=120)
-    assert proc.returncode == 0 and proc.stdout.startswith("wavelength,speed_kmh"), proc.stderr
+    table = [line for line in proc.stdout.splitlines() if not line.startswith("#")]
+    assert proc.returncode == 0 and table[0] == "wavelength,speed_kmh", proc.stderr
+    assert table[1].startswith("8.0,27.50")
