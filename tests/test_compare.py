@@ -441,3 +441,21 @@ def test_ride_view_draws_the_baselines_drive_over_the_same_road():
     plain, _ = ride_view(subs["ride"])
     assert not _ghosts(plain)
     assert plain.layout.meta["token"] != fig.layout.meta["token"]  # the baseline is part of the token
+
+
+def test_the_table_and_its_baseline_measure_s_and_the_onset_on_the_lagged_road():
+    """With a lag between the tracks, S and the steady onset in the table are the lagged road's --
+    what halfcar.sweep says for it, not the in-phase road's (the time rows were already lagged)."""
+    values = {**state.DEFAULTS, ids.LAG: math.pi / 2, ids.Y0: 0.05}
+    store = state.assemble(values)
+    subs = state.split(store)
+    rows, r, _ = compare_rows(subs["time"], subs["sweep"], baseline.pin(values))
+    row = {x.key: x for x in rows}
+    road = r.road
+    lagged = halfcar.sweep(r.vehicle, road.y01, road.y02, phase=road.phase).separation_omega
+    in_phase = halfcar.sweep(r.vehicle, road.y01, road.y02).separation_omega
+    onset = halfcar.steady_sweep(r.vehicle, road.y01, road.y02, phase=road.phase).steady_onset
+    assert abs(lagged - in_phase) > 0.5  # the lag matters here
+    assert row["separation_omega"].current == lagged and row["separation_omega"].base == lagged
+    assert row["steady_onset"].current == pytest.approx(onset, abs=1e-12)
+    assert row["steady_onset"].base == pytest.approx(onset, abs=1e-12)

@@ -85,8 +85,9 @@ def compare_rows(time_sub: Any, sweep_sub: Any, base: Any) -> tuple[tuple[Metric
     if b_resp is None:
         raise ValueError("the baseline's time response cannot be computed")
 
-    current = design_metrics(resp, compute.sweep(sw.vehicle, sw.y01, sw.y02).result,
-                             compute.steady_sweep(sw.vehicle, sw.y01, sw.y02).result)
+    # (the frequency views' own calls, lag and all: the table and the views show one road)
+    current = design_metrics(resp, compute.sweep(sw.vehicle, sw.y01, sw.y02, sw.phase).result,
+                             compute.steady_sweep(sw.vehicle, sw.y01, sw.y02, sw.phase).result)
     baseline = recall(_metrics, b.vehicle, b.road, r.t_end, r.start)
     return compare(baseline, current), r, b
 
@@ -96,8 +97,8 @@ class _Metrics:
 
     def __init__(self, vehicle, road, t_end, start):
         resp = recall(compute.time_response, vehicle, road, t_end, start)
-        self.result = design_metrics(resp, recall(compute.sweep, vehicle, road.y01, road.y02),
-                                     recall(compute.steady_sweep, vehicle, road.y01, road.y02))
+        self.result = design_metrics(resp, recall(compute.sweep, vehicle, road.y01, road.y02, road.phase),
+                                     recall(compute.steady_sweep, vehicle, road.y01, road.y02, road.phase))
 
 
 def _metrics(vehicle, road, t_end, start) -> _Metrics:
