@@ -394,7 +394,10 @@ def _profile(args: argparse.Namespace) -> RoadProfile:
     if kind == "iso8608":
         if args.road_class is None:
             raise InputError("--road iso8608 needs --class (A to H)")
-        return iso8608_profile(args.road_class, args.length, args.dx, args.seed, args.tracks)
+        # the two tracks lie one track width apart: the car's (`ride`), or `road --b`
+        width = _vehicle(args).b if hasattr(args, "m") else check_real("b", args.b)
+        return iso8608_profile(args.road_class, args.length, args.dx, args.seed, args.tracks,
+                               track_width=width)
     if kind in ("bump", "pothole"):
         make = bump_profile if kind == "bump" else pothole_profile
         try:
@@ -416,7 +419,8 @@ def _profile(args: argparse.Namespace) -> RoadProfile:
 def _cmd_road(args: argparse.Namespace, out: TextIO) -> None:
     profile = _profile(args)
     header = [f"halfcar {__version__}",
-              f"road: {profile.description}, {profile.distance.size} samples over {profile.length:.6g} m",
+              f"road: {profile.description}, {profile.distance.size} samples over {profile.length:.6g} m, "
+              f"tracks {args.b!r} m apart",
               "columns: distance [m], z_left [m], z_right [m]"]
     out.write("".join(f"# {line}\n" for line in header) + profile.to_csv())
 
@@ -599,6 +603,8 @@ def build_parser() -> argparse.ArgumentParser:
                                     "cycles/m, waviness 2), reproducible by seed. CSV "
                                     "distance,z_left,z_right [m].")
     _add_profile(rd, events=False)
+    rd.add_argument("--b", type=_number, default=TRACK_WIDTH, metavar="M",
+                    help="track width [m]: how far apart the two tracks are (their coherence)")
     rd.set_defaults(run=_cmd_road, road="iso8608")
 
     rde = sub.add_parser("ride", help="ride and road-holding metrics driving over a road",

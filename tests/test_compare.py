@@ -427,7 +427,7 @@ def test_ride_view_draws_the_baselines_drive_over_the_same_road():
     subs = state.split(state.assemble(values))
     r = state.restore(subs["ride"], "ride")
     fig, _ = ride_view(subs["ride"], None, False, base)
-    oracle = halfcar.drive(BASE_CAR, r.ride.profile(), r.ride.speed)  # the baseline's drive, directly
+    oracle = halfcar.drive(BASE_CAR, r.ride.profile(BASE_CAR.b), r.ride.speed)  # the baseline drive itself
     assert oracle.n_events >= 2  # the bump throws Table 1's wheels too
     ghosts = _ghosts(fig)
     assert sum(bool(t.showlegend) for t in ghosts) == 1 and all(t.line.color == GHOST for t in ghosts)

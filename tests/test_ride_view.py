@@ -256,7 +256,7 @@ def bump_case():
     subs = _subs("?road=bump&bump_h=0.1&speed=60&rattle=0.05")
     r = state.restore(subs["ride"], "ride")
     resp = compute.ride_run(r.vehicle, r.ride).result
-    oracle = _oracle_metrics(r.vehicle, r.ride.profile(), r.ride.speed, resp.t)
+    oracle = _oracle_metrics(r.vehicle, r.ride.profile(r.vehicle.b), r.ride.speed, resp.t)
     return subs, r, resp, oracle
 
 

@@ -8,6 +8,8 @@
 """
 
 import math
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -155,3 +157,19 @@ def test_starts_in_static_equilibrium_on_a_cross_slope():
     assert np.abs(resp.q - resp.q[0]).max() < 1e-12 and resp.n_events == 0
     assert resp.q[0, 1] != 0.0  # rolled on the slope
     assert math.isclose(resp.xr[0, 0], 0.02)
+
+
+def test_correlated_tracks_lie_one_track_width_of_the_car_apart():
+    """The dashboard's and the CLI's ISO roads take the car's track width b (it sets the coherence)."""
+    from halfcar.ui.roads import ISO_DX, RideRoad
+
+    choice = RideRoad(kind="iso", speed=60.0, length=200.0, road_class="C", seed=3, tracks="correlated")
+    wide, narrow = choice.profile(2.0), choice.profile(1.2)
+    expected = iso8608_profile("C", 200.0, ISO_DX, 3, "correlated", track_width=2.0)
+    np.testing.assert_array_equal(wide.right, expected.right)
+    assert not np.array_equal(wide.right, narrow.right)
+    cli = subprocess.run([sys.executable, "-m", "halfcar", "road", "--class", "C", "--length", "200", "--dx",
+                          str(ISO_DX), "--seed", "3", "--tracks", "correlated", "--b", "2.0"],
+                         capture_output=True, text=True, timeout=120)
+    rows = [line.split(",") for line in cli.stdout.splitlines()[1:] if not line.startswith("#")]
+    np.testing.assert_array_equal(np.array(rows[1:], dtype=float)[:, 2], expected.right)

@@ -232,7 +232,7 @@ def ride_run(vehicle: VehicleParams, road: RideRoad) -> Computed[solver.TimeResp
     """
     if road.kind == "sine":
         return time_response(vehicle, road.harmonic, road.t_end, road.start)
-    return _call(drive, vehicle, road.profile(), float(road.speed))
+    return _call(drive, vehicle, road.profile(vehicle.b), float(road.speed))
 
 
 def _sine_report(vehicle: VehicleParams, road: Road, t_end: float, start: str,
@@ -253,7 +253,7 @@ def ride(vehicle: VehicleParams, road: RideRoad, rattle: float) -> Computed[Ride
     """
     if road.kind == "sine":
         return _call(_sine_report, vehicle, road.harmonic, float(road.t_end), road.start, float(rattle))
-    return _call(_profile_report, vehicle, road.profile(), float(road.speed), float(rattle))
+    return _call(_profile_report, vehicle, road.profile(vehicle.b), float(road.speed), float(rattle))
 
 
 def rest_onset(vehicle: VehicleParams) -> Computed[analysis.RestOnset]:

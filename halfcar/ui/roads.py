@@ -199,10 +199,14 @@ class RideRoad:
         return {"kind": self.kind, "speed": self.speed, "length": self.length, size: self.size,
                 "wheels": self.wheels}
 
-    def profile(self) -> RoadProfile:
-        """The road profile of a profile road (not for the sine road)."""
+    def profile(self, track_width: float) -> RoadProfile:
+        """The road profile of a profile road (not for the sine road) under wheels ``track_width`` [m] apart.
+
+        (The track width sets how alike the two tracks of a correlated ISO 8608 road are.)
+        """
         if self.kind == "iso":
-            return iso8608_profile(self.road_class, self.length, ISO_DX, self.seed, self.tracks)
+            return iso8608_profile(self.road_class, self.length, ISO_DX, self.seed, self.tracks,
+                                   track_width=track_width)
         if self.kind in ("bump", "pothole"):
             make = bump_profile if self.kind == "bump" else pothole_profile
             return make(self.length, self.size, EVENT_DX, self.wheels, lead_in=EVENT_LEAD_IN,
