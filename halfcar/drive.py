@@ -114,8 +114,9 @@ def drive(
     sample_rate : float, optional
         output samples per second [Hz], (0, 1e5].  Default: a whole number
         of samples per road sample, at least 250 per second (every step is
-        then a full one: the fastest run); on an unevenly sampled road, at
-        least 250 per second and a whole number over the drive.
+        then a full one: the fastest run); on an unevenly sampled road or
+        with a ``t_end`` of its own, at least 250 per second and a whole
+        number over the drive (equally spaced to its end).
     initial : {"static"} or array_like, shape (8,)
         static equilibrium at rest on the road's first heights, or a state
         ``[q, q_dot]`` [m, rad, m/s, rad/s].
@@ -140,6 +141,7 @@ def drive(
     driven = DrivenProfile(profile=profile, speed=speed)
     if t_end is not None:
         t_end = check_real("t_end", t_end, (0.0, False, MAX_T_END, True, "s"))
+    whole_road = t_end is None
     t_end = driven.duration if t_end is None else t_end
     if t_end > MAX_T_END:
         raise ValueError(f"the drive takes {t_end:.4g} s, over the limit of {MAX_T_END:g} s; drive faster "
@@ -148,8 +150,9 @@ def drive(
         sample_rate = check_real("sample_rate", sample_rate, (0.0, False, 1e5, True, "Hz"))
     asked_rate = sample_rate
     flow, h, sample_rate = _ramp_flow(vehicle, driven, options, sample_rate)
-    if asked_rate is None and not profile.uniform:
-        # A whole number of samples over the drive, so that they are equally spaced to its end.
+    if asked_rate is None and not (profile.uniform and whole_road):
+        # A whole number of samples over the drive, so that they are equally spaced to its end (the
+        # whole of an evenly sampled road is already: a whole number per road sample).
         sample_rate = math.ceil(t_end * sample_rate - 1e-9) / t_end
     samples = math.floor(t_end * sample_rate + 1e-6) + 1
     if samples > MAX_SAMPLES:

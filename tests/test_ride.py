@@ -120,3 +120,17 @@ def test_any_bump_length_drives_to_equally_spaced_samples_and_metrics(length):
     assert np.abs(steps - steps.mean()).max() <= 1e-9 * steps.mean()
     metrics = ride_metrics(resp)
     assert 0.0 < metrics.as_dict()["rms_body_acc"] < 10.0
+
+
+def test_a_drive_cut_short_by_t_end_is_still_equally_sampled():
+    """drive(t_end=5 s) on a 0.05 m road at 80 km/h: 5 s is not a whole number of 0.00225 s samples;
+    the samples are spaced evenly to t_end (the last one was 0.0005 s short), so the metrics run."""
+    profile = iso8608_profile("C", 200.0, 0.05, 1)
+    resp = drive(TABLE1, profile, 80.0, t_end=5.0)
+    steps = np.diff(resp.t)
+    assert resp.t[-1] == 5.0 and np.abs(steps - steps.mean()).max() <= 1e-9 * steps.mean()
+    assert 1.0 / steps.mean() >= 250.0
+    whole = drive(TABLE1, profile, 80.0)  # the whole road keeps its rate: a whole number per road sample
+    assert (0.05 / (80.0 / 3.6)) / np.diff(whole.t).mean() == pytest.approx(round((0.05 / (80 / 3.6)) /
+                                                                                  np.diff(whole.t).mean()))
+    assert ride_metrics(resp).as_dict()["rms_body_acc"] > 0

@@ -110,7 +110,11 @@ class RestOnset:
     t_end : ndarray, shape (n,)
         the run's duration, ``max(t_min, periods 2 pi / omega)`` [s].
     per_wheel : ndarray, shape (n, 2)
-        the amplitude at which the left / right wheel first lifts [m].
+        the amplitude at which the left / right wheel would first lift on the
+        tyres-down motion from rest [m].  Only the smaller of the two is a
+        lift-off of the real motion: above it one wheel is in the air and the
+        other's motion is no longer the linear one (the audit found the other
+        entry 0.06 % off a bisection with :func:`halfcar.simulate`).
     y0_rest : ndarray, shape (n,)
         the smaller of the two [m].
     first_wheel : ndarray of int, shape (n,)
