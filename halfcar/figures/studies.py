@@ -158,7 +158,7 @@ def peak_roll_figure(study: ParameterStudy, theme: Theme = NORMAL, title: str | 
                legend={"orientation": "h", "x": 1.0, "xanchor": "right", "y": 1.02, "yanchor": "bottom"})
     head = title or f"Peak roll against the {label}"
     diff = study.relative_difference(ROLL_INDEX)
-    sub = (f"the linear model misses at most {100 * float(np.max(np.abs(diff))):.3g} % "
+    sub = (f"the linear and the separation peaks differ by at most {100 * float(np.max(np.abs(diff))):.3g} % "
            "of the peak with separation (curves on top of each other where they agree)")
     return figure(data, lay, head, theme, 420, top=2 * theme.font, subtitle=sub, uirevision="study-summary")
 
