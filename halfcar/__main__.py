@@ -309,6 +309,8 @@ def _cmd_periodic(args: argparse.Namespace, out: TextIO) -> None:
     road = Road(y01=y01, y02=y02, omega=check_real("omega", args.omega), phase=args.phase)
     if args.period is None:
         check_damped(vehicle)  # the search settles first: without damping nothing settles
+    elif args.period > args.max_period:
+        raise InputError(f"--period {args.period} is longer than --max-period {args.max_period}")
     start = time.perf_counter()
     orbit = periodic_orbit(vehicle, road, args.period, settle=args.settle, max_period=args.max_period)
     seconds = time.perf_counter() - start
@@ -391,6 +393,10 @@ def _cmd_bifurcation(args: argparse.Namespace, out: TextIO) -> None:
 def _profile(args: argparse.Namespace) -> RoadProfile:
     """The road profile the ``road``/``ride`` flags describe."""
     kind = getattr(args, "road", "iso8608")
+    if getattr(args, "file", None) is not None and kind != "file":
+        raise InputError("--file is read with --road file")
+    if args.road_class is not None and kind != "iso8608":
+        raise InputError(f"--class is the ISO 8608 road's: it does not apply to --road {kind}")
     if kind == "iso8608":
         if args.road_class is None:
             raise InputError("--road iso8608 needs --class (A to H)")

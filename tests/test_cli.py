@@ -335,6 +335,9 @@ def test_every_csv_says_what_it_was_computed_for(args):
     (("ride", "--road", "bump", "--speed", "50", "--dx", "5"), "--event-length"),
     (("bifurcation", "--m", "0.001", "--points", "2", "--quiet"), "--settle"),
     (("bifurcation", "--settle", "100000", "--quiet"), "--settle"),
+    (("ride", "--speed", "50", "--file", "x.csv"), "--road file"),  # a flag that would be ignored
+    (("ride", "--speed", "50", "--road", "bump", "--class", "C"), "--class"),
+    (("periodic", "--omega", "20", "--period", "2", "--max-period", "1"), "--max-period"),
 ])
 def test_refusals_name_what_the_user_typed(args, flag):
     proc = run(*args)
