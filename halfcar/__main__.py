@@ -395,6 +395,8 @@ def _profile(args: argparse.Namespace) -> RoadProfile:
     kind = getattr(args, "road", "iso8608")
     if getattr(args, "file", None) is not None and kind != "file":
         raise InputError("--file is read with --road file")
+    if kind == "file" and args.file is None:
+        raise InputError("--road file needs --file PATH (CSV distance,z_left,z_right)")
     if args.road_class is not None and kind != "iso8608":
         raise InputError(f"--class is the ISO 8608 road's: it does not apply to --road {kind}")
     if kind == "iso8608":
