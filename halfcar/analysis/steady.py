@@ -352,8 +352,10 @@ def _follow_attractor(omegas, branch, tracer, found, settle, samples,
         orbit1 = branch.at(i)
         attractor = None
         ended = False  # the previous periodic attractor has no stable continuation here, and not by a flip
-        if w < first_lift and (contact := tracer(1).contact(w)) is not None:
-            attractor = contact
+        if w < first_lift and orbit1 is not None and not orbit1.lifts_off and orbit1.stable:
+            attractor = orbit1  # the branch's closed form: the linear steady state
+        elif w < first_lift and (contact := tracer(1).contact(w)) is not None:
+            attractor = contact  # (the branch is on another sheet here)
         elif att is None and state is None:
             attractor = orbit1 if orbit1 is not None and orbit1.stable else None
         elif att is not None and att.period == 1 and orbit1 is not None and orbit1.stable and \
