@@ -277,8 +277,15 @@ def _cmd_sweep(args: argparse.Namespace, out: TextIO) -> None:
     vehicle = _vehicle(args)
     y01, y02 = _amplitudes(args, default=0.1)
     grid = frequency_grid(args.omega_min, args.omega_max, args.points)
-    result = sweep(vehicle, y01, y02, grid, t_min=args.t_min, periods=args.periods, initial=args.initial,
-                   response=args.response, phase=args.phase)
+    window = {"t_min": args.t_min, "periods": args.periods, "initial": args.initial}
+    given = [f"--{name.replace('_', '-')}" for name, value in window.items() if value is not None]
+    if args.response == "steady" and given:
+        raise InputError(f"{', '.join(given)}: settings of the window measurement, not used by --response "
+                         "steady (orbits, not a run from a start)")
+    defaults = {"t_min": 6.0, "periods": 20.0, "initial": "rest"}
+    window = {name: defaults[name] if value is None else value for name, value in window.items()}
+    args.t_min, args.periods, args.initial = window["t_min"], window["periods"], window["initial"]
+    result = sweep(vehicle, y01, y02, grid, **window, response=args.response, phase=args.phase)
     extra: dict = {"compute_seconds": result.compute_seconds, "y01": y01, "y02": y02,
                    "response": args.response}
     if args.response == "steady":
@@ -556,11 +563,12 @@ def build_parser() -> argparse.ArgumentParser:
     _add_vehicle(swp)
     _add_amplitudes(swp.add_argument_group("road amplitude (default y0 = 0.1 m)"))
     _add_grid(swp)
-    swp.add_argument("--t-min", type=_number, default=6.0, metavar="S", help="shortest run [s] (default 6)")
-    swp.add_argument("--periods", type=_number, default=20.0, metavar="N",
-                     help="road periods per run at least (default 20)")
-    swp.add_argument("--initial", choices=("rest", "steady"), default="rest",
-                     help="start at rest (paper) or on the linear steady orbit")
+    # (None: not given -- the window's defaults apply, and a steady response refuses them as meaningless)
+    swp.add_argument("--t-min", type=_number, metavar="S", help="window: shortest run [s] (default 6)")
+    swp.add_argument("--periods", type=_number, metavar="X",
+                     help="window: road periods per run at least (default 20)")
+    swp.add_argument("--initial", choices=("rest", "steady"),
+                     help="window: start at rest (paper) or on the linear steady orbit (default rest)")
     swp.add_argument("--response", choices=("window", "steady"), default="window",
                      help="window: the paper's peak over the second half of a short run; steady: the "
                           "steady state orbit by orbit, with columns period (0 = not periodic) and stable "

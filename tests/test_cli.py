@@ -338,6 +338,7 @@ def test_every_csv_says_what_it_was_computed_for(args):
     (("ride", "--speed", "50", "--file", "x.csv"), "--road file"),  # a flag that would be ignored
     (("ride", "--speed", "50", "--road", "bump", "--class", "C"), "--class"),
     (("periodic", "--omega", "20", "--period", "2", "--max-period", "1"), "--max-period"),
+    (("sweep", "--response", "steady", "--t-min", "10", "--points", "4"), "--t-min"),
 ])
 def test_refusals_name_what_the_user_typed(args, flag):
     proc = run(*args)
