@@ -73,7 +73,7 @@ UNITS = {
     "y0_onset": "m", "first_wheel": "1 left / 2 right", "y0_rest": "m",
     "first_wheel_rest": "1 left / 2 right",
     "period": "road periods (0: none)", "stable": "1 = stable", "point": "-", "sample": "-", "direction": "-",
-    "wavelength": "m", "speed_kmh": "km/h",
+    "wavelength": "m", "speed_kmh": "km/h", "distance": "m", "z_left": "m", "z_right": "m",
 }
 for _name, _unit in (("x", "m"), ("phi", "rad"), ("x1", "m"), ("x2", "m")):
     UNITS[f"{_name}_linear"] = _unit
@@ -233,14 +233,10 @@ def _amplitudes(args: argparse.Namespace, default: float) -> tuple[float, float]
 
 
 def _header(vehicle: VehicleParams | None, road: Road | RoadProfile | str | None, columns: Iterable[str],
-            units: dict[str, str] | None = None) -> list[str]:
+            **extra: str) -> list[str]:
     """A CSV's ``#`` lines: what it was computed for (every parameter, with units) and each column's unit."""
-    units = UNITS if units is None else units
-    lines = parameter_header(vehicle, road) if vehicle is not None else [f"halfcar {__version__}"]
-    if vehicle is None and road is not None:
-        lines.append(f"road: {road}")
-    lines.append("columns: " + ", ".join(f"{name} [{units.get(name, '-')}]" for name in columns))
-    return lines
+    units = ", ".join(f"{name} [{UNITS.get(name, '-')}]" for name in columns)
+    return parameter_header(vehicle, road, **extra, columns=units)
 
 
 def _emit(columns: dict[str, np.ndarray], fmt: str, out: TextIO, extra: dict | None = None,
@@ -277,15 +273,13 @@ def _cmd_sweep(args: argparse.Namespace, out: TextIO) -> None:
     vehicle = _vehicle(args)
     y01, y02 = _amplitudes(args, default=0.1)
     grid = frequency_grid(args.omega_min, args.omega_max, args.points)
-    window = {"t_min": args.t_min, "periods": args.periods, "initial": args.initial}
-    given = [f"--{name.replace('_', '-')}" for name, value in window.items() if value is not None]
+    given = {name: value for name, value in (("t_min", args.t_min), ("periods", args.periods),
+                                             ("initial", args.initial)) if value is not None}
     if args.response == "steady" and given:
-        raise InputError(f"{', '.join(given)}: settings of the window measurement, not used by --response "
+        flags = ", ".join(f"--{name.replace('_', '-')}" for name in given)
+        raise InputError(f"{flags}: settings of the window measurement, not used by --response "
                          "steady (orbits, not a run from a start)")
-    defaults = {"t_min": 6.0, "periods": 20.0, "initial": "rest"}
-    window = {name: defaults[name] if value is None else value for name, value in window.items()}
-    args.t_min, args.periods, args.initial = window["t_min"], window["periods"], window["initial"]
-    result = sweep(vehicle, y01, y02, grid, **window, response=args.response, phase=args.phase)
+    result = sweep(vehicle, y01, y02, grid, **given, response=args.response, phase=args.phase)
     extra: dict = {"compute_seconds": result.compute_seconds, "y01": y01, "y02": y02,
                    "response": args.response}
     if args.response == "steady":
@@ -298,8 +292,8 @@ def _cmd_sweep(args: argparse.Namespace, out: TextIO) -> None:
         extra["separation_omega"] = result.separation_omega
     columns = result.columns()
     measured = ("steady state (orbits, their least period and stability)" if args.response == "steady" else
-                f"peak over the second half of a run from {args.initial} of max({args.t_min:g} s, "
-                f"{args.periods:g} road periods)")
+                f"peak over the second half of a run from {result.initial} of max({result.t_min:g} s, "
+                f"{result.periods:g} road periods)")
     road = (f"harmonic, y01 = {y01!r} m, y02 = {y02!r} m, phase (right behind left) = {args.phase!r} rad; "
             f"*_separation: {measured}")
     _emit(columns, args.format, out, extra, _header(vehicle, road, columns), vehicle)
@@ -397,8 +391,8 @@ def _cmd_bifurcation(args: argparse.Namespace, out: TextIO) -> None:
     out.write(to_csv(cols, header=_header(vehicle, road, cols)))
 
 
-def _profile(args: argparse.Namespace) -> RoadProfile:
-    """The road profile the ``road``/``ride`` flags describe."""
+def _profile(args: argparse.Namespace, track_width: float) -> RoadProfile:
+    """The road profile the ``road``/``ride`` flags describe, its tracks ``track_width`` [m] apart."""
     kind = getattr(args, "road", "iso8608")
     if getattr(args, "file", None) is not None and kind != "file":
         raise InputError("--file is read with --road file")
@@ -409,10 +403,8 @@ def _profile(args: argparse.Namespace) -> RoadProfile:
     if kind == "iso8608":
         if args.road_class is None:
             raise InputError("--road iso8608 needs --class (A to H)")
-        # the two tracks lie one track width apart: the car's (`ride`), or `road --b`
-        width = _vehicle(args).b if hasattr(args, "m") else check_real("b", args.b)
         return iso8608_profile(args.road_class, args.length, args.dx, args.seed, args.tracks,
-                               track_width=width)
+                               track_width=track_width)
     if kind in ("bump", "pothole"):
         make = bump_profile if kind == "bump" else pothole_profile
         try:
@@ -432,17 +424,15 @@ def _profile(args: argparse.Namespace) -> RoadProfile:
 
 
 def _cmd_road(args: argparse.Namespace, out: TextIO) -> None:
-    profile = _profile(args)
-    header = [f"halfcar {__version__}",
-              f"road: {profile.description}, {profile.distance.size} samples over {profile.length:.6g} m, "
-              f"tracks {args.b!r} m apart",
-              "columns: distance [m], z_left [m], z_right [m]"]
-    out.write("".join(f"# {line}\n" for line in header) + profile.to_csv())
+    width = check_real("b", args.b)
+    profile = _profile(args, width)
+    columns = {"distance": profile.distance, "z_left": profile.left, "z_right": profile.right}
+    out.write(to_csv(columns, header=_header(None, profile, columns, tracks=f"{width!r} m apart")))
 
 
 def _cmd_ride(args: argparse.Namespace, out: TextIO) -> None:
     vehicle = _vehicle(args)
-    profile = _profile(args)
+    profile = _profile(args, vehicle.b)  # the road's tracks lie one track width of the car apart
     start = time.perf_counter()
     resp = drive(vehicle, profile, args.speed)
     metrics = ride_metrics(resp, rattle_space=args.rattle_space if args.rattle_space is not None else np.inf)

@@ -18,7 +18,7 @@ from numpy.typing import ArrayLike
 
 from . import _kernels
 from .flow import ExactFlow, build_flow, check_kinematic, check_state, single_threaded_blas
-from .model import fastest_rate, matrices, mode_systems, ramp_forcing
+from .model import fastest_rate, mode_systems, ramp_forcing, static_state
 from .params import VehicleParams, check_real
 from .roads import SPEED_BOX, RoadProfile
 from .solver import (
@@ -33,48 +33,49 @@ from .solver import (
     check_inputs,
 )
 
-__all__ = ["MIN_SAMPLE_RATE", "drive", "static_state"]
+__all__ = ["MIN_SAMPLE_RATE", "drive"]
 
 #: Fewest output samples per second of a drive by default [Hz]: the ride metrics' time base
 #: (the ISO 2631 weightings reach 100 Hz).
 MIN_SAMPLE_RATE = 250.0
 
 
-def static_state(vehicle: VehicleParams, road_left: float, road_right: float) -> np.ndarray:
-    """Static equilibrium on a road standing at ``(road_left, road_right)`` [m]: ``K q = F r``, at rest."""
-    mats = matrices(vehicle)
-    q = np.linalg.solve(mats.K, mats.F @ np.array([road_left, road_right]))
-    return np.concatenate([q, np.zeros(4)])
-
-
-def _steps(driven: DrivenProfile, rate: float, options: SolverOptions,
-           sample_rate: float | None) -> tuple[float, float]:
-    """The step [s] and the output rate [Hz] of a drive.
+def _steps(driven: DrivenProfile, rate: float, options: SolverOptions, sample_rate: float | None,
+           t_end: float | None) -> tuple[float, float]:
+    """The step [s] and the output rate [Hz] of a drive over ``[0, t_end]`` (None: the whole road).
 
     On a uniformly sampled road, without an asked rate, the outputs are a
     whole number of per road sample (at least MIN_SAMPLE_RATE per second) and
     the step a whole number per output: every step is a full, precomputed one.
+    On an uneven road, or to a ``t_end`` of its own, the outputs are at least
+    MIN_SAMPLE_RATE per second and a whole number over the drive, so that they
+    are equally spaced to its end.
     """
     p = driven.profile
     h_max = 2.0 * math.pi / (options.steps_per_period * rate)
     if not p.uniform:
-        return h_max, MIN_SAMPLE_RATE if sample_rate is None else sample_rate
-    segment = float(p.distance[1] - p.distance[0]) / driven.metres_per_second
-    per_segment = math.ceil(segment * MIN_SAMPLE_RATE - 1e-9) if sample_rate is None else None
-    if per_segment is None:
-        return float(segment / math.ceil(segment / h_max * (1 - 1e-12))), sample_rate
-    steps_per_output = math.ceil(segment / per_segment / h_max * (1 - 1e-12))
-    return segment / (per_segment * steps_per_output), per_segment / segment
+        h, out_rate = h_max, MIN_SAMPLE_RATE if sample_rate is None else sample_rate
+    else:
+        segment = float(p.distance[1] - p.distance[0]) / driven.metres_per_second
+        if sample_rate is not None:
+            return float(segment / math.ceil(segment / h_max * (1 - 1e-12))), sample_rate
+        per_segment = math.ceil(segment * MIN_SAMPLE_RATE - 1e-9)
+        steps_per_output = math.ceil(segment / per_segment / h_max * (1 - 1e-12))
+        h, out_rate = segment / (per_segment * steps_per_output), per_segment / segment
+    if sample_rate is None and not (p.uniform and t_end is None):
+        end = driven.duration if t_end is None else t_end
+        out_rate = math.ceil(end * out_rate - 1e-9) / end
+    return h, out_rate
 
 
 def _ramp_flow(vehicle: VehicleParams, driven: DrivenProfile, options: SolverOptions,
-               sample_rate: float | None) -> tuple[ExactFlow, float, float]:
+               sample_rate: float | None, t_end: float | None) -> tuple[ExactFlow, float, float]:
     systems = mode_systems(vehicle, 0.0, 0.0)
     rate = fastest_rate(systems)
     p = driven.profile
     v = driven.metres_per_second
     segment = np.diff(p.distance) / v
-    h, out_rate = _steps(driven, rate, options, sample_rate)
+    h, out_rate = _steps(driven, rate, options, sample_rate, t_end)
     flow = build_flow(vehicle, 0.0, 0.0, np.array([h]), systems=systems)
     B, C = ramp_forcing(vehicle)
     check_kinematic(flow.systems.A, B, flow.systems.b_const)
@@ -141,19 +142,14 @@ def drive(
     driven = DrivenProfile(profile=profile, speed=speed)
     if t_end is not None:
         t_end = check_real("t_end", t_end, (0.0, False, MAX_T_END, True, "s"))
-    whole_road = t_end is None
+    asked_end = t_end
     t_end = driven.duration if t_end is None else t_end
     if t_end > MAX_T_END:
         raise ValueError(f"the drive takes {t_end:.4g} s, over the limit of {MAX_T_END:g} s; drive faster "
                          "or give a shorter `t_end`")
     if sample_rate is not None:
         sample_rate = check_real("sample_rate", sample_rate, (0.0, False, 1e5, True, "Hz"))
-    asked_rate = sample_rate
-    flow, h, sample_rate = _ramp_flow(vehicle, driven, options, sample_rate)
-    if asked_rate is None and not (profile.uniform and whole_road):
-        # A whole number of samples over the drive, so that they are equally spaced to its end (the
-        # whole of an evenly sampled road is already: a whole number per road sample).
-        sample_rate = math.ceil(t_end * sample_rate - 1e-9) / t_end
+    flow, h, sample_rate = _ramp_flow(vehicle, driven, options, sample_rate, asked_end)
     samples = math.floor(t_end * sample_rate + 1e-6) + 1
     if samples > MAX_SAMPLES:
         raise ValueError(f"the drive needs {samples} output samples ({t_end:.4g} s at `sample_rate` = "

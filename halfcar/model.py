@@ -42,6 +42,7 @@ __all__ = [
     "natural_frequencies",
     "ramp_forcing",
     "road_coefficients",
+    "static_state",
     "undamped_eigen",
     "wheel_airborne",
 ]
@@ -232,6 +233,16 @@ def undamped_eigen(mats: Matrices) -> tuple[NDArray[np.float64], NDArray[np.floa
 def natural_frequencies(vehicle: VehicleParams) -> NDArray[np.float64]:
     """Undamped natural frequencies with both tyres on the road [rad/s], ascending."""
     return np.sqrt(undamped_eigen(matrices(vehicle))[0])
+
+
+def static_state(vehicle: VehicleParams, road_left: float, road_right: float) -> NDArray[np.float64]:
+    """Static equilibrium at rest on a road standing at ``(road_left, road_right)`` [m]: ``K q = F r``.
+
+    Both tyres down; ``[q, 0]``, exactly zero on a level road.
+    """
+    mats = matrices(vehicle)
+    q = np.linalg.solve(mats.K, mats.F @ np.array([road_left, road_right]))
+    return np.concatenate([q, np.zeros(4)])
 
 
 def fastest_rate(systems: ModeSystems) -> float:

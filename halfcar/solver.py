@@ -25,7 +25,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from . import _kernels
 from .flow import ExactFlow, build_flow, check_state, dyadic_levels, single_threaded_blas
-from .model import ModeSystems, fastest_rate, mode_systems
+from .model import ModeSystems, fastest_rate, mode_systems, static_state
 from .params import Road, VehicleParams, check_int, check_real, check_vehicle
 from .roads import RoadProfile
 
@@ -41,7 +41,6 @@ __all__ = [
     "SolverOptions",
     "TimeResponse",
     "linear_steady_state",
-    "rest_state",
     "simulate",
     "steady_peaks",
     "sweep_flow",
@@ -343,26 +342,23 @@ def linear_steady_state(systems: ModeSystems, omega: float) -> NDArray[np.float6
     return np.linalg.solve(lhs, rhs).imag
 
 
-def rest_state(systems: ModeSystems) -> NDArray[np.float64]:
-    """Static equilibrium at rest on the road as it stands at t = 0, both tyres down: ``[q_s, 0]``.
+def _rest(vehicle: VehicleParams, systems: ModeSystems) -> NDArray[np.float64]:
+    """At rest in static equilibrium on the road as it stands at t = 0 (:func:`~halfcar.model.static_state`).
 
-    ``K q_s = kt r(0)`` at the wheels (``b_cos`` is the forcing at t = 0).
-    For the paper's in-phase road from phase 0, ``r(0) = 0`` and this is the
-    zero state exactly; with a lag between the tracks (or a road phase) one
-    wheel's road starts above or below the other's, and starting level on a
-    step in the road would drop or throw that wheel at t = 0.
+    The road at t = 0 is each wheel's ``c_i`` (``x_ri = s_i sin + c_i cos``):
+    zero, and the state exactly zero, for the paper's in-phase road from
+    phase 0; with a lag between the tracks one wheel's road starts above or
+    below the other's, and a car started level would sit on a step.
     """
-    w = np.zeros(8)
-    if systems.b_cos[0].any():
-        w[:4] = np.linalg.solve(-systems.A[0, 4:, :4], systems.b_cos[0, 4:])
-    return w
+    return static_state(vehicle, *systems.road[:, 1])
 
 
-def _initial_state(initial: str | ArrayLike, systems: ModeSystems, omega: float) -> tuple[str, NDArray]:
+def _initial_state(initial: str | ArrayLike, vehicle: VehicleParams, systems: ModeSystems,
+                   omega: float) -> tuple[str, NDArray]:
     """The label and the state at t = 0 of a run's ``initial`` argument."""
     if isinstance(initial, str):
         if initial == "rest":
-            return "rest", rest_state(systems)
+            return "rest", _rest(vehicle, systems)
         if initial == "steady":
             return "steady", linear_steady_state(systems, omega)
         raise ValueError(f"`initial` must be 'rest', 'steady' or 8 numbers, got {initial!r}")
@@ -397,7 +393,7 @@ def simulate(
         number of output samples, equally spaced on [0, t_end], 2 or more.
     initial : {"rest", "steady"} or array_like, shape (8,)
         start from static equilibrium at rest on the road as it stands at
-        t = 0 (:func:`rest_state`; the zero state for the paper's in-phase
+        t = 0 (``K q = F r(0)``; the zero state for the paper's in-phase
         road), on the linear
         steady-state orbit (all wheels down), or from the given state
         ``[x, phi, x1, x2, x_dot, phi_dot, x1_dot, x2_dot]`` [m, rad, m/s, rad/s]
@@ -442,7 +438,7 @@ def simulate(
         )
     flow = build_flow(vehicle, road.y01, road.y02, np.array([h]), phases=phases, omega_max=omega,
                       systems=systems)
-    label, w_init = _initial_state(initial, flow.systems, omega)
+    label, w_init = _initial_state(initial, vehicle, flow.systems, omega)
     stops = spacing * np.arange(1, samples)
     stops[-1] = t_end
     cap = min(options.max_events, 10 * n_steps + 16)
@@ -545,7 +541,7 @@ def steady_peaks(
     if initial == "steady":
         w_init = np.array([linear_steady_state(flow.systems, w) for w in omegas])
     else:
-        w_init = np.tile(rest_state(flow.systems), (n, 1))
+        w_init = np.tile(_rest(vehicle, flow.systems), (n, 1))
     modes = np.zeros(n, np.int64) if contact_only else np.array(
         [flow.mode_of(w, om) for w, om in zip(w_init, omegas, strict=True)], np.int64)
     # One block of runs per thread, dealt round-robin by cost so that every

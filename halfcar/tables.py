@@ -44,20 +44,22 @@ def _cells(a: np.ndarray) -> list[str]:
     return [repr(float(v)) for v in a]
 
 
-def parameter_header(vehicle: VehicleParams, road: Road | RoadProfile | str | None = None,
+def parameter_header(vehicle: VehicleParams | None, road: Road | RoadProfile | str | None = None,
                      **extra: str) -> list[str]:
     """Lines that say what a table was computed for: package version, every vehicle
     parameter with its unit, the road, and any ``extra`` ``name: text`` pairs.
 
+    ``vehicle`` None: a table of no car (a road profile, eq. 13's speeds).
     ``road``: a harmonic :class:`~halfcar.params.Road`, a
     :class:`~halfcar.roads.RoadProfile` (its description and sample count),
     or a free text such as ``"harmonic, y0 = 0.1 m, omega 1-100 rad/s"``.
     """
     lines = [f"halfcar {__version__}"]
-    for field in dataclasses.fields(vehicle):
+    for field in dataclasses.fields(vehicle) if vehicle is not None else ():
         unit = FIELD_LIMITS[field.name][4]
         lines.append(f"{field.name} = {getattr(vehicle, field.name)!r} [{unit}]")
-    lines.append(f"b1/b = {vehicle.p!r} [-]")
+    if vehicle is not None:
+        lines.append(f"b1/b = {vehicle.p!r} [-]")
     if isinstance(road, Road):
         lines.append(f"road: harmonic, y01 = {road.y01!r} m, y02 = {road.y02!r} m, "
                      f"omega = {road.omega!r} rad/s, phase (right behind left) = {road.phase!r} rad")

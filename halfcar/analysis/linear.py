@@ -22,6 +22,7 @@ __all__ = [
     "LinearResponse",
     "UndampedModes",
     "as_omegas",
+    "clustered_at",
     "frequency_grid",
     "linear_response",
 ]
@@ -130,6 +131,18 @@ def linear_response(
 ROUNDING_FLOOR = 64 * np.finfo(float).eps
 #: A modal force or shape entry below this fraction of the largest is a zero of exact arithmetic.
 MODAL_ZERO = 1e-9
+
+
+def clustered_at(natural: NDArray[np.float64], lo: float, hi: float) -> NDArray[np.float64]:
+    """Frequencies at each natural frequency and 1e-7 to 1e-2 of it either side, inside ``(lo, hi)``.
+
+    Joined to a grid, they resolve what an even grid steps over: a lightly
+    damped peak, and the dip between two close ones, are narrower than its
+    spacing.
+    """
+    offsets = np.geomspace(1e-7, 1e-2, 11)
+    near = np.outer(natural, 1.0 + np.concatenate([-offsets, [0.0], offsets])).ravel()
+    return near[(near > lo) & (near < hi)]
 
 
 @dataclass(frozen=True)

@@ -15,7 +15,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..model import matrices, undamped_eigen
 from ..params import VehicleParams, check_real
-from .linear import OMEGA_BOX, UndampedModes, as_omegas, linear_response
+from .linear import OMEGA_BOX, UndampedModes, as_omegas, clustered_at, linear_response
 
 __all__ = ["WAVELENGTHS", "Resonances", "SpeedBands", "exceedance_bands", "resonances", "speed_bands",
            "vehicle_speed"]
@@ -100,11 +100,7 @@ def resonances(
         return Resonances(natural=natural, body_peaks=body_peaks,
                           body_peak_ratio=np.full(body_peaks.size, np.inf), wavelengths=T,
                           speeds=vehicle_speed(body_peaks[:, None], T[None, :]))
-    # Points clustered at each natural frequency join the grid: a lightly damped peak, and the dip
-    # between two close ones, are narrower than its spacing.
-    offsets = np.geomspace(1e-7, 1e-2, 11)
-    near = (natural[:, None] * (1.0 + np.concatenate([-offsets, [0.0], offsets])[None, :])).ravel()
-    grid = np.union1d(np.geomspace(0.05, omega_max, 4000), near[(near > 0.05) & (near < omega_max)])
+    grid = np.union1d(np.geomspace(0.05, omega_max, 4000), clustered_at(natural, 0.05, omega_max))
     body = linear_response(vehicle, grid).amplitude[:, 0]
     idx = np.flatnonzero((body[1:-1] > body[:-2]) & (body[1:-1] >= body[2:])) + 1
     peaks, ratios = [], []

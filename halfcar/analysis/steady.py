@@ -39,7 +39,7 @@ from ..params import VehicleParams, check_int, check_real
 from ..solver import DEFAULT_OPTIONS, SolverOptions, check_inputs, linear_steady_state, sweep_flow
 from .bifurcation import check_damped, classify_attractor
 from .continuation import OMEGA_TOL, Bifurcation, BranchTracer
-from .linear import as_omegas, frequency_grid, linear_response
+from .linear import as_omegas, clustered_at, frequency_grid, linear_response
 from .orbits import PeriodicOrbit
 
 __all__ = ["Branch", "SteadySweep", "grazing_omegas", "steady_sweep"]
@@ -119,8 +119,8 @@ class SteadySweep:
     compute_seconds : float
     steady_onset : float or None
         the lowest frequency where the steady motion of an upward sweep lifts
-        a wheel [rad/s] (:func:`steady_onset`); None if none lifts in the
-        range, or one already lifts at its first frequency.
+        a wheel [rad/s] (the linear steady state's first lift-off); None if
+        none lifts in the range, or one already lifts at its first frequency.
     """
 
     vehicle: VehicleParams
@@ -189,9 +189,7 @@ def grazing_omegas(vehicle: VehicleParams, y01: float, y02: float, omegas: NDArr
     """
     x_T = np.asarray(vehicle.static_compressions)
     lo, hi = float(omegas[0]), float(omegas[-1])
-    offsets = np.geomspace(1e-7, 1e-2, 11)
-    near = np.outer(natural_frequencies(vehicle), 1.0 + np.concatenate([-offsets, [0.0], offsets])).ravel()
-    near = near[(near > lo) & (near < hi)]
+    near = clustered_at(natural_frequencies(vehicle), lo, hi)
     grid = np.unique(np.concatenate([omegas, np.linspace(lo, hi, 4 * len(omegas)), near]))
 
     def excess(w: float | NDArray) -> NDArray:
@@ -225,32 +223,22 @@ def grazing_omegas(vehicle: VehicleParams, y01: float, y02: float, omegas: NDArr
     return sorted(out)
 
 
-def steady_onset(vehicle: VehicleParams, y01: float, y02: float, omegas: NDArray[np.float64],
-                 phase: float = 0.0, grazings: list[tuple[float, int, bool]] | None = None) -> float | None:
+def _first_lift(vehicle: VehicleParams, y01: float, y02: float, omegas: NDArray[np.float64], phase: float,
+                grazings: list[tuple[float, int, bool]]) -> float:
     """The steady onset: the lowest ``omega`` of the grid's range where the linear steady state lifts a wheel.
 
     Below it both tyres stay down on the linear steady state, which is then
     the period-1 orbit -- the only one without lift-off, and stable -- and
-    what a slow upward sweep follows: its first grazing (from
-    :func:`grazing_omegas`, passed as ``grazings`` if already computed) is
-    where the steady motion first leaves the road.  Grazings of period-1
-    orbits on other sheets of a folded branch, where a wheel is already in
-    the air, lie on orbits an upward sweep does not reach first.  None when
-    no wheel lifts in the range, or when one already lifts at its first
-    frequency (the onset is then below the range).
+    what a slow upward sweep follows: its first grazing (of ``grazings``,
+    :func:`grazing_omegas`) is where the steady motion first leaves the
+    road.  Grazings of period-1 orbits on other sheets of a folded branch,
+    where a wheel is already in the air, lie on orbits an upward sweep does
+    not reach first.  ``inf`` when no wheel lifts in the range, ``-inf`` when
+    one already lifts at its first frequency (the onset is below the range).
     """
-    first = _first_lift(vehicle, y01, y02, omegas, phase, grazings)
-    return first if math.isfinite(first) else None
-
-
-def _first_lift(vehicle: VehicleParams, y01: float, y02: float, omegas: NDArray[np.float64], phase: float,
-                grazings: list[tuple[float, int, bool]] | None) -> float:
-    """:func:`steady_onset`, with ``-inf`` for a wheel lifting at the first frequency and ``inf`` for none."""
     first = linear_response(vehicle, omegas[:1], y01, y02, phase)
     if np.any(np.abs(first.tyre[0]) >= np.asarray(vehicle.static_compressions)):
         return -math.inf
-    if grazings is None:
-        grazings = grazing_omegas(vehicle, y01, y02, omegas, phase)
     return min((w for w, _, starts in grazings if starts), default=math.inf)
 
 
@@ -424,7 +412,6 @@ class _PeriodOneBranch:
         self.orbits: list[PeriodicOrbit] = []
         self.history: list[tuple[float, NDArray]] = []
         self.alive = True
-        self.in_contact = True  # no wheel has lifted off on the branch yet (or since it came back down)
         self._step_failed: set[int] = set()
         self._at: list[PeriodicOrbit | None] = []
         self._error: BaseException | None = None
@@ -492,12 +479,11 @@ class _PeriodOneBranch:
     def _first_tries(self, w: float) -> PeriodicOrbit | None:
         """The orbit without continuation: in closed form until a wheel first lifts off, or
         by Newton from the linear steady state when the branch has no history yet."""
-        if self.in_contact or (self.orbits and not self.orbits[-1].lifts_off):
-            # (Back in contact after a band of lift-off, the branch is the linear steady state again:
-            # the only period-1 orbit without lift-off.  Its closed form is exact; Newton would leave a
-            # residual next to a lightly damped mode.)
+        if not self.orbits or not self.orbits[-1].lifts_off:
+            # (Also back in contact after a band of lift-off: the branch is the linear steady state
+            # again, the only period-1 orbit without lift-off.  Its closed form is exact; Newton would
+            # leave a residual next to a lightly damped mode.)
             orbit = self.tracer.contact(w)
-            self.in_contact = orbit is not None
             if orbit is not None:
                 return orbit
         if self.history:
