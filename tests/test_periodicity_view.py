@@ -247,6 +247,36 @@ def test_rows_are_cached_one_by_one_and_a_cancelled_map_keeps_its_finished_rows(
     np.testing.assert_array_equal(got.result.lyapunov, ref.lyapunov)
 
 
+def test_a_cancelled_map_draws_exactly_the_rows_it_finished():
+    vehicle = TABLE1.with_ratio(0.43)
+    omega, y0 = compute.pmap_grid("fine")
+    with pytest.raises(compute.Cancelled):
+        compute.periodicity_map(vehicle, "fine", progress=lambda done, total: done < 2)
+    subs = _subs("?y0=0.1&omega=45&p=0.43&pgrid=fine")
+    fig, request = pmap_view(subs["vehicle"], subs["point"], "fine", stopped=True)
+    assert request is no_update  # cancelled: nothing asked for again
+    assert not fig["layout"]["meta"]["token"].endswith(PENDING)
+    z = np.array(fig["data"][0]["z"], dtype=float)
+    done = ~np.isnan(z).all(axis=1)
+    assert 2 <= done.sum() < y0.size and np.isfinite(z[done]).all()
+    ref = halfcar.periodicity_map(vehicle, omega, y0[done], settle=compute.PMAP_SETTLE,
+                                  samples=compute.PMAP_SAMPLES)
+    labels = [label for _key, label, _c in CLASSES]
+    expected = [[_label(int(ref.period[i, j]), bool(ref.chaotic[i, j]), bool(ref.lifts_off[i, j]))
+                 for j in range(omega.size)] for i in range(int(done.sum()))]
+    got = [[labels[int(c)] if labels[int(c)] != "another period n" else f"period {int(ref.period[i, j])}"
+            for j, c in enumerate(row)] for i, row in enumerate(z[done])]
+    assert got == expected
+    note = fig["layout"]["annotations"][0]
+    assert note["text"].startswith(f"Cancelled: {int(done.sum())} of {y0.size} rows done")
+    assert note["yref"] == "y" and note["y"] == pytest.approx(float(np.mean(y0[~done])))
+    # drawn the same way by the view until the rest is computed, and asked for while on screen
+    fig, request = pmap_view(subs["vehicle"], subs["point"], "fine")
+    assert np.array_equal(np.isnan(np.array(fig["data"][0]["z"], dtype=float)), np.isnan(z))
+    assert isinstance(request, dict) and request["grid"] == "fine"
+    assert "computing the others" in fig["layout"]["annotations"][0]["text"]
+
+
 def test_cache_key_has_the_vehicle_and_the_run_lengths():
     vehicle = TABLE1
     compute.periodicity_map(vehicle, "medium")
@@ -466,20 +496,28 @@ def test_browser_map_runs_with_progress_and_a_click_sets_omega_and_y0(dash_duo, 
     assert dash_duo.get_logs() == []
 
 
-def test_browser_map_can_be_cancelled(dash_duo, monkeypatch):
-    monkeypatch.setitem(compute.PMAP_SIZES, "medium", (160, 60))  # a long job: tens of seconds
+def test_browser_map_can_be_cancelled_and_keeps_the_rows_it_finished(dash_duo, monkeypatch):
+    monkeypatch.setitem(compute.PMAP_SIZES, "medium", (40, 60))  # a long job: tens of seconds
     monkeypatch.setattr(compute, "PMAP_OMEGA_MIN", 1.0)
     monkeypatch.setattr(compute, "PMAP_OMEGA_MAX", 100.0)
     _open(dash_duo, "?y0=0.1&omega=30&m=440")
     _scroll_to_map(dash_duo)
     _wait(dash_duo, lambda: dash_duo.find_element(f"#{ids.PMAP_CANCEL}").is_enabled())
-    _wait(dash_duo, lambda: " of " in _text(dash_duo, ids.PMAP_PROGRESS_TEXT))
+    _wait(dash_duo, lambda: _text(dash_duo, ids.PMAP_PROGRESS_TEXT).split(" of ")[0].isdigit()
+          and int(_text(dash_duo, ids.PMAP_PROGRESS_TEXT).split(" of ")[0]) >= 2)
+    reported = int(_text(dash_duo, ids.PMAP_PROGRESS_TEXT).split(" of ")[0])
     dash_duo.find_element(f"#{ids.PMAP_CANCEL}").click()
     _wait(dash_duo, lambda: dash_duo.find_element(f"#{ids.PMAP_RUN}").is_enabled())
     assert not dash_duo.find_element(f"#{ids.PMAP_CANCEL}").is_enabled()
     _wait(dash_duo, lambda: "cancelled" in _text(dash_duo, ids.PMAP_PROGRESS_TEXT))
+    _wait(dash_duo, lambda: _cells(dash_duo) > 0)
     time.sleep(3.0)  # a job that was not stopped would report on or finish
     assert "cancelled" in _text(dash_duo, ids.PMAP_PROGRESS_TEXT)
-    assert _cells(dash_duo) == 0  # still the empty grid
+    vehicle = state.restore(_subs("?y0=0.1&omega=30&m=440")["vehicle"], "vehicle").vehicle
+    kept = int(compute.cached_map_rows(vehicle, "medium")[1].sum())
+    cells = _cells(dash_duo)
+    assert cells % 40 == 0 and 40 * reported <= cells <= 40 * kept < 40 * 60, (reported, cells, kept)
+    note = _js(dash_duo, _GD + "return gd.layout.annotations[0].text;")
+    assert note.startswith("Cancelled: ") and "Press Compute to go on" in note
     assert "Compute" in dash_duo.find_element(f"#{ids.PMAP_RUN}").text
     assert dash_duo.get_logs() == []

@@ -98,6 +98,7 @@ def periodicity_figure(
     settle: int | None = None,
     samples: int | None = None,
     timing: str | None = None,
+    rows_done: np.ndarray | None = None,
 ) -> go.Figure:
     """The periodicity map with both lift-off boundaries and the current point.
 
@@ -116,12 +117,15 @@ def periodicity_figure(
     grid_shape : (omega, y0) arrays, optional
         the grid to frame when ``pmap`` is None [rad/s], [m].
     message : str, optional
-        written over the plot (with ``pmap`` None).
+        written over the plot (with ``pmap`` None), or over its blank rows (``rows_done``).
     settle, samples : int, optional
         road periods settled and sampled per cell, for the subtitle.
     timing : str, optional
         how the map was obtained ("computed in 3.4 s", "from the cache"), for the subtitle;
         a developer's detail, left out in presentation mode.
+    rows_done : bool array over ``pmap.y0``, optional
+        the amplitude rows computed (a map cancelled part way): the others are left blank and
+        ``message`` is written over them.
     """
     if pmap is None and grid_shape is None:
         raise ValueError("give `pmap` or `grid_shape`")
@@ -147,10 +151,12 @@ def periodicity_figure(
         text = labels[classes].copy()
         other = classes == 6
         text[other] = [f"period {int(n)}" for n in np.asarray(pmap.period)[other]]
-        heat.update(z=classes, text=text, customdata=np.asarray(pmap.lyapunov, float),
+        done = np.ones(y0.size, bool) if rows_done is None else np.asarray(rows_done, bool)
+        z = np.where(done[:, None], classes, np.nan)
+        heat.update(z=z, text=text, customdata=np.asarray(pmap.lyapunov, float), hoverongaps=False,
                     hovertemplate="ω = %{x:.2f} rad/s<br>y0 = %{y:.4g} m<br>%{text}<br>"
                                   "largest Lyapunov exponent λ = %{customdata:.3f} 1/s<extra></extra>")
-        present = sorted(set(np.unique(classes).tolist()))
+        present = sorted(set(np.unique(classes[done]).tolist()))
     else:
         heat.update(z=np.full((y0.size, omega.size), np.nan), hoverinfo="skip")
     data.append(heat)
@@ -179,8 +185,12 @@ def periodicity_figure(
     _axes(lay, w_range, y_range)
     lay.update(hovermode="closest", clickmode="event")
     if message:
-        lay["annotations"] = [{"text": "<br>".join(wrap(message, theme.chars)), "x": 0.5, "y": 0.5,
-                               "xref": "paper", "yref": "paper", "showarrow": False,
+        where = {"y": 0.5, "yref": "paper"}
+        if pmap is not None and rows_done is not None and not np.all(rows_done):
+            # over the blank rows
+            where = {"y": float(np.mean(y0[~np.asarray(rows_done, bool)])), "yref": "y"}
+        lay["annotations"] = [{"text": "<br>".join(wrap(message, theme.chars)), "x": 0.5, **where,
+                               "xref": "paper", "showarrow": False,
                                "bgcolor": "rgba(255, 255, 255, 0.85)",
                                "font": {"size": theme.font + 2, "color": "#5d6b7a"}}]
     legend, bottom = legend_below(data, theme)

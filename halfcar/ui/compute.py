@@ -21,8 +21,8 @@ asks whether the cache has the rest without computing it
 :func:`cached_separation_point`); a second request computes it.
 
 The (omega, y0) periodicity map is the other background job: one cache entry
-per amplitude row (:func:`periodicity_map`, :func:`cached_periodicity_map`),
-on a grid chosen by name (:data:`PMAP_SIZES`).
+per amplitude row (:func:`periodicity_map`; :func:`cached_periodicity_map` reads it whole,
+:func:`cached_map_rows` the rows finished so far), on a grid chosen by name (:data:`PMAP_SIZES`).
 """
 
 from __future__ import annotations
@@ -475,20 +475,38 @@ def periodicity_map(vehicle: VehicleParams, size: str, progress: Progress | None
     return Computed(_assemble(omega, y0, rows, seconds), seconds, hits[0] == y0.size)
 
 
-def cached_periodicity_map(vehicle: VehicleParams, size: str,
-                           cache: ResultCache | None = None) -> Computed[analysis.PeriodicityMap] | None:
-    """The periodicity map if the cache has every row of it (never computed here), else None."""
+def cached_map_rows(vehicle: VehicleParams, size: str,
+                    cache: ResultCache | None = None) -> tuple[analysis.PeriodicityMap, np.ndarray] | None:
+    """The rows of the periodicity map that the cache has (never computed here), or None if it has none.
+
+    Returns the map with the missing rows filled as "no period" (their cells
+    are not to be shown) and a boolean mask over the amplitude rows, True
+    where the row is cached: what a cancelled map finished.
+    """
     omega, y0 = pmap_grid(size)
     store = cache or get_cache()
     start = time.perf_counter()
-    rows = []
-    for y in y0:
-        row, hit = store.lookup(analysis.bifurcation.map_row, *_row_args(vehicle, y, omega))
-        if not hit:
-            return None
-        rows.append(row)
+    rows: list = []
+    done = np.zeros(y0.size, dtype=bool)
+    blank = (np.zeros(omega.size, np.int64), np.full(omega.size, np.nan), np.zeros(omega.size, bool),
+             np.zeros(omega.size, bool))
+    for i, y in enumerate(y0):
+        row, done[i] = store.lookup(analysis.bifurcation.map_row, *_row_args(vehicle, y, omega))
+        rows.append(row if done[i] else blank)
+    if not done.any():
+        return None
+    return _assemble(omega, y0, rows, time.perf_counter() - start), done
+
+
+def cached_periodicity_map(vehicle: VehicleParams, size: str,
+                           cache: ResultCache | None = None) -> Computed[analysis.PeriodicityMap] | None:
+    """The periodicity map if the cache has every row of it (never computed here), else None."""
+    start = time.perf_counter()
+    got = cached_map_rows(vehicle, size, cache)
+    if got is None or not got[1].all():
+        return None
     seconds = time.perf_counter() - start
-    return Computed(_assemble(omega, y0, rows, seconds), seconds, True)
+    return Computed(got[0], seconds, True)
 
 
 def boundaries(vehicle: VehicleParams, cache: ResultCache | None = None

@@ -14,8 +14,9 @@ drawn like the bifurcation diagram:
   before any row is computed), the buttons switched while it runs and
   *Cancel*; its body is the plain function :func:`run_pmap`.  Each row goes
   into the cache on its own (:func:`..compute.periodicity_map`), so a
-  cancelled map keeps the rows it finished and a grid seen before is drawn
-  at once.
+  cancelled map keeps the rows it finished -- *Cancel* draws them
+  (:func:`on_cancel_pmap`), and so does the view until the rest is
+  computed -- and a grid seen before is drawn at once.
 
 The grid size is ``pgrid=`` in the URL (:data:`..state.PMAP_GRIDS`).
 Clicking a cell sets omega and y0 (:func:`on_pmap_click`).  *Download map
@@ -50,6 +51,7 @@ __all__ = [
     "POLL_MS",
     "VIEW",
     "grid_of",
+    "on_cancel_pmap",
     "on_pmap",
     "on_pmap_click",
     "on_run_pmap",
@@ -85,18 +87,36 @@ def _settings() -> dict[str, int]:
     return {"settle": compute.PMAP_SETTLE, "samples": compute.PMAP_SAMPLES}
 
 
-def _empty(vehicle, pt, size: str, theme, text: str):
-    """The empty grid, with the boundaries only if the cache has them (a new vehicle waits for the job)."""
+def _unfinished(vehicle, pt, size: str, theme, state: str, rows) -> Any:
+    """The map as far as the cache has it (``rows``: :func:`..compute.cached_map_rows`), else the empty grid.
+
+    ``state`` says why it is unfinished (:func:`_waiting_text`).  The boundaries are
+    drawn only if the cache has them (a new vehicle waits for the job).
+    """
     onset, rest = compute.cached_boundaries(vehicle) or (None, None)
-    return periodicity_figure(None, onset, rest, pt.omega, pt.y0, theme, grid_shape=compute.pmap_grid(size),
-                              message=text, **_settings())
+    text = _waiting_text(size, state, 0 if rows is None else int(rows[1].sum()))
+    if rows is None:
+        return periodicity_figure(None, onset, rest, pt.omega, pt.y0, theme,
+                                  grid_shape=compute.pmap_grid(size), message=text, **_settings())
+    pmap, done = rows
+    return periodicity_figure(pmap, onset, rest, pt.omega, pt.y0, theme, message=text, rows_done=done,
+                              **_settings())
 
 
-def _waiting_text(size: str, running: bool) -> str:
+def _waiting_text(size: str, state: str, done: int) -> str:
+    """What a map with ``done`` rows says: ``state`` "running", "pending" (off screen) or "stopped"."""
     w, r = compute.PMAP_SIZES[size]
-    if running:
+    if state == "running":
+        if done:
+            return f"{done} of {r} rows done; computing the others in the background (progress above)…"
         return (f"Computing the {w} × {r} map for this vehicle in the background (progress above)…<br>"
                 "Stopped with Cancel? Press Compute to go on: the rows already done are kept.")
+    if state == "stopped":
+        if done:
+            return f"Cancelled: {done} of {r} rows done, kept. Press Compute to go on."
+        return "Cancelled before the first row was done. Press Compute to start again."
+    if done:
+        return f"{done} of {r} rows done: the others follow when this view is on screen, or press Compute."
     return "Not computed for this vehicle yet: it starts when this view is on screen, or press Compute."
 
 
@@ -107,6 +127,7 @@ def pmap_view(
     present: Any = False,
     point_only: bool = False,
     request: bool = True,
+    stopped: bool = False,
 ) -> tuple[Any, Any]:
     """The map if the cache has it, else the empty grid and a request to compute it.
 
@@ -122,6 +143,8 @@ def pmap_view(
         the answer is a :class:`dash.Patch` moving the current-point marker.
     request : bool
         the view is on screen: a missing map is requested (else its token gets :data:`PENDING`).
+    stopped : bool
+        the job was just cancelled: the rows it finished are drawn and nothing is requested.
 
     Returns
     -------
@@ -143,14 +166,16 @@ def pmap_view(
         patch["layout"]["meta"] = {"token": tok}
         return patch, no_update
     size = grid_of(grid)
-    got = compute.cached_periodicity_map(veh.vehicle, size)
-    if got is None and not request:
-        return tag(_empty(veh.vehicle, pt, size, theme, _waiting_text(size, False)), tok + PENDING), no_update
-    if got is None:
-        fig = tag(_empty(veh.vehicle, pt, size, theme, _waiting_text(size, True)), tok)
+    rows = compute.cached_map_rows(veh.vehicle, size)
+    if rows is None or not rows[1].all():
+        state = "stopped" if stopped else "running" if request else "pending"
+        fig = _unfinished(veh.vehicle, pt, size, theme, state, rows)
+        fig = tag(fig, tok + (PENDING if state == "pending" else ""))
+        if state != "running":
+            return fig, no_update
         return fig, {"token": veh.token, "grid": size, "at": time.time()}
     onset, rest = compute.boundaries(veh.vehicle)
-    fig = periodicity_figure(got.result, onset, rest, pt.omega, pt.y0, theme, timing="from the cache",
+    fig = periodicity_figure(rows[0], onset, rest, pt.omega, pt.y0, theme, timing="from the cache",
                              **_settings())
     return tag(fig, tok), no_update
 
@@ -351,6 +376,22 @@ def on_pmap(grid, visible, sub, point, present):
 def on_run_pmap(set_progress, n_clicks, request, sub, point, grid, present):
     """Background job: the map with progress reports (see :func:`run_pmap`), and its last report."""
     return run_job(run_pmap, set_progress, ctx.triggered_id, n_clicks, request, sub, point, grid, present)
+
+
+@callback(
+    Output(ids.FIG_PMAP, "figure", allow_duplicate=True),
+    Input(ids.PMAP_CANCEL, "n_clicks"),
+    State(ids.STORE_VEHICLE, "data"),
+    State(ids.STORE_POINT, "data"),
+    State(ids.PMAP_GRID, "value"),
+    State(ids.MODE, "data"),
+    prevent_initial_call=True,
+)
+def on_cancel_pmap(n_clicks, sub, point, grid, present):
+    """Cancel: draw the rows the job finished (they are in the cache), with a word on how to go on."""
+    if not clicked(n_clicks):
+        return no_update
+    return pmap_view(sub, point, grid, present, stopped=True)[0]
 
 
 @callback(
