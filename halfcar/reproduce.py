@@ -34,11 +34,11 @@ from . import figures
 from .analysis import (
     WAVELENGTHS,
     SweepResult,
+    body_speed_bands,
     exceedance_bands,
     frequency_grid,
     linear_response,
     resonances,
-    speed_bands,
     sweep,
     vehicle_speed,
 )
@@ -138,7 +138,7 @@ def _fig7():
 def _fig8():
     lin = linear_response(TABLE1, frequency_grid(1.0, 100.0, 2000), 1.0, 1.0)
     res = resonances(TABLE1, WAVELENGTHS)
-    bands = speed_bands(lin.omega, lin.amplitude[:, 0] / lin.y01, 1.2, res.wavelengths)
+    bands = body_speed_bands(TABLE1, 1.2, res.wavelengths)
     lines = vehicle_speed(lin.omega[:, None], res.wavelengths[None, :])
     return figures.resonance_speed_figure(lin, res, lines, bands)
 

@@ -13,6 +13,7 @@ from halfcar import (
     Road,
     SolverOptions,
     VehicleParams,
+    body_speed_bands,
     frequency_grid,
     liftoff_onset,
     linear_response,
@@ -151,6 +152,56 @@ def test_speed_bands():
     np.testing.assert_allclose(bands.omega, [[5 - half, 5 + half]], atol=1e-4)
     np.testing.assert_allclose(bands.speeds[0], 3.6 * 2.0 * bands.omega / (2 * math.pi))
     assert speed_bands(w, ratio, 3.0).omega.shape == (0, 2)
+
+
+def _body_ratio_oracle(vehicle):
+    """|x/y0| of the paper's equations on an equal road, vectorised over omega (first-order form)."""
+    rhs, _ = rhs_factory(vehicle, 1.0, 1.0, 1.0, (False, False))
+    unforced, _ = rhs_factory(vehicle, 0.0, 0.0, 1.0, (False, False))
+    A = np.column_stack([unforced(0.0, e) for e in np.eye(8)])
+    b = np.asarray(rhs(math.pi / 2, np.zeros(8)))  # the road at its crest: kt y only, no rate term
+
+    def ratio(w):
+        w = np.atleast_1d(np.asarray(w, float))
+        rhs_b = np.broadcast_to(b[:, None], (w.size, 8, 1))
+        return np.abs(np.linalg.solve(1j * w[:, None, None] * np.eye(8) - A, rhs_b)[:, 0, 0])
+
+    return ratio
+
+
+@pytest.mark.parametrize(("vehicle", "threshold"), [
+    (VehicleParams(c=20.0), 1.8),  # the 63 rad/s peak is narrower than the dashboard's 0.25 rad/s grid
+    (VehicleParams(c=10.0), 3.0),
+    (TABLE1, 1.2),
+    (TABLE1, 0.5),  # below the static ratio 1: the band starts at 0 rad/s
+    (VehicleParams(c=60.0, kR=2000.0).with_ratio(0.3), 1.1),
+    (VehicleParams(c=0.0), 5.0),  # undamped: the poles lie inside their bands
+])
+def test_body_speed_bands_are_the_exact_exceedance_bands_of_the_equations(vehicle, threshold):
+    bands = body_speed_bands(vehicle, threshold, wavelengths=[2.0, 8.0])
+    ratio = _body_ratio_oracle(vehicle)
+    # every edge is a crossing of the oracle's ratio, to 1e-9 of the frequency
+    for lo, hi in bands.omega:
+        assert lo < hi
+        if lo > 0.0:
+            below, above = ratio([lo * (1 - 1e-9), lo * (1 + 1e-9)])
+            assert below < threshold < above, (lo, below, above)
+        else:
+            assert threshold < 1.0
+        if hi < 200.0:
+            inside, outside = ratio([hi * (1 - 1e-9), hi * (1 + 1e-9)])
+            assert inside > threshold > outside, (hi, inside, outside)
+    # and no band is missing: a dense scan, finest at the natural frequencies
+    natural = natural_frequencies(vehicle)
+    scan = np.concatenate([np.geomspace(0.01, 200.0, 40_000),
+                           *[w * (1 + np.linspace(-0.02, 0.02, 40_001)) for w in natural]])
+    scan = scan[np.abs(scan[:, None] - natural[None, :]).min(axis=1) > 1e-12 * scan]  # no exact pole
+    hot = ratio(scan) > threshold
+    inside = ((scan[:, None] >= bands.omega[:, 0]) & (scan[:, None] <= bands.omega[:, 1])).any(axis=1)
+    near_edge = (np.abs(scan[:, None] - bands.omega.ravel()[None, :]) <= 1e-9 * scan[:, None]).any(axis=1)
+    assert np.all((hot == inside) | near_edge), scan[(hot != inside) & ~near_edge][:5]
+    speeds = 3.6 * np.array([2.0, 8.0])[:, None, None] * bands.omega / (2 * math.pi)
+    np.testing.assert_allclose(bands.speeds, speeds)
 
 
 @pytest.mark.parametrize(("kwargs", "name"), [

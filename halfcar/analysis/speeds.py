@@ -17,8 +17,8 @@ from ..model import matrices, undamped_eigen
 from ..params import VehicleParams, check_real
 from .linear import OMEGA_BOX, UndampedModes, as_omegas, clustered_at, linear_response
 
-__all__ = ["WAVELENGTHS", "Resonances", "SpeedBands", "exceedance_bands", "resonances", "speed_bands",
-           "vehicle_speed"]
+__all__ = ["WAVELENGTHS", "Resonances", "SpeedBands", "body_speed_bands", "exceedance_bands", "resonances",
+           "speed_bands", "vehicle_speed"]
 
 #: Road wavelengths of eq. 14 [m].
 WAVELENGTHS = (1.0, 2.0, 4.0, 6.0, 8.0, 16.0, 20.0)
@@ -156,7 +156,8 @@ class SpeedBands:
     threshold : float
         the response ratio that must not be exceeded [-].
     omega : ndarray, shape (k, 2)
-        [start, end] of each band [rad/s]; crossings interpolated linearly.
+        [start, end] of each band [rad/s]: crossings interpolated linearly on a
+        given grid (:func:`speed_bands`), or exact (:func:`body_speed_bands`).
     wavelengths : ndarray, shape (w,)
         road wavelengths [m].
     speeds : ndarray, shape (w, k, 2)
@@ -231,5 +232,70 @@ def speed_bands(
     threshold = check_real("threshold", threshold, (0.0, False, 1e6, True, "-"))
     band_arr = exceedance_bands(w, r, threshold)
     T = as_wavelengths(wavelengths)
+    speeds = 3.6 * T[:, None, None] * band_arr[None] / (2.0 * math.pi)
+    return SpeedBands(threshold=threshold, omega=band_arr, wavelengths=T, speeds=speeds)
+
+
+def body_speed_bands(
+    vehicle: VehicleParams,
+    threshold: float,
+    wavelengths: ArrayLike = WAVELENGTHS,
+    omega_max: float = 200.0,
+) -> SpeedBands:
+    """The exact bands where the linear body response ``|x/y0|`` (equal road) exceeds ``threshold``.
+
+    Unlike :func:`speed_bands` on a grid, no band is stepped over: a lightly
+    damped peak narrower than any even grid is found through the exact
+    peaks of :func:`resonances` (every local maximum up to ``omega_max``),
+    the response is scanned on a grid clustered at the natural frequencies
+    with those peaks in it, and each crossing of the threshold is polished
+    by Brent's method on the exact response.  As omega goes to 0 the body
+    follows the road (``|x/y0| -> 1``): with a threshold below 1 the first
+    band starts at 0 rad/s (speed 0).  An undamped car's poles are inside
+    their bands (``|x/y0| = inf`` there).
+
+    Parameters
+    ----------
+    vehicle : VehicleParams
+    threshold : float
+        the ratio ``|x/y0|`` not to exceed [-], > 0.
+    wavelengths : array_like
+        road wavelengths [m].
+    omega_max : float
+        the highest frequency considered [rad/s]; a band still open there ends there.
+    """
+    threshold = check_real("threshold", threshold, (0.0, False, 1e6, True, "-"))
+    T = as_wavelengths(wavelengths)
+    res = resonances(vehicle, T, omega_max)
+    grid = np.union1d(np.geomspace(1e-3, omega_max, 4000), clustered_at(res.natural, 1e-3, omega_max))
+    grid = np.union1d(grid, res.body_peaks)
+    undamped = not matrices(vehicle).C.any()
+    if undamped:  # singular at every natural frequency: not evaluated there
+        grid = grid[~np.isin(grid, np.setdiff1d(res.natural, res.body_peaks))]
+    pole = np.isin(grid, res.body_peaks) if undamped else np.zeros(grid.size, dtype=bool)
+
+    def excess(w: float) -> float:
+        return float(linear_response(vehicle, [w]).amplitude[0, 0]) - threshold
+
+    values = np.full(grid.size, np.inf)  # an undamped pole: |x/y0| = inf
+    values[~pole] = linear_response(vehicle, grid[~pole]).amplitude[:, 0] - threshold
+    above = values > 0.0
+    edges = []
+    for i in np.flatnonzero(above[1:] != above[:-1]):
+        lo, hi = float(grid[i]), float(grid[i + 1])
+        # next to an undamped pole: a finite (huge) value 1e-13 of it away; the edge is the pole if still
+        # below the threshold there
+        lo, hi = lo * (1.0 + 1e-13) if pole[i] else lo, hi * (1.0 - 1e-13) if pole[i + 1] else hi
+        a, b = excess(lo), excess(hi)
+        if (a > 0.0) == (b > 0.0):
+            edges.append(float(grid[i] if pole[i] else grid[i + 1]))
+            continue
+        edges.append(float(scipy.optimize.brentq(excess, lo, hi, xtol=1e-12 * hi,
+                                                 rtol=4 * np.finfo(float).eps)))
+    if above[0]:  # |x/y0| -> 1 > threshold as omega -> 0
+        edges.insert(0, 0.0)
+    if above[-1]:
+        edges.append(float(omega_max))
+    band_arr = np.array(edges, dtype=float).reshape(-1, 2)
     speeds = 3.6 * T[:, None, None] * band_arr[None] / (2.0 * math.pi)
     return SpeedBands(threshold=threshold, omega=band_arr, wavelengths=T, speeds=speeds)

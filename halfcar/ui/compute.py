@@ -195,6 +195,11 @@ def resonances(vehicle: VehicleParams) -> Computed[analysis.Resonances]:
     return _call(analysis.resonances, vehicle, analysis.WAVELENGTHS)
 
 
+def speed_bands(vehicle: VehicleParams, threshold: float) -> Computed[analysis.SpeedBands]:
+    """The exact bands where the body response ``|x/y0|`` exceeds ``threshold`` (the paper's wavelengths)."""
+    return _call(analysis.body_speed_bands, vehicle, float(threshold), analysis.WAVELENGTHS)
+
+
 def onset(vehicle: VehicleParams) -> Computed[analysis.OnsetResult]:
     """Lift-off onset amplitude per wheel on the default grid."""
     return _call(analysis.liftoff_onset, vehicle, omega_grid())

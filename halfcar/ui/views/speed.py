@@ -7,7 +7,7 @@ from typing import Any
 
 from dash import Input, Output, State, callback, dcc, html, no_update
 
-from ... import speed_bands, vehicle_speed
+from ... import vehicle_speed
 from ...figures.speed import resonance_speed_figure
 from ...figures.theme import message_figure
 from ...params import check_real
@@ -81,13 +81,12 @@ def speed_view(sub: dict | None, threshold: Any = None, present: Any = False, ba
     try:
         lin = compute.linear(vehicle).result
         res = compute.resonances(vehicle).result
+        bands = compute.speed_bands(vehicle, thr).result
     except ValueError as exc:  # numpy's LinAlgError too: e.g. a denormal inertia passes the field checks
         msg = f"Resonance speeds not computed: {str(exc)[:200]}"
         return tag(message_figure(msg, "Resonance speed", theme), tok), [
             html.P(msg, className="error")
         ]
-    body = lin.amplitude[:, 0] / lin.y01
-    bands = speed_bands(lin.omega, body, thr, res.wavelengths)
     lines = vehicle_speed(lin.omega[:, None], res.wavelengths[None, :])
     b_lin = b_res = None
     if b is not None:
