@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 from reference import reference, rhs_factory
 
+import halfcar
 from halfcar import (
     TABLE1,
     BudgetError,
@@ -215,6 +216,18 @@ def test_body_speed_bands_are_the_exact_exceedance_bands_of_the_equations(vehicl
 def test_bad_grid(kwargs, name):
     with pytest.raises(ValueError, match=name):
         frequency_grid(**kwargs)
+
+
+def test_separation_point_of_an_unsorted_grid_is_its_lowest_lifting_frequency():
+    omegas = [30.0, 10.0, 13.0]  # S is 13 rad/s: 10 stays on the road from rest, 13 and 30 lift
+    runs = {w: reference(TABLE1, 0.1, 0.1, w, max(6.0, 40 * math.pi / w), 201) for w in omegas}
+    lifts = {w: len(run.events) > 0 for w, run in runs.items()}
+    expected = min(w for w in omegas if lifts[w])
+    assert lifts == {30.0: True, 10.0: False, 13.0: True}
+    got = sweep(TABLE1, 0.1, omega=omegas)
+    assert got.separation_omega == expected
+    np.testing.assert_array_equal(got.omega, sorted(omegas))
+    assert halfcar.analysis.separation_point(TABLE1, 0.1, omega=omegas) == expected
 
 
 def test_sweep_budget_refused():

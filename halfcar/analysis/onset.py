@@ -381,7 +381,7 @@ def separation_point(
     y02 : float, optional
         right road amplitude [m]; default ``y01``.
     omega : array_like, optional
-        road frequencies [rad/s]; default :func:`frequency_grid`.
+        road frequencies [rad/s], taken in increasing order; default :func:`frequency_grid`.
     t_min, periods : float
         the sweep's duration rule.
     options : SolverOptions
@@ -394,7 +394,7 @@ def separation_point(
     """
     y01 = check_real("y01", y01)
     y02 = y01 if y02 is None else check_real("y02", y02)
-    omegas = frequency_grid() if omega is None else as_omegas(omega)
+    omegas = frequency_grid() if omega is None else np.sort(as_omegas(omega))
     t_min = check_real("t_min", t_min, (0.0, False, MAX_T_END, True, "s"))
     periods = check_real("periods", periods, (0.0, False, 1e6, True, "-"))
     t_end = np.maximum(t_min, periods * 2.0 * np.pi / omegas)

@@ -122,7 +122,8 @@ def sweep(
     y02 : float, optional
         right road amplitude [m]; defaults to ``y01``.
     omega : array_like, optional
-        road frequencies [rad/s]; default :func:`frequency_grid` (1-100 rad/s, 400 points).
+        road frequencies [rad/s], taken in increasing order (the result's ``omega`` is sorted);
+        default :func:`frequency_grid` (1-100 rad/s, 400 points).
     t_min : float
         shortest simulated duration [s].
     periods : float
@@ -154,7 +155,7 @@ def sweep(
     periods = check_real("periods", periods, (0.0, False, 1e6, True, "-"))
     if response == "steady":  # (t_min, periods and initial, checked above, are the window's)
         return steady_sweep(vehicle, y01, y02, omega, phase=phase, options=options)
-    omegas = frequency_grid() if omega is None else as_omegas(omega)
+    omegas = frequency_grid() if omega is None else np.sort(as_omegas(omega))
     start = time.perf_counter()
     t_end = np.maximum(t_min, periods * 2.0 * np.pi / omegas)
     if t_end.max() > MAX_T_END:
