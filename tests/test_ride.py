@@ -38,6 +38,50 @@ def test_weighting_a_sine_scales_it_by_the_factor():
     assert vdv(np.sin(2 * np.pi * f0 * t), fs) == pytest.approx((3 * 60 / 8) ** 0.25, rel=1e-3)
 
 
+def _iso_filter(name):
+    """The ISO 2631-1 Annex A analogue filter of ``name`` as polynomials in s (numerator, denominator)."""
+    f1, f2, f3, f4, q4, f5, q5, f6, q6 = {"Wk": (0.4, 100, 12.5, 12.5, 0.63, 2.37, 0.91, 3.35, 0.91),
+                                          "We": (0.4, 100, 1.0, 1.0, 0.63, None, None, None, None)}[name]
+    w1, w2, w3, w4 = (2 * np.pi * f for f in (f1, f2, f3, f4))
+    q1 = 1 / np.sqrt(2)
+    num = np.polymul([1, 0, 0], [w2**2])
+    den = np.polymul([1, w1 / q1, w1**2], [1, w2 / q1, w2**2])
+    num = np.polymul(num, [1 / w3, 1])
+    den = np.polymul(den, [1 / w4**2, 1 / (q4 * w4), 1])
+    if f5 is not None:
+        w5, w6 = 2 * np.pi * f5, 2 * np.pi * f6
+        num = np.polymul(num, np.array([1 / w5**2, 1 / (q5 * w5), 1]) * (w5 / w6) ** 2)
+        den = np.polymul(den, [1 / w6**2, 1 / (q6 * w6), 1])
+    return num, den
+
+
+@pytest.mark.parametrize("name", ["Wk", "We"])
+@pytest.mark.parametrize("seconds", [0.5, 2.0, 30.0])
+def test_weighting_is_the_filter_run_from_rest_on_a_record_of_any_length(name, seconds):
+    """Against scipy's time-domain simulation of the standard's analogue filter: a short record
+    used to wrap the filter's 0.4 Hz tail around (10 % on the roll RMS of a 0.5 s record)."""
+    from scipy.signal import lsim
+
+    fs = 4000.0
+    t = np.arange(0.0, seconds, 1 / fs)
+    ramp = np.sin(0.5 * np.pi * np.minimum(t / 0.25, 1.0)) ** 2  # a smooth start: no step for lsim to resolve
+    a = ramp * (np.sin(2 * np.pi * 3.0 * t) + 0.5 * np.sin(2 * np.pi * 9.0 * t + 1.0) + 0.3)
+    _, ref, _ = lsim(_iso_filter(name), a, t)
+    got = weighted(a, fs, name)
+    assert np.abs(got - ref).max() <= 2e-4 * np.abs(ref).max()
+    assert np.sqrt(np.mean(got**2)) == pytest.approx(np.sqrt(np.mean(ref**2)), rel=5e-5)
+
+
+def test_metrics_refuse_a_record_too_coarse_for_the_weightings():
+    from halfcar import Road, simulate
+
+    resp = simulate(TABLE1, Road.equal(0.05, 60.0), t_end=100.0)  # 2001 samples: 20 Hz
+    with pytest.raises(ValueError, match=r"250 Hz or more, got 20 Hz.*samples >= 25001"):
+        ride_metrics(resp)
+    fine = simulate(TABLE1, Road.equal(0.05, 60.0), t_end=100.0, samples=25001)
+    assert ride_metrics(fine, t_from=10.0).weighted_rms_roll_acc > 0
+
+
 def _analytic(vehicle, road_class, speed, length, dx, tracks):
     """RMS body and roll acceleration, tyre-force DLC (left) and travel (left): integral of |H|^2 PSD.
 

@@ -13,7 +13,7 @@
 
 Accelerations are the exact rates of the contact mode in force at each
 sample (no differentiation of sampled data); the response must be sampled
-at equal intervals for the weightings.
+at equal intervals, at 250 Hz or more, for the weightings.
 
 :func:`acceleration_spectra` gives the one-sided power spectral densities
 (Welch) of the body's vertical and roll acceleration, raw and weighted, and
@@ -29,6 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from ..drive import MIN_SAMPLE_RATE
 from ..model import mode_systems, ramp_forcing
 from ..params import Road, check_real
 from ..solver import DrivenProfile, TimeResponse
@@ -57,10 +58,26 @@ METRICS: dict[str, tuple[str, str]] = {
 
 
 def _sample_rate(resp: TimeResponse) -> float:
+    """The response's sample rate [Hz]: equal intervals, at least :data:`~halfcar.drive.MIN_SAMPLE_RATE`.
+
+    The ISO 2631-1 weightings reach 100 Hz; a coarser record folds the
+    motion's harmonics (a wheel's lift-off and landing make many) onto the low
+    frequencies that the weightings weigh most: at 20 Hz the weighted roll
+    RMS came out twice the true value.  At 250 Hz the weighted metrics are
+    within about 1e-4 of their limit as the rate grows.
+    """
     dt = np.diff(resp.t)
     if dt.size == 0 or np.ptp(dt) > 1e-6 * dt.mean():
         raise ValueError("ride metrics need a time response sampled at equal intervals")
-    return float(1.0 / dt.mean())
+    fs = float(1.0 / dt.mean())
+    if fs < MIN_SAMPLE_RATE * (1.0 - 1e-9):
+        t_end = float(resp.t[-1] - resp.t[0])
+        raise ValueError(
+            f"ride metrics need a time response sampled at {MIN_SAMPLE_RATE:g} Hz or more, got {fs:.4g} Hz "
+            f"(the ISO 2631-1 weightings reach 100 Hz): simulate with samples >= "
+            f"{math.ceil(MIN_SAMPLE_RATE * t_end) + 1} over these {t_end:g} s"
+        )
+    return fs
 
 
 def accelerations(resp: TimeResponse) -> NDArray[np.float64]:

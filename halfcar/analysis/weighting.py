@@ -18,7 +18,10 @@ magnitudes against the standard's tabulated design values (ISO 8041-1 Annex B).
 
 Signals are weighted in the frequency domain (zero-padded FFT times the
 exact analogue ``H(j 2 pi f)``), so the weighting is the standard's filter up
-to the Nyquist frequency, with no bilinear-transform warping.
+to the Nyquist frequency, with no bilinear-transform warping.  The padding
+covers the filter's whole impulse response (:func:`settling_time`, ~17 s for
+all three: the 0.4 Hz high-pass), so the result is the filter run on the
+record from rest, whatever the record's length.
 """
 
 from __future__ import annotations
@@ -30,7 +33,8 @@ import numpy as np
 import scipy.fft
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["WEIGHTINGS", "Weighting", "vdv", "weighted", "weighted_rms", "weighting_response"]
+__all__ = ["WEIGHTINGS", "Weighting", "settling_time", "vdv", "weighted", "weighted_rms",
+           "weighting_response"]
 
 
 @dataclass(frozen=True)
@@ -81,15 +85,32 @@ def weighting_response(name: str, frequency: ArrayLike) -> NDArray[np.complex128
     return np.where(f == 0.0, 0.0, h)
 
 
+def settling_time(name: str, decades: float = 13.0) -> float:
+    """Time [s] in which the impulse response of weighting ``name`` decays by ``10^-decades``.
+
+    From its slowest pole: the poles of each second-order factor of ``H(s)``.
+    """
+    w = _weighting(name)
+    q1 = 1.0 / math.sqrt(2.0)
+    w1, w2, w4 = (2.0 * math.pi * x for x in (w.f1, w.f2, w.f4))
+    factors = [[1.0, w1 / q1, w1**2], [1.0, w2 / q1, w2**2], [1.0 / w4**2, 1.0 / (w.q4 * w4), 1.0]]
+    if math.isfinite(w.f6):
+        w6 = 2.0 * math.pi * w.f6
+        factors.append([1.0 / w6**2, 1.0 / (w.q6 * w6), 1.0])
+    decay = min(float(-np.roots(f).real.max()) for f in factors)
+    return decades * math.log(10.0) / decay
+
+
 def weighted(signal: ArrayLike, sample_rate: float, name: str) -> NDArray[np.float64]:
     """The signal (equally spaced samples at ``sample_rate`` [Hz]) through weighting ``name``.
 
-    Frequency domain, zero-padded to at least twice the length (the next
-    length the FFT is fast at) so the filter's response does not wrap around.
+    Frequency domain, zero-padded by the filter's :func:`settling_time` (to a
+    length the FFT is fast at), so its response does not wrap around: the
+    filter run on the record from rest.
     """
     a = np.asarray(signal, dtype=float)
     n = a.size
-    size = scipy.fft.next_fast_len(2 * n, real=True)
+    size = scipy.fft.next_fast_len(n + math.ceil(settling_time(name) * sample_rate) + 1, real=True)
     spectrum = np.fft.rfft(a, n=size)
     f = np.fft.rfftfreq(size, d=1.0 / sample_rate)
     return np.fft.irfft(spectrum * weighting_response(name, f), n=size)[:n]
