@@ -236,13 +236,44 @@ def natural_frequencies(vehicle: VehicleParams) -> NDArray[np.float64]:
 
 
 def static_state(vehicle: VehicleParams, road_left: float, road_right: float) -> NDArray[np.float64]:
-    """Static equilibrium at rest on a road standing at ``(road_left, road_right)`` [m]: ``K q = F r``.
+    """Static equilibrium at rest on a road standing at ``(road_left, road_right)`` [m].
 
-    Both tyres down; ``[q, 0]``, exactly zero on a level road.
+    ``[q, 0]``: both tyres down (``K q = F r``; exactly zero on a level road)
+    where that leaves both compressed.  On a road so uneven that a tyre would
+    have to pull on it, that wheel hangs in its suspension instead (its tyre
+    force zero, the other tyre carrying the car): the equilibrium of that
+    contact mode, in which the hanging wheel is clear of its road.
+
+    Raises
+    ------
+    ValueError
+        when no contact mode has an equilibrium (not seen: a car with both
+        wheels hanging has none, and one wheel always reaches the road).
     """
     mats = matrices(vehicle)
-    q = np.linalg.solve(mats.K, mats.F @ np.array([road_left, road_right]))
-    return np.concatenate([q, np.zeros(4)])
+    road = np.array([road_left, road_right], dtype=float)
+    x_T = np.array(vehicle.static_compressions)
+    loads = vehicle.static_loads
+    q = np.linalg.solve(mats.K, mats.F @ road)
+    gap = q[2:] - road - x_T
+    tol = 1e-12 * max(float(np.abs(road).max()), float(x_T.max()))
+    if np.all(gap <= tol):
+        return np.concatenate([q, np.zeros(4)])
+    for wheel in np.argsort(-gap):  # the tyre that would pull hardest hangs first
+        if gap[wheel] <= tol:
+            break
+        other = 1 - wheel
+        K = mats.K_s.copy()
+        K[2 + other, 2 + other] += vehicle.kt
+        force = np.zeros(N_DOF)
+        force[2 + other] = vehicle.kt * road[other]
+        force[2 + wheel] = -loads[wheel]
+        q = np.linalg.solve(K, force)
+        gap = q[2:] - road - x_T
+        if gap[wheel] >= -tol and gap[other] <= tol:
+            return np.concatenate([q, np.zeros(4)])
+    raise ValueError(f"no static equilibrium on a road standing at {road_left:g} m (left) and "
+                     f"{road_right:g} m (right)")
 
 
 def fastest_rate(systems: ModeSystems) -> float:

@@ -308,6 +308,27 @@ def test_from_rest_on_a_lagged_road_the_car_starts_in_static_equilibrium_on_it(p
     assert np.abs(sol.y.T[:, :4] - resp.q).max() <= 1e-9
 
 
+@pytest.mark.parametrize(("vehicle", "y02", "phase"), [
+    (TABLE1, 1.0, math.pi / 2), (TABLE1, 1.0, -math.pi / 2), (VehicleParams(k=1e6, kR=1e6), 0.6, math.pi / 2),
+])
+def test_from_rest_on_a_road_too_uneven_for_both_tyres_a_wheel_hangs_in_equilibrium(vehicle, y02, phase):
+    """The right road starts 1 m (0.6 m) below or above the left one: with both tyres down one would pull
+    on the road, so "rest" has that wheel hanging -- the equilibrium of the paper's equations in that mode."""
+    omega = 1.0
+    resp = simulate(vehicle, Road(0.0, y02, omega, phase=phase), t_end=0.2, samples=21)
+    road = (0.0, y02 * math.sin(-phase))  # at t = 0
+    hanging = resp.airborne[0]
+    assert hanging.tolist() == ([False, True] if road[1] < 0 else [True, False])
+    rhs, x_T = rhs_factory(vehicle, 0.0, 0.0, omega, tuple(hanging), road=lambda t: road)
+    acc = np.asarray(rhs(0.0, np.r_[resp.q[0], resp.q_dot[0]]))[4:]
+    scale = vehicle.kt * max(x_T) / min(vehicle.m1, vehicle.m2)
+    assert np.abs(acc).max() <= 1e-12 * scale  # at rest: no force left over
+    gaps = resp.q[0, 2:] - np.array(road) - np.array(x_T)
+    assert np.all((gaps > 0.0) == hanging)  # the hanging wheel clear of its road, the other tyre compressed
+    if hanging[1]:  # only the right road moves: below the hanging wheel, so the car stays at rest
+        assert np.abs(resp.q - resp.q[0]).max() <= 1e-9
+
+
 def test_from_rest_on_the_papers_in_phase_road_is_the_zero_state():
     resp = simulate(TABLE1, Road.equal(0.1, 20.0), t_end=0.5, samples=3)
     assert np.all(resp.q[0] == 0.0) and np.all(resp.q_dot[0] == 0.0)
