@@ -325,3 +325,54 @@ def test_below_the_onset_a_coarse_grid_follows_the_linear_steady_state_past_a_re
     lin = linear_response(car, res.omega[below], y0, y0, phase).amplitude
     assert not np.any(res.airborne[below])
     assert np.abs(res.amplitude[below] / lin - 1).max() <= 1e-10
+
+
+@pytest.mark.parametrize("omega", [45.0, 92.0])
+def test_a_sweep_starting_above_the_onset_finds_the_attractor_not_a_false_chaos(omega):
+    """Started on the unstable period-1 orbit, the first frequency's motion stayed on it past the
+    settling time and was called chaotic; the oracle from the linear steady state settles on period 2."""
+    from reference import reference
+
+    from halfcar.model import mode_systems
+    from halfcar.solver import linear_steady_state
+
+    got = halfcar.steady_sweep(TABLE1, 0.1, omega=[omega])
+    assert got.branch.stable.tolist() == [False]  # the period-1 orbit the old start sat on
+    n, per = 200, 400
+    T = 2 * math.pi / omega
+    z_lin = linear_steady_state(mode_systems(TABLE1, 0.1, 0.1), omega)
+    ref = reference(TABLE1, 0.1, 0.1, omega, n * T, n * per + 1, y_init=z_lin)
+    strobe = ref.y[::per, :4]  # still settling (|mu| = 0.92 per two periods): period 2 by a wide margin
+    assert 50 * np.abs(strobe[-1] - strobe[-3]).max() < np.abs(strobe[-1] - strobe[-2]).max()
+    assert got.period[0] == 2 and not got.chaotic[0]
+    settled = np.abs(ref.y[-2 * per:, :4]).max(axis=0)
+    np.testing.assert_allclose(got.amplitude[0], settled, rtol=1e-3, atol=1e-5)  # roll settles slowest
+
+
+def test_a_long_step_that_lands_on_another_orbit_is_no_fold_and_the_attractor_is_followed():
+    """Table 1 at y0 = 0.1 m on a 2 rad/s grid: the step from the period-8 attractor at 76.49 rad/s to
+    78.45 landed on another period-8 orbit, and Brent's method between the two reported a 'fold' with
+    |mu| = 1.54.  The attractor continues, stable, as fine continuation and the oracle show."""
+    from reference import reference
+
+    grid = np.linspace(4.0, 100.0, 50)
+    got = halfcar.steady_sweep(TABLE1, 0.1, omega=grid)
+    for b in got.bifurcations:  # a stability change has a multiplier on the unit circle
+        if b.kind != "grazing":
+            assert abs(abs(b.multiplier) - 1.0) <= 1e-3, b
+    i, j = np.searchsorted(grid, [76.0, 78.0])
+    assert got.period[i] == got.period[j] == 8 and not got.jump[j]
+    # the period-8 orbit followed from 76.49 to 78.45 in 0.1 rad/s steps
+    orbit = halfcar.periodic_orbit(TABLE1, Road.equal(0.1, grid[i]), 8, initial=got.state[i])
+    np.testing.assert_allclose(orbit.amplitude, got.amplitude[i], rtol=1e-7)
+    for w in np.linspace(grid[i], grid[j], 21)[1:]:
+        orbit = halfcar.periodic_orbit(TABLE1, Road.equal(0.1, w), 8, initial=orbit.state)
+        assert orbit.period == 8
+    assert orbit.stable
+    np.testing.assert_allclose(got.amplitude[j], orbit.amplitude, rtol=1e-7)
+    # the sweep's own state there is a point of that orbit
+    other = halfcar.periodic_orbit(TABLE1, Road.equal(0.1, grid[j]), 8, initial=got.state[j])
+    np.testing.assert_allclose(other.amplitude, orbit.amplitude, rtol=1e-7)
+    # and it is an orbit of the paper's equations
+    ref = reference(TABLE1, 0.1, 0.1, grid[j], 8 * 2 * math.pi / grid[j], 3, y_init=orbit.state)
+    assert np.abs(ref.y[-1] - orbit.state).max() <= 1e-8 * np.abs(orbit.state).max()

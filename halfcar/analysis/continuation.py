@@ -36,6 +36,9 @@ __all__ = ["BIFURCATION_KINDS", "OMEGA_TOL", "Bifurcation", "BranchTracer"]
 BIFURCATION_KINDS = {"flip": "period doubling", "fold": "fold", "torus": "torus"}
 #: Frequency tolerance of located bifurcations [rad/s].
 OMEGA_TOL = 1e-7
+#: How far from the unit circle the largest multiplier may be next to a located stability change
+#: (10 OMEGA_TOL from it: seen within 1e-4 at real ones; 0.4 to 1.6 where the solves jumped orbits).
+UNIT_CIRCLE_TOL = 1e-2
 #: Most pseudo-arclength steps spent getting past one obstacle.
 MAX_ARC_STEPS = 400
 
@@ -148,10 +151,14 @@ class BranchTracer:
 
     # --- natural continuation -------------------------------------------------------------------
 
-    def step(self, omega: float, history: list[tuple[float, NDArray]]) -> PeriodicOrbit | None:
-        """Continue from the last ``(omega, state)`` points to ``omega`` (secant predictor, then halving)."""
+    def step(self, omega: float, history: list[tuple[float, NDArray]],
+             splits: tuple[int, ...] = (1, 2, 4)) -> PeriodicOrbit | None:
+        """Continue from the last ``(omega, state)`` points to ``omega`` (secant predictor, then halving).
+
+        ``splits``: the numbers of equal sub-steps tried in turn, until one reaches ``omega``.
+        """
         w0 = history[-1][0]
-        for split in (1, 2, 4):
+        for split in splits:
             pts = list(history[-2:])
             orbit = None
             for k in range(1, split + 1):
@@ -407,7 +414,9 @@ class BranchTracer:
         side = root + math.copysign(10 * OMEGA_TOL, unstable_side - root)
         near = min(states, key=lambda x: abs(x - side))
         orbit = self.solve(side, states[near])
-        if orbit is None:
+        if orbit is None or abs(excess(orbit)) > UNIT_CIRCLE_TOL:
+            # No multiplier on the unit circle at the root: the solves jumped between two orbits
+            # (e.g. a stable one and an unstable one of the same period), which no bifurcation joins.
             return None
         kind = classify_multipliers(orbit.multipliers)
         return Bifurcation(kind=BIFURCATION_KINDS.get(kind or "", "unknown"), omega=float(root),

@@ -108,6 +108,10 @@ class SteadySweep:
     chaotic : ndarray of bool, shape (k,)
     multipliers : ndarray of complex, shape (k, 8)
         Floquet multipliers of the attractor (NaN where non-periodic).
+    state : ndarray, shape (k, 8)
+        the attractor's state ``[q, q_dot]`` at a multiple of the road period: a point of its
+        orbit (``halfcar.periodic_orbit(..., initial=state)`` finds that very orbit), else the
+        last sampled state [m, rad, m/s, rad/s].
     branch : Branch
         the period-1 branch, stable and unstable.
     bifurcations : tuple of Bifurcation
@@ -136,6 +140,7 @@ class SteadySweep:
     lyapunov: NDArray[np.float64]
     chaotic: NDArray[np.bool_]
     multipliers: NDArray[np.complex128]
+    state: NDArray[np.float64]
     branch: Branch
     bifurcations: tuple[Bifurcation, ...]
     jump: NDArray[np.bool_]
@@ -354,6 +359,11 @@ def _follow_attractor(omegas, branch, tracer, found, settle, samples,
             ended = True  # the branch's own continuation from this very orbit just failed here
         elif att is not None:
             cand = tracer(att.period).step(w, att_hist)
+            if cand is not None and not cand.stable:
+                # An unstable orbit of the same period may be another sheet that a long step landed
+                # on while the attractor continues: eight short steps follow the attractor's own.
+                fine = tracer(att.period).step(w, att_hist, splits=(8,))
+                cand = fine if fine is not None and fine.stable else cand
             if cand is not None and cand.stable:
                 attractor = cand
             elif cand is not None:
@@ -369,7 +379,10 @@ def _follow_attractor(omegas, branch, tracer, found, settle, samples,
             jumps.append(False)
             att, state, hint = attractor, attractor.state, attractor.period
             continue
-        z = state if state is not None else (orbit1.state if orbit1 is not None else np.zeros(8))
+        # At the first frequency, off any stable orbit: from the linear steady state, as periodic_orbit
+        # starts.  Not from the unstable period-1 orbit: the motion would stay on it for longer than it
+        # settles, its exponent positive -- a false "chaotic" (Table 1 at 45 rad/s: period 2).
+        z = state if state is not None else _linear_start(tracer(1), w)
         motion = classify_attractor(tracer(1).shooter(w), z, settle, samples, hint)
         state, hint = motion.final, motion.period
         att, att_hist = None, []
@@ -385,6 +398,14 @@ def _follow_attractor(omegas, branch, tracer, found, settle, samples,
         rows.append(motion)
         jumps.append(ended)
     return rows, jumps
+
+
+def _linear_start(tracer: BranchTracer, w: float) -> NDArray[np.float64]:
+    """The linear steady state at ``w`` (both wheels down), or rest if it is unbounded there."""
+    try:
+        return linear_steady_state(tracer.flow.systems, w)
+    except ValueError:
+        return np.zeros(8)
 
 
 def _add(found: list[Bifurcation], item: Bifurcation | None) -> None:
@@ -553,9 +574,11 @@ def _assemble(vehicle, y01, y02, omegas, linear, rows, jumps, branch_orbits, bif
     lyapunov = np.full(k, np.nan)
     chaotic = np.zeros(k, bool)
     multipliers = np.full((k, 8), np.nan + 0j)
+    state = np.full((k, 8), np.nan)
     peaks = []
     for i, att in enumerate(rows):
         if isinstance(att, PeriodicOrbit):
+            state[i] = att.state
             period[i] = att.period
             amplitude[i] = att.amplitude
             airborne[i] = att.airborne
@@ -570,6 +593,7 @@ def _assemble(vehicle, y01, y02, omegas, linear, rows, jumps, branch_orbits, bif
             lyapunov[i] = att.lyapunov
             chaotic[i] = att.chaotic
             multipliers[i] = att.multipliers
+            state[i] = att.orbit[0] if att.period and len(att.orbit) else att.final
             peaks.append(att.period_peaks)
     branch = Branch(
         period=1,
@@ -582,7 +606,7 @@ def _assemble(vehicle, y01, y02, omegas, linear, rows, jumps, branch_orbits, bif
     return SteadySweep(
         vehicle=vehicle, y01=y01, y02=y02, omega=omegas, linear=linear, period=period, stable=period > 0,
         amplitude=amplitude, period_peaks=tuple(peaks), airborne=airborne, lyapunov=lyapunov, chaotic=chaotic,
-        multipliers=multipliers, branch=branch, bifurcations=bifurcations,
+        multipliers=multipliers, state=state, branch=branch, bifurcations=bifurcations,
         jump=_jumps(jumps, amplitude, period), compute_seconds=time.perf_counter() - start,
         steady_onset=onset,
     )
