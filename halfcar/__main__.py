@@ -81,6 +81,17 @@ for _name, _unit in (("x", "m"), ("phi", "rad"), ("x1", "m"), ("x2", "m")):
 _STATE = ("x", "phi", "x1", "x2", "x_dot", "phi_dot", "x1_dot", "x2_dot")
 
 
+def _columns_help(names: tuple[str, ...], notes: dict[str, str] | None = None) -> str:
+    """The CSV columns of a command for its ``--help``: each name with its unit (and a note)."""
+    notes = notes or {}
+    return "CSV columns (after the '#' lines and a header row):\n\n" + "\n".join(
+        f"  {name:<16} [{UNITS[name]}]" + (f"  {notes[name]}" if name in notes else "") for name in names)
+
+
+_SWEEP_COLUMNS = ("omega", *(f"{n}_linear" for n in ("x", "phi", "x1", "x2")),
+                  *(f"{n}_separation" for n in ("x", "phi", "x1", "x2")), "airborne1", "airborne2")
+
+
 class InputError(Exception):
     """Bad command-line input: reported on one line, exit status 2."""
 
@@ -476,7 +487,7 @@ def _cmd_speed(args: argparse.Namespace, out: TextIO) -> None:
     wavelengths = args.wavelength or list(WAVELENGTHS)
     T = np.array([check_real("wavelength", w, (0.0, False, 1e4, True, "m")) for w in wavelengths])
     columns = {"wavelength": T, "speed_kmh": vehicle_speed(omega, T)}
-    road = f"harmonic, omega = {omega!r} rad/s; speed = omega T / (2 pi) (eq. 13)"
+    road = f"harmonic, omega = {omega!r} rad/s; speed_kmh = 3.6 omega T / (2 pi) (eq. 13, T in m)"
     _emit(columns, args.format, out, {"omega": omega}, header=_header(None, road, columns))
 
 
@@ -549,7 +560,14 @@ def build_parser() -> argparse.ArgumentParser:
 
     swp = sub.add_parser("sweep", help="frequency response with and without separation",
                          description="Peak |q| over the second half of each run, linear and with "
-                                     "separation, amplitudes in m or rad; airborne fractions.")
+                                     "separation, amplitudes in m or rad; airborne fractions.\n\n"
+                                     + _columns_help((*_SWEEP_COLUMNS, "period", "stable"), {
+                                         "x_linear": "linear steady amplitude (both wheels on the road)",
+                                         "x_separation": "with lift-off: the window's peak, or the steady "
+                                                         "amplitude (--response steady)",
+                                         "airborne1": "fraction of the time the left wheel is in the air",
+                                         "period": "--response steady only",
+                                         "stable": "--response steady only"}))
     _add_vehicle(swp)
     _add_amplitudes(swp.add_argument_group("road amplitude (default y0 = 0.1 m)"))
     _add_grid(swp)
@@ -571,7 +589,8 @@ def build_parser() -> argparse.ArgumentParser:
                                      "--period the motion settles and the least period 1..--max-period of a "
                                      "stable orbit is found (period null when there is none). JSON: period, "
                                      "state (at t = 0 mod nT), multipliers ([re, im]), stable, amplitude, "
-                                     "residual; CSV: the orbit's Poincare points.")
+                                     "residual; CSV: the orbit's Poincare points w(kT), k = 0..period-1.\n\n"
+                                     + _columns_help(("point", *_STATE), {"point": "k"}))
     _add_vehicle(per)
     proad = per.add_argument_group("road (default y0 = 0.1 m)")
     _add_amplitudes(proad)
@@ -590,7 +609,9 @@ def build_parser() -> argparse.ArgumentParser:
                          description="For each omega: settle (continuing the state from the previous "
                                      "omega), then record Poincare samples w(kT). CSV: one row per sample, "
                                      "omega,direction,sample,x,phi,x1,x2; JSON: per (omega, direction) the "
-                                     "period (null: not periodic) and the Lyapunov exponent [1/s].")
+                                     "period (null: not periodic) and the Lyapunov exponent [1/s].\n\n"
+                                     + _columns_help(("omega", "direction", "sample", "x", "phi", "x1", "x2"),
+                                                     {"direction": "up or down", "sample": "k of w(kT)"}))
     _add_vehicle(bif)
     _add_amplitudes(bif.add_argument_group("road amplitude (default y0 = 0.1 m)"))
     _add_grid(bif)
@@ -630,13 +651,18 @@ def build_parser() -> argparse.ArgumentParser:
     ons = sub.add_parser("onset", help="road amplitude at which a wheel starts to leave the road",
                          description="Two boundaries: y0_onset, the steady-state (grazing) onset "
                                      "y0*(omega) = min_i x_Ti/|H_i - 1|; y0_rest, the smallest amplitude at "
-                                     "which a run from rest (the paper's window) lifts a wheel.")
+                                     "which a run from rest (the paper's window) lifts a wheel.\n\n"
+                                     + _columns_help(("omega", "y0_onset", "first_wheel", "y0_rest",
+                                                      "first_wheel_rest")))
     _add_vehicle(ons)
     _add_grid(ons)
     _add_format(ons)
     ons.set_defaults(run=_cmd_onset)
 
-    spd = sub.add_parser("speed", help="vehicle speed that excites a frequency (eq. 13)")
+    spd = sub.add_parser("speed", help="vehicle speed that excites a frequency (eq. 13)",
+                         description="The speed v = 3.6 T omega / (2 pi) [km/h] at which a road of "
+                                     "wavelength T [m] excites omega (eq. 13).\n\n"
+                                     + _columns_help(("wavelength", "speed_kmh")))
     spd.add_argument("--omega", type=_number, required=True, metavar="W", help="road frequency [rad/s]")
     spd.add_argument("--wavelength", type=_number, action="append", metavar="T",
                      help="road wavelength [m]; repeat for several (default: eq. 14)")
