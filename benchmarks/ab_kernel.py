@@ -141,9 +141,11 @@ def main() -> None:
     if len(sys.argv) == 3 and sys.argv[1] == "--battery":
         battery(sys.argv[2])
         return
-    if len(sys.argv) != 2:
+    if len(sys.argv) != 2 or sys.argv[1] in ("-h", "--help"):
         sys.exit(__doc__)
     other = Path(sys.argv[1]).resolve()
+    if not (other / "halfcar").is_dir():
+        sys.exit(f"{other} is not a halfcar checkout (no halfcar/ in it)\n\n{__doc__}")
     results = []
     with tempfile.TemporaryDirectory() as tmp:
         for label, tree in (("reference", other), ("this checkout", ROOT)):
