@@ -239,6 +239,8 @@ def _bad_calls():
         "negative wavelength": lambda: speed_bands([1.0, 2.0, 3.0], [1.0, 3.0, 1.0], 1.5, wavelengths=[-8.0]),
         "NaN wavelength": lambda: speed_bands([1.0, 2.0, 3.0], [1.0, 3.0, 1.0], 1.5, wavelengths=[np.nan]),
         "2-D wavelengths": lambda: resonances(TABLE1, wavelengths=[[1.0, 2.0], [3.0, 4.0]]),
+        "text frequencies": lambda: steady_sweep(TABLE1, 0.1, omega="abc"),
+        "a text frequency in a list": lambda: sweep(TABLE1, 0.1, omega=[1.0, "x"]),
     }
 
 

@@ -53,7 +53,11 @@ def frequency_grid(
 
 
 def as_omegas(omega: ArrayLike) -> NDArray[np.float64]:
-    arr = np.atleast_1d(np.asarray(omega, dtype=float))
+    """``omega`` as a 1-D array of frequencies in (0, OMEGA_BOX max] [rad/s], or a ValueError naming it."""
+    try:
+        arr = np.atleast_1d(np.asarray(omega, dtype=float))
+    except (TypeError, ValueError):
+        raise ValueError(f"`omega` must be road frequencies in rad/s, got {str(omega)[:40]!r}") from None
     if arr.ndim != 1 or not 1 <= arr.size <= MAX_POINTS:
         raise ValueError(f"`omega` must be a 1-D array of 1 to {MAX_POINTS} frequencies")
     if not np.all(np.isfinite(arr)) or np.any(arr <= 0.0) or np.any(arr > OMEGA_BOX[2]):
