@@ -236,6 +236,7 @@ def _bad_calls():
         "steady sweep, repeated frequency": lambda: steady_sweep(TABLE1, 0.1, omega=[20.0, 20.0, 20.0]),
         "steady sweep, bad initial": lambda: sweep(TABLE1, 0.1, response="steady", initial="bogus"),
         "steady sweep, NaN t_min": lambda: sweep(TABLE1, 0.1, response="steady", t_min=float("nan")),
+        "steady sweep, a window setting": lambda: sweep(TABLE1, 0.1, response="steady", t_min=10.0),
         "negative wavelength": lambda: speed_bands([1.0, 2.0, 3.0], [1.0, 3.0, 1.0], 1.5, wavelengths=[-8.0]),
         "NaN wavelength": lambda: speed_bands([1.0, 2.0, 3.0], [1.0, 3.0, 1.0], 1.5, wavelengths=[np.nan]),
         "2-D wavelengths": lambda: resonances(TABLE1, wavelengths=[[1.0, 2.0], [3.0, 4.0]]),

@@ -98,9 +98,9 @@ def sweep(
     y02: float | None = None,
     omega: ArrayLike | None = None,
     *,
-    t_min: float = 6.0,
-    periods: float = 20.0,
-    initial: str = "rest",
+    t_min: float | None = None,
+    periods: float | None = None,
+    initial: str | None = None,
     response: str = "window",
     phase: float = 0.0,
     options: SolverOptions = DEFAULT_OPTIONS,
@@ -124,17 +124,18 @@ def sweep(
     omega : array_like, optional
         road frequencies [rad/s], taken in increasing order (the result's ``omega`` is sorted);
         default :func:`frequency_grid` (1-100 rad/s, 400 points).
-    t_min : float
-        shortest simulated duration [s].
-    periods : float
-        number of road periods simulated at least.
-    initial : {"rest", "steady"}
+    t_min : float, optional
+        shortest simulated duration [s]; default 6.
+    periods : float, optional
+        number of road periods simulated at least; default 20.
+    initial : {"rest", "steady"}, optional
+        the start of each run; default "rest".
     response : {"window", "steady"}
         ``"window"``: the paper's peak over the second half of a short run
         (transient residue and, where the motion is not periodic, a number
         that depends on the window); ``"steady"``: the steady state, orbit by
         orbit, with its period and stability (:func:`.steady.steady_sweep`;
-        ``t_min``, ``periods`` and ``initial`` do not apply).
+        ``t_min``, ``periods`` and ``initial`` do not apply and are refused).
     phase : float
         lag of the right road behind the left [rad] (0: the paper's in-phase road).
     options : SolverOptions
@@ -145,16 +146,22 @@ def sweep(
     """
     if response not in ("window", "steady"):
         raise ValueError(f"`response` must be 'window' or 'steady', got {response!r}")
+    window = {"t_min": t_min, "periods": periods, "initial": initial}
+    if response == "steady":
+        given = [f"`{name}`" for name, value in window.items() if value is not None]
+        if given:
+            raise ValueError(f"{', '.join(given)}: settings of the window measurement, not used by "
+                             "response='steady' (orbits, not a run from a start)")
+        return steady_sweep(vehicle, y01, y02, omega, phase=phase, options=options)
+    initial = "rest" if initial is None else initial
     if initial not in ("rest", "steady"):
         raise ValueError(f"`initial` must be 'rest' or 'steady', got {initial!r}")
     check_inputs(vehicle, options)
     phase = check_real("phase", phase)
     y01 = check_real("y01", y01)
     y02 = y01 if y02 is None else check_real("y02", y02)
-    t_min = check_real("t_min", t_min, (0.0, False, MAX_T_END, True, "s"))
-    periods = check_real("periods", periods, (0.0, False, 1e6, True, "-"))
-    if response == "steady":  # (t_min, periods and initial, checked above, are the window's)
-        return steady_sweep(vehicle, y01, y02, omega, phase=phase, options=options)
+    t_min = check_real("t_min", 6.0 if t_min is None else t_min, (0.0, False, MAX_T_END, True, "s"))
+    periods = check_real("periods", 20.0 if periods is None else periods, (0.0, False, 1e6, True, "-"))
     omegas = frequency_grid() if omega is None else np.sort(as_omegas(omega))
     start = time.perf_counter()
     t_end = np.maximum(t_min, periods * 2.0 * np.pi / omegas)
