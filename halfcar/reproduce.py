@@ -334,8 +334,8 @@ def write_figures(
             fig = spec.build()
             for f in fmts:
                 path = out / f"{spec.stem}{FORMATS[f]}"
-                if f == "png":
-                    fig.write_image(path, scale=PNG_SCALE)
+                if f == "png":  # at the width the builders lay labels out for, not plotly's 700 px
+                    fig.write_image(path, width=fig.layout.width or figures.NORMAL.width, scale=PNG_SCALE)
                 else:
                     fig.write_html(path, include_plotlyjs=True, full_html=True,
                                    config={"displaylogo": False})

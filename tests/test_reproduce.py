@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from halfcar import __main__ as cli
-from halfcar import reproduce
+from halfcar import figures, reproduce
 
 ROOT = Path(__file__).resolve().parents[1]
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
@@ -72,7 +72,7 @@ def test_write_figures_writes_png_and_offline_html(tmp_path):
             data = p.read_bytes()
             assert data[:8] == PNG_SIGNATURE and len(data) > 10_000
             width = int.from_bytes(data[16:20], "big")
-            assert width == reproduce.PNG_SCALE * 700  # plotly's default width x the scale
+            assert width == reproduce.PNG_SCALE * figures.NORMAL.width  # the width labels are laid out for
         else:
             text = p.read_text(encoding="utf-8")
             assert "<script src=\"https://cdn" not in text  # plotly.js embedded: opens offline
