@@ -165,3 +165,19 @@ def test_bad_initial_states_are_refused_clearly(initial, match):
 def test_bad_orbit_arguments(kwargs, match):
     with pytest.raises(ValueError, match=match):
         periodic_orbit(TABLE1, Road.equal(0.1, 20.0), **kwargs)
+
+
+def test_a_barely_damped_car_is_said_to_repeat_but_not_called_stable():
+    """c = 1e-6 N s/m: the linear steady state repeats with period 1, but its multiplier is within
+    the unit-circle tolerance of 1 -- said so, with the multiplier of the paper's equations."""
+    import re
+
+    v = VehicleParams(c=1e-6)
+    omega = 20.0
+    got = periodic_orbit(v, Road.equal(0.01, omega))
+    assert got.period is None
+    unforced, _ = rhs_factory(v, 0.0, 0.0, omega, (False, False))
+    A = np.column_stack([unforced(0.0, e) for e in np.eye(8)])
+    mu = np.exp(np.linalg.eigvals(A).real.max() * 2 * np.pi / omega)
+    said = float(re.search(r"repeats with period 1, but its largest multiplier, ([0-9.]+),", got.message)[1])
+    assert said == pytest.approx(mu, abs=1e-11) and 1 - 1e-9 < mu < 1

@@ -508,6 +508,7 @@ def find_attractor(shooter: Shooter, z0: NDArray[np.float64], *, settle: int, ma
     if first is not None and 1 <= first <= max_period:
         order = [first] + [n for n in order if n != first]
     z_last = tail[-1]
+    marginal: PeriodicOrbit | None = None  # an orbit found whose largest multiplier is on the unit circle
     for n in order[:MAX_CANDIDATES]:
         result = shooter.newton(z_last, n, tol=tol, max_iter=12)
         if not result.converged:
@@ -516,9 +517,15 @@ def find_attractor(shooter: Shooter, z0: NDArray[np.float64], *, settle: int, ma
         if orbit.stable:
             return replace(orbit, message=f"period {orbit.period} found after {settle} settling periods; "
                                           f"{orbit.message}")
+        if marginal is None and abs(float(np.abs(orbit.multipliers).max()) - 1.0) <= UNIT_TOL:
+            marginal = orbit
+    why = "(the motion is not periodic, or its period is longer)"
+    if marginal is not None:
+        why = (f"(the motion repeats with period {marginal.period}, but its largest multiplier, "
+               f"{float(np.abs(marginal.multipliers).max()):.12f}, is within {UNIT_TOL:g} of 1: "
+               "too lightly damped to call it stable)")
     return not_found(
         shooter, z_last, math.inf, 0,
-        f"no stable periodic orbit of period 1..{max_period} after {settle} settling periods "
-        "(the motion is not periodic, or its period is longer)",
+        f"no stable periodic orbit of period 1..{max_period} after {settle} settling periods {why}",
         settled_periods=settle + samples - 1,
     )
