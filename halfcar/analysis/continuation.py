@@ -37,7 +37,8 @@ BIFURCATION_KINDS = {"flip": "period doubling", "fold": "fold", "torus": "torus"
 #: Frequency tolerance of located bifurcations [rad/s].
 OMEGA_TOL = 1e-7
 #: How far from the unit circle the largest multiplier may be next to a located stability change
-#: (10 OMEGA_TOL from it: seen within 1e-4 at real ones; 0.4 to 1.6 where the solves jumped orbits).
+#: before the orbits either side of it are checked for being one (10 OMEGA_TOL from it: seen within
+#: 1e-4 at real ones; 0.05 to 1.6 where the solves had jumped between two orbits).
 UNIT_CIRCLE_TOL = 1e-2
 #: Most pseudo-arclength steps spent getting past one obstacle.
 MAX_ARC_STEPS = 400
@@ -414,10 +415,16 @@ class BranchTracer:
         side = root + math.copysign(10 * OMEGA_TOL, unstable_side - root)
         near = min(states, key=lambda x: abs(x - side))
         orbit = self.solve(side, states[near])
-        if orbit is None or abs(excess(orbit)) > UNIT_CIRCLE_TOL:
-            # No multiplier on the unit circle at the root: the solves jumped between two orbits
-            # (e.g. a stable one and an unstable one of the same period), which no bifurcation joins.
+        if orbit is None:
             return None
+        if abs(excess(orbit)) > UNIT_CIRCLE_TOL:
+            # No multiplier on the unit circle at the root.  If the orbits on either side of it are
+            # not one continuous orbit either, the solves jumped between two orbits (a stable and an
+            # unstable one of the same period), which no bifurcation joins.
+            other = 2 * root - side
+            twin = self.solve(other, states[min(states, key=lambda x: abs(x - other))])
+            if twin is None or np.max(np.abs(twin.state - orbit.state) / self.sigma(root)) > 1e-3:
+                return None
         kind = classify_multipliers(orbit.multipliers)
         return Bifurcation(kind=BIFURCATION_KINDS.get(kind or "", "unknown"), omega=float(root),
                            period=self.n,
