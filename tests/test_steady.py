@@ -376,3 +376,31 @@ def test_a_long_step_that_lands_on_another_orbit_is_no_fold_and_the_attractor_is
     # and it is an orbit of the paper's equations
     ref = reference(TABLE1, 0.1, 0.1, grid[j], 8 * 2 * math.pi / grid[j], 3, y_init=orbit.state)
     assert np.abs(ref.y[-1] - orbit.state).max() <= 1e-8 * np.abs(orbit.state).max()
+
+
+def test_a_period_that_falls_on_the_way_up_is_a_located_reverse_doubling():
+    """Table 1, y0 = 0.1 m: the period-4 attractor collapses onto period 2 near 83.45 rad/s, and the
+    period-2 orbit regains stability there by a multiplier through -1 -- the oracle's monodromy
+    (finite differences of the paper's equations) says so on both sides of the located point."""
+    from reference import reference
+
+    got = halfcar.steady_sweep(TABLE1, 0.1)
+    (b,) = [b for b in got.bifurcations if b.kind == "period doubling" and 83.0 < b.omega < 84.0]
+    assert b.period == 2 and b.gain
+    k = int(np.searchsorted(got.omega, b.omega))
+    assert got.period[k - 1] == 4 and got.period[k] == 2
+    orbit = halfcar.periodic_orbit(TABLE1, Road.equal(0.1, got.omega[k]), 2, initial=got.state[k])
+    flips = []
+    for w in (b.omega + 0.02, b.omega - 0.02):  # continued down from the stable side
+        orbit = halfcar.periodic_orbit(TABLE1, Road.equal(0.1, w), 2, initial=orbit.state)
+        T2 = 2 * 2 * math.pi / w
+        z = orbit.state
+        base = reference(TABLE1, 0.1, 0.1, w, T2, 2, y_init=z).y[-1]
+        assert np.abs(base - z).max() <= 1e-8 * np.abs(z).max()  # an orbit of the equations
+        eps = 1e-7 * np.r_[np.full(4, 0.1), np.full(4, 0.1 * w)]
+        kicked = [reference(TABLE1, 0.1, 0.1, w, T2, 2, y_init=z + e * np.eye(8)[j]).y[-1]
+                  for j, e in enumerate(eps)]
+        M = np.column_stack([(end - base) / e for end, e in zip(kicked, eps, strict=True)])
+        flips.append(np.linalg.eigvals(M).real.min())
+    above, below = flips
+    assert -1.0 < above < -0.95 and -1.05 < below < -1.0, flips

@@ -365,6 +365,8 @@ def _follow_attractor(omegas, branch, tracer, found, settle, samples,
                 fine = tracer(att.period).step(w, att_hist, splits=(8,))
                 cand = fine if fine is not None and fine.stable else cand
             if cand is not None and cand.stable:
+                if cand.period < att.period:
+                    _locate_regained(tracer, found, att_hist[-1][0], cand)
                 attractor = cand
             elif cand is not None:
                 _add(found, tracer(att.period).locate(att, cand))
@@ -385,9 +387,12 @@ def _follow_attractor(omegas, branch, tracer, found, settle, samples,
         z = state if state is not None else _linear_start(tracer(1), w)
         motion = classify_attractor(tracer(1).shooter(w), z, settle, samples, hint)
         state, hint = motion.final, motion.period
+        before = (att.period, att_hist[-1][0]) if att is not None and att_hist else None
         att, att_hist = None, []
         if motion.period is not None:
             att = tracer(motion.period).solve(w, motion.orbit[0])
+            if att is not None and att.stable and before is not None and att.period < before[0]:
+                _locate_regained(tracer, found, before[1], att)
             if att is not None and att.stable:
                 att_hist = [(w, att.state)]
                 state = att.state  # continue from the orbit, not from samples still on their way to it
@@ -398,6 +403,15 @@ def _follow_attractor(omegas, branch, tracer, found, settle, samples,
         rows.append(motion)
         jumps.append(ended)
     return rows, jumps
+
+
+def _locate_regained(tracer, found: list[Bifurcation], w_before: float, orbit: PeriodicOrbit) -> None:
+    """The attractor's least period fell between ``w_before`` and ``orbit`` (period 4 collapsing onto
+    period 2): the shorter orbit became stable on the way, by a reverse doubling (or another stability
+    change) that is located on its own branch, continued back to ``w_before``."""
+    back = tracer(orbit.period).step(w_before, [(orbit.road.omega, orbit.state)])
+    if back is not None and not back.stable:
+        _add(found, tracer(orbit.period).locate(back, orbit))
 
 
 def _linear_start(tracer: BranchTracer, w: float) -> NDArray[np.float64]:
