@@ -281,6 +281,17 @@ class ResultCache:
             except Exception as exc:  # a malformed URL or no client: compute without a cache
                 _log.warning("shared cache at %s unusable (%s); computing without a cache", redis_url, exc)
 
+    def reopened(self) -> ResultCache:
+        """A new connection to the same store under the same keys: for a background job's process.
+
+        The job must not use this object's connection (a forked SQLite handle), nor derive its
+        keys afresh: the package's source, hashed into them, may have changed on disk since this
+        process started (an update in place), and the job's entries would miss this server's.
+        """
+        twin = ResultCache(self.directory, self.size_limit, redis_url=self.redis_url, timeout=self.timeout)
+        twin._fingerprint = self._fingerprint
+        return twin
+
     @property
     def shared(self) -> bool:
         """Whether the entries live in Redis (shared by every process that has the same URL)."""

@@ -143,3 +143,22 @@ def test_a_busy_store_is_never_taken_for_a_broken_one(tmp_path, monkeypatch, cap
     assert not hit and (got.q == kept.q).all() and marker.exists()
     monkeypatch.undo()
     assert fresh.call(simulate, TABLE1, road, 1.0, 101)[1]  # and once free, it is found again
+
+
+def _square(x):
+    return x * x
+
+
+def test_a_reopened_cache_keeps_the_keys_when_the_source_changes_on_disk(tmp_path, monkeypatch):
+    """A job's own connection must find what the server stored (and the server what the job
+    stored) even after the package was updated in place: same keys, not a fresh fingerprint."""
+    import halfcar.cache as cache_module
+
+    server = ResultCache(tmp_path)
+    server.call(_square, 3.0)
+    monkeypatch.setattr(cache_module, "fingerprint", lambda: "0.0.0+edited-on-disk")
+    job = server.reopened()
+    assert job.lookup(_square, 3.0) == (9.0, True)
+    job.call(_square, 4.0)
+    assert server.lookup(_square, 4.0) == (16.0, True)
+    assert not ResultCache(tmp_path).lookup(_square, 3.0)[1]  # a process started now has other keys

@@ -221,9 +221,9 @@ def run_study(set_progress: SetProgress, kind: Any, p_from: Any, p_to: Any, p_co
     vehicle = params.vehicle
     label = KINDS[kind][0]
     total = len(values)
-    # A cache object of our own: in a worker process (diskcache or Celery), not the parent's connection.
+    # A connection of our own (in a worker process: diskcache or Celery), under the server's keys.
     shared = compute.get_cache()
-    cache = ResultCache(shared.directory, shared.size_limit)
+    cache = shared.reopened()
     set_progress((0, total, f"{label}: 0 of {total} sweeps"))
     start = time.perf_counter()
     sweeps, hits = [], 0

@@ -211,9 +211,9 @@ def run_bifurcation(set_progress: SetProgress, trigger: Any, n_clicks: Any, requ
     tok = token_of(sw, pt, theme=theme, base=b)
     total = 2 * len(compute.bifurcation_grid())
     set_progress((0, total, f"0 of {total} frequencies (up and down sweeps)"))
-    # A cache object of our own: in a worker process (diskcache or Celery), not the parent's connection.
+    # A connection of our own (in a worker process: diskcache or Celery), under the server's keys.
     shared = compute.get_cache()
-    cache = ResultCache(shared.directory, shared.size_limit)
+    cache = shared.reopened()
     try:
         got = compute.bifurcation(sw.vehicle, sw.y01, sw.y02, progress=_reporter(set_progress), cache=cache,
                                   phase=sw.phase)

@@ -34,7 +34,6 @@ from typing import Any
 import numpy as np
 from dash import Input, Output, Patch, State, callback, ctx, dcc, html, no_update
 
-from ...cache import ResultCache
 from ...figures.periodicity import PMAP_MARKER_TRACE, periodicity_figure
 from ...figures.theme import message_figure
 from ...tables import parameter_header
@@ -233,9 +232,9 @@ def run_pmap(set_progress: SetProgress, trigger: Any, n_clicks: Any, request: An
     tok = token_of(veh, pt, theme=theme)
     total = compute.PMAP_SIZES[size][1]
     set_progress((0, total, f"0 of {total} amplitude rows: started"))
-    # A cache object of our own: in a worker process (diskcache or Celery), not the parent's connection.
+    # A connection of our own (in a worker process: diskcache or Celery), under the server's keys.
     shared = compute.get_cache()
-    cache = ResultCache(shared.directory, shared.size_limit)
+    cache = shared.reopened()
     try:
         got = compute.periodicity_map(veh.vehicle, size, progress=_reporter(set_progress, size), cache=cache)
     except ValueError as exc:
