@@ -1,5 +1,7 @@
 """The brute-force bifurcation diagram and the (omega, y0) periodicity map."""
 
+import math
+
 import numpy as np
 import pytest
 
@@ -91,3 +93,25 @@ def test_bad_arguments(kwargs, match):
     args = {"omega": [10.0, 20.0], **kwargs}
     with pytest.raises(ValueError, match=match):
         bifurcation_diagram(TABLE1, Y0, **args)
+
+
+def test_chaos_next_to_a_coexisting_stable_orbit_is_called_chaos():
+    """Table 1, y0 = 0.1 m, swept down to 74 rad/s: the motion is chaotic there, but a stable
+    period-4 orbit coexists (the partner of an unstable period-2 orbit, far from the motion) and was
+    reported as the attractor.  The oracle from the diagram's own sample neither repeats nor stays
+    close to a neighbour started 1e-9 away."""
+    from reference import reference
+
+    from halfcar.analysis.orbits import repetition_defects
+
+    d = bifurcation_diagram(TABLE1, 0.1, omega=[74.0, 80.0, 88.0, 95.0], direction="down")
+    assert d.period[0, 0] == 0 and d.chaotic[0, 0] and d.lyapunov[0, 0] > 0.3
+    assert d.period[0, 1] == 4  # the period-4 attractor at 80 rad/s, where the sweep came from
+    w, n = 74.0, 160
+    T = 2 * math.pi / w
+    z = d.samples[0, 0, -1]
+    ref = reference(TABLE1, 0.1, 0.1, w, n * T, n + 1, y_init=z)
+    assert np.min(repetition_defects(ref.y[-65:], 16)) > 0.05  # no period up to 16 after 160 periods
+    near = reference(TABLE1, 0.1, 0.1, w, 40 * T, 41, y_init=z + 1e-9 * np.abs(z).max() * np.eye(8)[0])
+    gap = np.abs(near.y[:, :4] - ref.y[:41, :4]).max(axis=1)
+    assert math.log(gap[-1] / gap[1]) / (39 * T) > 0.3  # neighbours separate: a positive exponent

@@ -158,9 +158,15 @@ def _near(z: NDArray[np.float64], states: NDArray[np.float64]) -> bool:
     return bool(np.max(np.abs(z - states[-1]) / spread) <= 1.0)
 
 
-def _flip_partner(shooter: Shooter, orbit: PeriodicOrbit) -> PeriodicOrbit | None:
+def _flip_partner(shooter: Shooter, orbit: PeriodicOrbit,
+                  states: NDArray[np.float64]) -> PeriodicOrbit | None:
     """The period-2n orbit born where ``orbit`` (period n) lost stability through -1, if stable.
 
+    Only while the samples ``states`` already repeat with period 2n: the
+    motion is then on its way from the unstable orbit to its partner (just past
+    a doubling, where it leaves slowly).  Samples that do not repeat are
+    another motion -- chaos next to an unstable period-n orbit, where a stable
+    period-2n orbit may exist far from it but is not what the motion does.
     Newton on ``P^(2n)`` from the unstable orbit displaced along the eigenvector
     of its flip multiplier by a growing distance (the new orbit's distance
     grows like the square root of the distance from the doubling, which is
@@ -170,6 +176,8 @@ def _flip_partner(shooter: Shooter, orbit: PeriodicOrbit) -> PeriodicOrbit | Non
     n = orbit.period or 0
     if orbit.instability != "flip" or 2 * n > MAX_PERIOD or abs(orbit.multipliers[0]) > FLIP_REACH:
         return None  # far from the doubling the partner is far too: settling finds it, not Newton
+    if states.shape[0] < 4 * n + 1 or repetition_defects(states, 2 * n)[2 * n - 1] >= REPEAT_TOL:
+        return None  # (seen: Table 1 at 74-75.4 rad/s, chaotic samples, 2n-defects 0.8-0.96)
     mu, vecs = np.linalg.eig(orbit.monodromy)
     k = int(np.argmin(np.abs(mu + 1.0) + 10.0 * np.abs(mu.imag)))
     road = shooter.road
@@ -199,7 +207,7 @@ def _stable_orbit(shooter: Shooter, states: NDArray[np.float64], hint: int | Non
             return orbit
         if orbit.period not in flipped:
             flipped.add(orbit.period)
-            partner = _flip_partner(shooter, orbit)
+            partner = _flip_partner(shooter, orbit, states)
             if partner is not None:
                 return partner
     return None

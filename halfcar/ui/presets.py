@@ -105,7 +105,8 @@ PRESETS: dict[str, Preset] = {
         Preset(
             "reverse",
             "Period 2 ω≈88",
-            "the reverse cascade: period 8, 4, 2 back down to period 1 at 93.03 rad/s "
+            "the reverse cascade out of chaos: period 16, 8, 4, 2 (from 75.93, 79.61, 83.44 rad/s) back "
+            "to period 1 at 93.03 rad/s "
             "(y0 = 0.1 m, steady start)",
             {ids.Y0: 0.1, ids.OMEGA: 88.0, ids.START: "steady", ids.VIEW: "freq"},
         ),
