@@ -111,3 +111,41 @@ def test_the_state_answer_draws_only_the_views_whose_stores_changed():
     off_screen = ("time", "car", "phase", "freq", "bifurcation", "liftoff", "compare")
     assert all(drawn[k] is no_update for k in off_screen)
     assert drawn["bif_request"] is no_update  # no job for a view off screen
+
+
+def _speed_subs(query):
+    return state.split(state.assemble(state.parse_query(query)[0]))
+
+
+def test_speed_view_draws_the_light_wheel_hop_peak_its_band_and_the_bands_to_a_tenth():
+    """c = 20 N s/m, threshold 1.8: the 63 rad/s peak (x/y0 = 1.90) is narrower than the 400-point grid;
+    the curve reaches it (the paper's equations solved at a dense scan), its band is drawn wide enough
+    to see, and the table's speeds have the decimals to tell its ends apart."""
+    import numpy as np
+    from test_analysis import _body_ratio_oracle
+
+    from halfcar import VehicleParams
+
+    subs = _speed_subs("?c=20&thr=1.8")
+    fig, table = speed_view(subs["vehicle"], 1.8)
+    body = fig["data"][0]
+    assert body["name"].startswith("body x/y0")
+    x, y = np.asarray(body["x"], float), np.asarray(body["y"], float)
+    near = (x > 62.5) & (x < 63.5)
+    scan = np.linspace(62.9, 63.05, 30001)
+    top = _body_ratio_oracle(VehicleParams(c=20.0))(scan).max()
+    assert y[near].max() == pytest.approx(top, rel=1e-6) and top > 1.8
+    rects = [s for s in fig["layout"]["shapes"] if s["type"] == "rect" and s["xref"] == "x"]
+    assert len(rects) == 2 and min(r["x1"] - r["x0"] for r in rects) >= 0.004 * x.max() * (1 - 1e-12)
+    text = json.dumps(table, default=str, ensure_ascii=False)
+    assert "62.9\u201363.0" in text and "36.0\u201336.1" in text  # rad/s; km/h at T = 1 m
+
+
+def test_speed_view_names_a_threshold_far_above_the_response_and_an_empty_box():
+    subs = _speed_subs("?y0=0.1")
+    fig, _ = speed_view(subs["vehicle"], 3.0)  # above Table 1's peak of 1.94: the plot reaches up to it
+    assert fig["layout"]["yaxis"]["range"][1] > 3.0
+    fig, _ = speed_view(subs["vehicle"], 50.0)
+    assert any("far above the response" in a["text"] for a in fig["layout"]["annotations"])
+    _, table = speed_view(subs["vehicle"], None)  # what the browser sends for a refused entry
+    assert "the box is empty, or its entry is not one" in json.dumps(table, default=str, ensure_ascii=False)

@@ -22,6 +22,11 @@ from .traces import ghost, hline, line, vline
 
 __all__ = ["EQ13", "resonance_speed_figure"]
 
+#: Narrowest band drawn, as a share of the frequency axis (the band table gives the exact edges).
+BAND_MIN_WIDTH = 0.004
+#: A threshold up to this many times the highest response widens the top plot to show it.
+THRESHOLD_REACH = 3.0
+
 #: Eq. 13 as the figure writes it.
 EQ13 = "eq. 13: v = 3.6·T·ω/2π [km/h], T the road wavelength [m], ω [rad/s]"
 
@@ -51,7 +56,10 @@ def resonance_speed_figure(
     speed_lines : ndarray, shape (n, w)
         eq. 13 speed [km/h] at each ``lin.omega`` on each ``res.wavelengths``.
     bands : SpeedBands
-        frequency bands above the threshold, shaded in both plots.
+        frequency bands above the threshold, shaded in both plots (at least
+        :data:`BAND_MIN_WIDTH` of the axis wide, so that a narrow one shows); the top plot
+        reaches up to a threshold of at most :data:`THRESHOLD_REACH` times the response,
+        a higher one is named instead.
     theme : Theme
     speed_max : float
         top of the speed axis [km/h]; the figure names the resonance speeds above it (the
@@ -66,7 +74,11 @@ def resonance_speed_figure(
     data: list[dict] = []
     shapes: list[dict] = []
     annotations: list[dict] = []
+    x_end = float(lin.omega[-1])
+    least = BAND_MIN_WIDTH * x_end  # a band narrower than this (a light wheel-hop peak) is drawn this wide
     for lo, hi in bands.omega:
+        if hi - lo < least:
+            lo, hi = 0.5 * (lo + hi) - 0.5 * least, 0.5 * (lo + hi) + 0.5 * least
         for xref, yref in ((xb, yb), (xs, ys)):
             shapes.append({"type": "rect", "xref": xref, "x0": float(lo), "x1": float(hi),
                            "yref": f"{yref} domain", "y0": 0, "y1": 1, "fillcolor": LIFT,
@@ -87,11 +99,18 @@ def resonance_speed_figure(
     for wp in (baseline_resonances.body_peaks if baseline_resonances is not None else ()):
         for xref, yref in ((xb, yb), (xs, ys)):
             shapes.append(vline(float(wp), xref, yref, color=GHOST, width=1.2, dash="dot"))
-    shapes.append(hline(bands.threshold, xb, yb, color=COLORS[1], width=1.2, dash="dash"))
-    annotations.append({"text": f"threshold x/y0 = {bands.threshold:g}", "x": 1.0, "xref": f"{xb} domain",
-                        "y": bands.threshold, "yref": yb, "showarrow": False, "xanchor": "right",
-                        "yanchor": "bottom", "font": {"size": theme.font, "color": COLORS[1]}})
-    x_end = float(lin.omega[-1])
+    thr = float(bands.threshold)
+    if thr <= THRESHOLD_REACH * body_top:
+        body_top = max(body_top, 1.05 * thr)
+        shapes.append(hline(thr, xb, yb, color=COLORS[1], width=1.2, dash="dash"))
+        annotations.append({"text": f"threshold x/y0 = {thr:g}", "x": 1.0, "xref": f"{xb} domain",
+                            "y": thr, "yref": yb, "showarrow": False, "xanchor": "right",
+                            "yanchor": "bottom", "font": {"size": theme.font, "color": COLORS[1]}})
+    else:  # far above the response: said, not drawn (the curve would flatten to the axis)
+        annotations.append({"text": f"threshold x/y0 = {thr:g}, far above the response: no band",
+                            "x": 1.0, "xref": f"{xb} domain", "y": 1.0, "yref": f"{yb} domain",
+                            "showarrow": False, "xanchor": "right", "yanchor": "bottom",
+                            "font": {"size": theme.font, "color": COLORS[1]}})
     for j, T in enumerate(res.wavelengths):
         color = COLORS[(j + 1) % len(COLORS)]
         at = ", ".join(f"{_speed_text(v)} at ω0{k + 1}" for k, v in enumerate(res.speeds[:, j]))

@@ -195,6 +195,17 @@ def resonances(vehicle: VehicleParams) -> Computed[analysis.Resonances]:
     return _call(analysis.resonances, vehicle, analysis.WAVELENGTHS)
 
 
+def speed_curve(vehicle: VehicleParams) -> Computed[analysis.LinearResponse]:
+    """:func:`linear` on the default grid joined with points clustered at the exact body peaks.
+
+    A lightly damped peak is narrower than the grid's step: drawn on the grid alone, the curve
+    stays under the peak value its label gives, and under a threshold that the peak exceeds.
+    """
+    peaks = resonances(vehicle).result.body_peaks
+    grid = np.union1d(omega_grid(), analysis.linear.clustered_at(peaks, OMEGA_MIN, OMEGA_MAX))
+    return _call(analysis.linear_response, vehicle, grid, 1.0, 1.0)
+
+
 def speed_bands(vehicle: VehicleParams, threshold: float) -> Computed[analysis.SpeedBands]:
     """The exact bands where the body response ``|x/y0|`` exceeds ``threshold`` (the paper's wavelengths)."""
     return _call(analysis.body_speed_bands, vehicle, float(threshold), analysis.WAVELENGTHS)

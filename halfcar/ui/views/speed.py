@@ -53,6 +53,13 @@ def bands_table(rows: Sequence[tuple[float, Sequence[float], str]], peaks: Seque
     return html.Table(className="bands-table", children=[html.Thead(head), html.Tbody(body)])
 
 
+def _span(lo: float, hi: float, digits: int) -> str:
+    """``lo–hi`` with ``digits`` decimals, or as many more as it takes for the two ends to differ."""
+    while digits < 4 and f"{lo:.{digits}f}" == f"{hi:.{digits}f}":
+        digits += 1
+    return f"{lo:.{digits}f}{DASH}{hi:.{digits}f}"
+
+
 def speed_view(sub: dict | None, threshold: Any = None, present: Any = False, base: Any = None
                ) -> tuple[Any, Any]:
     """The resonance-speed figure (Fig. 8) and the table of speed bands to avoid (``vehicle`` sub-store).
@@ -72,14 +79,15 @@ def speed_view(sub: dict | None, threshold: Any = None, present: Any = False, ba
         thr = check_real("threshold", threshold, THRESHOLD_LIMITS)
     except ValueError as exc:
         thr = DEFAULTS[ids.THRESHOLD]
+        # (the browser sends nothing for an entry its box refuses, e.g. a negative one)
+        why = "the box is empty, or its entry is not one" if threshold is None else str(exc)[:120]
         note = html.P(
-            f"The threshold must be a number > 0 and <= {THRESHOLD_LIMITS[2]:g} ({str(exc)[:120]}); "
-            f"using {thr:g}.",
+            f"The threshold must be a number > 0 and <= {THRESHOLD_LIMITS[2]:g} ({why}); using {thr:g}.",
             className="warning",
         )
     vehicle = r.vehicle
     try:
-        lin = compute.linear(vehicle).result
+        lin = compute.speed_curve(vehicle).result
         res = compute.resonances(vehicle).result
         bands = compute.speed_bands(vehicle, thr).result
     except ValueError as exc:  # numpy's LinAlgError too: e.g. a denormal inertia passes the field checks
@@ -97,9 +105,9 @@ def speed_view(sub: dict | None, threshold: Any = None, present: Any = False, ba
     fig = resonance_speed_figure(lin, res, lines, bands, theme, baseline=b_lin, baseline_resonances=b_res)
     rows = []
     for j, T in enumerate(res.wavelengths):
-        text = ", ".join(f"{lo:.0f}{DASH}{hi:.0f}" for lo, hi in bands.speeds[j]) or "none"
+        text = ", ".join(_span(lo, hi, 0) for lo, hi in bands.speeds[j]) or "none"
         rows.append((float(T), [float(v) for v in res.speeds[:, j]], text))
-    omega_bands = ", ".join(f"{lo:.1f}{DASH}{hi:.1f}" for lo, hi in bands.omega) or "none"
+    omega_bands = ", ".join(_span(lo, hi, 1) for lo, hi in bands.omega) or "none"
     table = [
         html.P(
             f"Speed bands where the body response x/y0 exceeds {thr:g} "
