@@ -100,6 +100,16 @@ def test_bad_query_values_are_reported_and_replaced_by_defaults():
     assert out["search"] == "?omega=20"  # the URL is cleaned
 
 
+@pytest.mark.parametrize(("query", "m", "said"), [
+    ("?m=NaN", 420.0, "`m=NaN` is not a finite number; using 420"),
+    ("?m=-inf", 420.0, "`m=-inf` is not a finite number; using 420"),
+    ("?m=1e3&m=300", 300.0, "`m` is given 2 times; the last one counts"),  # no "using 420" for the first
+])
+def test_a_value_that_is_not_finite_or_given_twice_is_reported_as_such(query, m, said):
+    values, warnings = state.parse_query(query)
+    assert values[ids.M] == m and warnings == [said]
+
+
 def test_query_round_trip_carries_every_control():
     values = presets.preset_controls("fig3")
     values.update(

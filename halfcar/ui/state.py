@@ -233,6 +233,11 @@ def parse_query(search: str | None) -> tuple[dict[str, Any], list[str]]:
     if len(query) > _MAX_QUERY:
         return _table1(), [f"the URL query is over {_MAX_QUERY} characters; using Table 1"]
     pairs = parse_qsl(query, keep_blank_values=True)
+    counts: dict[str, int] = {}
+    for k, _ in pairs:
+        counts[k] = counts.get(k, 0) + 1
+    warnings += [f"`{k}` is given {n} times; the last one counts" for k, n in counts.items() if n > 1]
+    pairs = list(dict(pairs).items())  # each key once, with its last value
     seen = {k for k, _ in pairs}
     for key, raw in pairs:
         if key in NUMERIC_SPECS:
@@ -242,7 +247,11 @@ def parse_query(search: str | None) -> tuple[dict[str, Any], list[str]]:
             except ValueError:
                 warnings.append(f"`{key}={raw}` is not a number; using {spec.fmt.format(spec.default)}")
                 continue
-            if not math.isfinite(v) or not _in_range(spec, v):
+            if not math.isfinite(v):
+                warnings.append(f"`{key}={raw}` is not a finite number; "
+                                f"using {spec.fmt.format(spec.default)}")
+                continue
+            if not _in_range(spec, v):
                 warnings.append(
                     f"`{key}={raw}` is outside [{spec.lo:g}, {spec.hi:g}] [{spec.unit}]; "
                     f"using {spec.fmt.format(spec.default)}"

@@ -160,8 +160,8 @@ def _cached_baseline(b, cache: ResultCache | None = None):
 def _reporter(set_progress: SetProgress) -> Callable[[int, int], bool]:
     """A progress callback for the diagram (called from both sweeps' threads)."""
     return throttled(set_progress, lambda done, total, elapsed: (
-        f"{done} of {total} frequencies (up and down sweeps), {elapsed:.1f} s" if done < total
-        else f"{total} of {total} frequencies, drawing…"))
+        f"{done} of {total} sweep steps ({total // 2} frequencies, up and down), {elapsed:.1f} s"
+        if done < total else f"{total} of {total} sweep steps, drawing…"))
 
 
 def _triggered(trigger: Any, n_clicks: Any, request: Any, sweep_token: str) -> bool:
@@ -210,7 +210,7 @@ def run_bifurcation(set_progress: SetProgress, trigger: Any, n_clicks: Any, requ
     b = baseline_of(base)
     tok = token_of(sw, pt, theme=theme, base=b)
     total = 2 * len(compute.bifurcation_grid())
-    set_progress((0, total, f"0 of {total} frequencies (up and down sweeps)"))
+    set_progress((0, total, f"0 of {total} sweep steps ({total // 2} frequencies, up and down)"))
     # A connection of our own (in a worker process: diskcache or Celery), under the server's keys.
     shared = compute.get_cache()
     cache = shared.reopened()
@@ -221,7 +221,7 @@ def run_bifurcation(set_progress: SetProgress, trigger: Any, n_clicks: Any, requ
         set_progress((0, total, "not computed (see the figure)"))
         return tag(message_figure(f"Bifurcation diagram not computed: {exc}", TITLE, theme), tok)
     where = "" if theme.present else (", from the cache" if got.hit else f", computed in {ms(got.seconds)}")
-    set_progress((total, total, f"done: {total} frequencies{where}"))
+    set_progress((total, total, f"done: {total // 2} frequencies, up and down{where}"))
     fig = bifurcation_figure(got.result, _coordinate(coord), pt.omega, theme,
                              baseline=_cached_baseline(b, cache))
     return tag(fig, tok)
