@@ -62,12 +62,12 @@ _ROLL = ("rms_roll_acc", "weighted_rms_roll_acc")
 
 def _value(name: str, v: float) -> str:
     if name in _FRACTIONS:
-        return f"{v:.4g} ({v:.1%})"
+        return f"{v:#.4g} ({v:.1%})"
     if name in _ROLL:
-        return f"{v:.4g} ({math.degrees(v):.3g} °/s²)"
+        return f"{v:#.4g} ({math.degrees(v):.3g} °/s²)"
     if name == "min_tyre_force":
         return f"{v:.0f}"
-    return f"{v:.4g}"
+    return f"{v:#.4g}"
 
 
 def metric_rows(metrics: RideMetrics) -> list[tuple[str, str, list[str], str, str]]:
