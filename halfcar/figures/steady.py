@@ -480,10 +480,10 @@ def _cloud_traces(data: list[dict], steady: SteadySweep, i: int, xref: str, yref
                                       f"{' °/m' if i == 1 else unit_txt}<br>"
                                       f"{note}: %{{z:.0%}} of the sampled road periods peak here"
                                       "<br>Lyapunov exponent λ = %{customdata:.3f} 1/s<extra></extra>"})
-        data.append(_trace("markers", [None], [None], xref, yref, name=name, legendgroup=group,
+        # its legend swatch: a broad bar (a marker square would read as the fold's symbol)
+        data.append(_trace("lines", [None], [None], xref, yref, name=name, legendgroup=group,
                            showlegend=first, hoverinfo="skip",
-                           marker={"color": _alpha(color, 0.8), "size": theme.marker,
-                                   "symbol": "square"}))
+                           line={"color": _alpha(color, 0.8), "width": theme.marker + 4}))
     return plotted
 
 

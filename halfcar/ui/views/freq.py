@@ -90,10 +90,10 @@ CAPTION = (
     "What you see: blue solid — linear, wheels always on the road; dashed — the steady state with "
     "lift-off a slow upward sweep settles on, coloured by period (red 1, orange 2, purple 4, brown 8, "
     "pink 16; thin: its peak in each of its road periods); red dotted — the period-1 orbit where it is "
-    "unstable; grey cloud — no periodic steady state (dark: chaotic); black symbols — bifurcations "
-    "(hover). S, the separation point: the lowest ω at which a run from rest lifts a wheel. Onset: the "
-    "lowest ω at which the settled (steady) motion lifts one. For a new car the linear curve and S come "
-    "first, the steady state a moment later. Click to set ω."
+    "unstable; clouds — no periodic steady state (near-black: chaotic; grey: not); black symbols — "
+    "bifurcations (hover). S, the separation point: the lowest ω at which a run from rest lifts a wheel. "
+    "Onset: the lowest ω at which the settled (steady) motion lifts one. For a new car the linear curve "
+    "and S come first, the steady state a moment later. Click to set ω."
 )
 #: What the quick answer can still be waiting for, in words (the figure's note, the status line).
 STEADY_TEXT = "steady state with lift-off"
