@@ -286,10 +286,6 @@ def _cmd_sweep(args: argparse.Namespace, out: TextIO) -> None:
     grid = frequency_grid(args.omega_min, args.omega_max, args.points)
     given = {name: value for name, value in (("t_min", args.t_min), ("periods", args.periods),
                                              ("initial", args.initial)) if value is not None}
-    if args.response == "steady" and given:
-        flags = ", ".join(f"--{name.replace('_', '-')}" for name in given)
-        raise InputError(f"{flags}: settings of the window measurement, not used by --response "
-                         "steady (orbits, not a run from a start)")
     result = sweep(vehicle, y01, y02, grid, **given, response=args.response, phase=args.phase)
     extra: dict = {"compute_seconds": result.compute_seconds, "y01": y01, "y02": y02,
                    "response": args.response}

@@ -159,6 +159,20 @@ class ModeSystems:
         return np.ascontiguousarray(np.stack((self.b_sin, self.b_cos), axis=-1))
 
 
+def _mode_stiffness(vehicle: VehicleParams, mats: Matrices, mode: int) -> tuple[NDArray, NDArray]:
+    """Stiffness ``K`` (4, 4) and constant force (4,) of contact ``mode``: a tyre on the road adds
+    ``kt`` to its wheel; a wheel in the air loses its static tyre load ``W_i``."""
+    K = mats.K_s.copy()
+    f_const = np.zeros(N_DOF)
+    for wheel in range(2):
+        dof = 2 + wheel
+        if wheel_airborne(mode, wheel):
+            f_const[dof] = -vehicle.static_loads[wheel]
+        else:
+            K[dof, dof] += vehicle.kt
+    return K, f_const
+
+
 def mode_systems(
     vehicle: VehicleParams, y01: float, y02: float, phase_left: float = 0.0, phase_right: float = 0.0
 ) -> ModeSystems:
@@ -174,25 +188,19 @@ def mode_systems(
     """
     mats = matrices(vehicle)
     Minv = np.diag(1.0 / np.diag(mats.M))
-    loads = vehicle.static_loads
     road = road_coefficients(y01, y02, phase_left, phase_right)
     A = np.zeros((4, 8, 8))
     b_sin = np.zeros((4, 8))
     b_cos = np.zeros((4, 8))
     b_const = np.zeros((4, 8))
     for mode in range(4):
-        K = mats.K_s.copy()
+        K, f_const = _mode_stiffness(vehicle, mats, mode)
         f_sin = np.zeros(N_DOF)
         f_cos = np.zeros(N_DOF)
-        f_const = np.zeros(N_DOF)
         for wheel in range(2):
-            dof = 2 + wheel
-            if wheel_airborne(mode, wheel):
-                f_const[dof] = -loads[wheel]
-            else:
-                K[dof, dof] += vehicle.kt
-                f_sin[dof] = vehicle.kt * road[wheel, 0]
-                f_cos[dof] = vehicle.kt * road[wheel, 1]
+            if not wheel_airborne(mode, wheel):
+                f_sin[2 + wheel] = vehicle.kt * road[wheel, 0]
+                f_cos[2 + wheel] = vehicle.kt * road[wheel, 1]
         A[mode, :4, 4:] = np.eye(4)
         A[mode, 4:, :4] = -Minv @ K
         A[mode, 4:, 4:] = -Minv @ mats.C
@@ -253,24 +261,25 @@ def static_state(vehicle: VehicleParams, road_left: float, road_right: float) ->
     mats = matrices(vehicle)
     road = np.array([road_left, road_right], dtype=float)
     x_T = np.array(vehicle.static_compressions)
-    loads = vehicle.static_loads
-    q = np.linalg.solve(mats.K, mats.F @ road)
-    gap = q[2:] - road - x_T
     tol = 1e-12 * max(float(np.abs(road).max()), float(x_T.max()))
+
+    def at_rest(mode: int) -> tuple[NDArray, NDArray]:
+        """The equilibrium of ``mode`` and its tyre gaps."""
+        K, force = _mode_stiffness(vehicle, mats, mode)
+        for wheel in range(2):
+            if not wheel_airborne(mode, wheel):
+                force[2 + wheel] += vehicle.kt * road[wheel]
+        q = np.linalg.solve(K, force)
+        return q, q[2:] - road - x_T
+
+    q, gap = at_rest(0)
     if np.all(gap <= tol):
         return np.concatenate([q, np.zeros(4)])
     for wheel in np.argsort(-gap):  # the tyre that would pull hardest hangs first
         if gap[wheel] <= tol:
             break
-        other = 1 - wheel
-        K = mats.K_s.copy()
-        K[2 + other, 2 + other] += vehicle.kt
-        force = np.zeros(N_DOF)
-        force[2 + other] = vehicle.kt * road[other]
-        force[2 + wheel] = -loads[wheel]
-        q = np.linalg.solve(K, force)
-        gap = q[2:] - road - x_T
-        if gap[wheel] >= -tol and gap[other] <= tol:
+        q, gap_m = at_rest(1 << int(wheel))
+        if gap_m[wheel] >= -tol and gap_m[1 - wheel] <= tol:
             return np.concatenate([q, np.zeros(4)])
     raise ValueError(f"no static equilibrium on a road standing at {road_left:g} m (left) and "
                      f"{road_right:g} m (right)")

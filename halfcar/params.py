@@ -85,8 +85,9 @@ def check_real(name: str, value: object, limits: tuple[float, bool, float, bool,
     ValueError
         If the value is not a finite real number inside the box.
     """
-    if value is None:  # e.g. a number box in a browser, left empty or given text
-        raise ValueError(f"`{name}` must be a real number, got none (an empty or non-numeric entry)")
+    if value is None:  # a browser's number box sends nothing when empty or when it refuses its entry
+        raise ValueError(f"`{name}` must be a real number, got none "
+                         "(the box is empty, or its entry is not one)")
     if isinstance(value, bool) or not isinstance(value, Real):
         raise ValueError(f"`{name}` must be a real number, got {value!r}")
     v = float(value)

@@ -76,6 +76,11 @@ class Bifurcation:
     wheel: int | None = None
 
 
+def _nearest(states: dict[float, NDArray[np.float64]], omega: float) -> NDArray[np.float64]:
+    """The state, of those found by frequency, at the frequency nearest ``omega``: a Newton start."""
+    return states[min(states, key=lambda x: abs(x - omega))]
+
+
 class BranchTracer:
     """Follows one branch of period-n orbits in omega over a shared exact flow.
 
@@ -356,8 +361,7 @@ class BranchTracer:
         states = {wa: a.state, wb: b.state}
 
         def g(w: float) -> float:
-            near = min(states, key=lambda x: abs(x - w))
-            orbit = self.solve(w, states[near])
+            orbit = self.solve(w, _nearest(states, w))
             if orbit is None:
                 raise ValueError("branch lost")
             states[w] = orbit.state
@@ -413,8 +417,7 @@ class BranchTracer:
         root, states = found
         unstable_side = b.road.omega if excess(b) > 0 else a.road.omega
         side = root + math.copysign(10 * OMEGA_TOL, unstable_side - root)
-        near = min(states, key=lambda x: abs(x - side))
-        orbit = self.solve(side, states[near])
+        orbit = self.solve(side, _nearest(states, side))
         if orbit is None:
             return None
         if abs(excess(orbit)) > UNIT_CIRCLE_TOL:
@@ -422,7 +425,7 @@ class BranchTracer:
             # not one continuous orbit either, the solves jumped between two orbits (a stable and an
             # unstable one of the same period), which no bifurcation joins.
             other = 2 * root - side
-            twin = self.solve(other, states[min(states, key=lambda x: abs(x - other))])
+            twin = self.solve(other, _nearest(states, other))
             if twin is None or np.max(np.abs(twin.state - orbit.state) / self.sigma(root)) > 1e-3:
                 return None
         kind = classify_multipliers(orbit.multipliers)

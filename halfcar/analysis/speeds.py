@@ -175,6 +175,13 @@ class SpeedBands:
                 for T, bands in zip(self.wavelengths, self.speeds, strict=True) for lo, hi in bands]
 
 
+def _bands(threshold: float, omega: NDArray[np.float64], T: NDArray[np.float64]) -> SpeedBands:
+    """:class:`SpeedBands` of frequency bands ``omega`` (k, 2) on wavelengths ``T``: eq. 13 for each
+    edge (an edge at 0 rad/s, below :func:`vehicle_speed`'s domain, is 0 km/h)."""
+    speeds = 3.6 * T[:, None, None] * omega[None] / (2.0 * math.pi)
+    return SpeedBands(threshold=threshold, omega=omega, wavelengths=T, speeds=speeds)
+
+
 def exceedance_bands(omega: NDArray[np.float64], values: NDArray[np.float64], threshold: float) -> NDArray:
     """``[start, end]`` of every run of ``values > threshold`` on the grid ``omega``, shape (k, 2).
 
@@ -230,10 +237,7 @@ def speed_bands(
     if np.any(np.diff(w) <= 0):
         raise ValueError("`omega` must be strictly increasing")
     threshold = check_real("threshold", threshold, (0.0, False, 1e6, True, "-"))
-    band_arr = exceedance_bands(w, r, threshold)
-    T = as_wavelengths(wavelengths)
-    speeds = 3.6 * T[:, None, None] * band_arr[None] / (2.0 * math.pi)
-    return SpeedBands(threshold=threshold, omega=band_arr, wavelengths=T, speeds=speeds)
+    return _bands(threshold, exceedance_bands(w, r, threshold), as_wavelengths(wavelengths))
 
 
 def body_speed_bands(
@@ -296,6 +300,4 @@ def body_speed_bands(
         edges.insert(0, 0.0)
     if above[-1]:
         edges.append(float(omega_max))
-    band_arr = np.array(edges, dtype=float).reshape(-1, 2)
-    speeds = 3.6 * T[:, None, None] * band_arr[None] / (2.0 * math.pi)
-    return SpeedBands(threshold=threshold, omega=band_arr, wavelengths=T, speeds=speeds)
+    return _bands(threshold, np.array(edges, dtype=float).reshape(-1, 2), T)

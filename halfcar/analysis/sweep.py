@@ -151,7 +151,7 @@ def sweep(
         given = [f"`{name}`" for name, value in window.items() if value is not None]
         if given:
             raise ValueError(f"{', '.join(given)}: settings of the window measurement, not used by "
-                             "response='steady' (orbits, not a run from a start)")
+                             "`response` steady (orbits, not a run from a start)")
         return steady_sweep(vehicle, y01, y02, omega, phase=phase, options=options)
     initial = "rest" if initial is None else initial
     if initial not in ("rest", "steady"):

@@ -79,10 +79,9 @@ def speed_view(sub: dict | None, threshold: Any = None, present: Any = False, ba
         thr = check_real("threshold", threshold, THRESHOLD_LIMITS)
     except ValueError as exc:
         thr = DEFAULTS[ids.THRESHOLD]
-        # (the browser sends nothing for an entry its box refuses, e.g. a negative one)
-        why = "the box is empty, or its entry is not one" if threshold is None else str(exc)[:120]
         note = html.P(
-            f"The threshold must be a number > 0 and <= {THRESHOLD_LIMITS[2]:g} ({why}); using {thr:g}.",
+            f"The threshold must be a number > 0 and <= {THRESHOLD_LIMITS[2]:g} ({str(exc)[:120]}); "
+            f"using {thr:g}.",
             className="warning",
         )
     vehicle = r.vehicle
